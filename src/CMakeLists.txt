@@ -1,24 +1,30 @@
 # keyrig_core: math, skeleton, keypoints, solve, skin — no file formats, no third-party parsers.
-add_library(keyrig_core
-  core/result.cpp
-  math/types.cpp
-  math/rotation.cpp
-  skeleton/skeleton.cpp
-  skeleton/pose.cpp
-  skeleton/fk.cpp
-  skeleton/animation.cpp
-  skin/lbs.cpp
-  keypoints/layouts.cpp
-)
+# keyrig_io: readers and writers; the only place that includes third-party parsers.
+# keyrig_demo: the built-in character and clip used by `keyrig demo` and by tests.
+# Sources are globbed per module folder so that the folder layout is the build description.
+file(GLOB_RECURSE KEYRIG_CORE_SOURCES CONFIGURE_DEPENDS
+  core/*.cpp math/*.cpp skeleton/*.cpp keypoints/*.cpp solve/*.cpp skin/*.cpp filter/*.cpp)
+file(GLOB_RECURSE KEYRIG_IO_SOURCES CONFIGURE_DEPENDS io/*.cpp)
+file(GLOB_RECURSE KEYRIG_DEMO_SOURCES CONFIGURE_DEPENDS demo/*.cpp)
+
+add_library(keyrig_core ${KEYRIG_CORE_SOURCES})
 add_library(keyrig::core ALIAS keyrig_core)
 target_include_directories(keyrig_core PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(keyrig_core PUBLIC cxx_std_20)
 target_link_libraries(keyrig_core PUBLIC Eigen3::Eigen PRIVATE keyrig_warnings)
 
-# keyrig_io: readers and writers; the only place that includes third-party parsers.
-add_library(keyrig_io
-  io/file.cpp
-)
+add_library(keyrig_io ${KEYRIG_IO_SOURCES})
 add_library(keyrig::io ALIAS keyrig_io)
-target_link_libraries(keyrig_io PUBLIC keyrig_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json keyrig_warnings)
+target_include_directories(keyrig_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(keyrig_io PUBLIC keyrig_core
+  PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json keyrig_warnings)
+
+if(KEYRIG_DEMO_SOURCES)
+  add_library(keyrig_demo ${KEYRIG_DEMO_SOURCES})
+  add_library(keyrig::demo ALIAS keyrig_demo)
+  target_include_directories(keyrig_demo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(keyrig_demo PUBLIC keyrig_core keyrig_io
+    PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json keyrig_warnings)
+endif()
