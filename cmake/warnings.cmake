@@ -2,5 +2,5 @@
 # leak into a parent project.
 add_library(keyrig_warnings INTERFACE)
 target_compile_options(keyrig_warnings INTERFACE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-missing-field-initializers>
   $<$<BOOL:${KEYRIG_WERROR}>:-Werror>)

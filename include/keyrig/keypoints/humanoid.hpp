@@ -1,0 +1,62 @@
+// keyrig/keypoints/humanoid.hpp — the canonical humanoid joint set, a bone-name matcher that
+// finds it on a rig, and the built-in map from MediaPipe-33 landmarks onto it.
+//
+// Canonical names follow VRM's humanoid bones (hips, spine, chest, neck, head, leftUpperArm …).
+// The matcher combines names and structure: it finds each side's leg and arm chains from the
+// usual naming families (Mixamo `mixamorig:LeftArm`, VRM, Blender `upper_arm.L`, `Foot.L`,
+// CMU/Bandai BVH, Khronos `leg_joint_L_1`, `arm_joint_L__4_` …; sides as .L/_L/Left/l_/L…),
+// then takes the hips as the common ancestor of the upper legs and the chest as the common
+// ancestor of the arms; neck and head are the chain above the chest. Bones it cannot find are
+// left out; the maps then skip what needs them.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "keyrig/keypoints/joint_map.hpp"
+#include "keyrig/skeleton/skeleton.hpp"
+
+namespace keyrig::keypoints {
+
+enum class HumanBone {
+  Hips, Spine, Chest, Neck, Head,
+  LeftShoulder, LeftUpperArm, LeftLowerArm, LeftHand,
+  RightShoulder, RightUpperArm, RightLowerArm, RightHand,
+  LeftUpperLeg, LeftLowerLeg, LeftFoot, LeftToes,
+  RightUpperLeg, RightLowerLeg, RightFoot, RightToes,
+  Count
+};
+inline constexpr int kHumanBoneCount = static_cast<int>(HumanBone::Count);
+
+// VRM-style canonical name ("hips", "leftUpperArm", …).
+std::string_view human_bone_name(HumanBone bone);
+
+// Result of matching: the rig joint index for each canonical bone, or -1.
+struct HumanoidMatch {
+  std::array<int, kHumanBoneCount> joint{};
+  int operator[](HumanBone b) const { return joint[static_cast<size_t>(b)]; }
+  // True when hips, both upper legs, both upper arms and a head or neck were found.
+  bool is_humanoid() const;
+  int found_count() const;
+};
+
+// Finds the canonical bones on `skel`. Never fails; unmatched bones are -1.
+HumanoidMatch match_humanoid(const skeleton::Skeleton& skel);
+
+// The built-in MediaPipe-33 → humanoid map, resolved to `skel`'s joint names through `match`.
+// References whose joints are missing are dropped (e.g. a rig without toes aims the foot at
+// its bone tail). Point names are MediaPipe-33's (keypoints/layouts.hpp).
+JointMap mediapipe_humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match);
+
+// The rig's rest body frame as columns (left, up, forward), orthonormal, world frame: left from
+// the right to the left upper leg (or upper arm), up from the hips to the neck/head, forward =
+// left × up. Empty when the match lacks those bones.
+std::optional<math::Mat3> humanoid_body_axes(const skeleton::Skeleton& skel, const HumanoidMatch& match);
+
+// The identity map: every joint whose name is also a point name follows that point.
+JointMap identity_map(const skeleton::Skeleton& skel, const std::vector<std::string>& point_names);
+
+}  // namespace keyrig::keypoints

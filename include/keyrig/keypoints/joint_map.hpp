@@ -1,0 +1,78 @@
+// keyrig/keypoints/joint_map.hpp — a declarative map from keypoints to rig joints.
+//
+// A JointMap says, per rig joint: which point its origin follows (`point`, used for the root's
+// translation and for automatic references), and which *references* orient it. A reference
+// pairs a direction on the rig at rest (RigVector) with a direction between keypoints now
+// (PointVector); the solver finds each joint's rotation that best aligns all its references
+// (weighted Wahba), or the swing for a single one.
+//  * Automatic references: a joint with a `point` gets one reference to each nearest
+//    descendant joint with a `point` (one per branch; the search stops at joints that have
+//    references of their own), so chains and branching bones (hips, chest) need no extra text.
+//  * Explicit references add what automatic ones cannot see: the hip line, the shoulder line, a
+//    bend plane, a head's facing direction.
+//  * Joints the map does not drive keep their rest-relative local rotation (they follow their
+//    parent).
+// Names refer to the rig's joints and to the keypoint clip's point names or to `named_points`.
+// Frames: RigVectors are measured on the rig's rest pose (world frame); PointVectors in the
+// keypoint clip's frame (keyrig's internal frame, metres).
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace keyrig::keypoints {
+
+// A point: one keypoint or named point, or the mean of several.
+struct PointExpr {
+  std::vector<std::string> mean_of;
+};
+
+// Directions of the rig's rest body frame, derived from its rest pose: left = left upper leg −
+// right upper leg (or the shoulders), up = hips → neck, forward = left × up.
+enum class BodyAxis { Left, Right, Up, Down, Forward, Backward };
+
+struct RigVector {
+  enum class Kind {
+    Joints,    // from joint origin (or bone tail) to joint origin (or bone tail)
+    BodyAxis,  // a rest body axis
+    Bend,      // rest bend axis of a hinge: cross(direction from → to, axis)
+  };
+  Kind kind = Kind::Joints;
+  std::string from, to;
+  bool from_tail = false, to_tail = false;
+  BodyAxis axis = BodyAxis::Left;
+};
+
+struct PointVector {
+  enum class Kind {
+    Points,  // to − from
+    Bend,    // cross(b − a, c − b): the normal of the plane a-b-c (weighted by its sine)
+  };
+  Kind kind = Kind::Points;
+  PointExpr from, to;  // Points
+  PointExpr a, b, c;   // Bend
+};
+
+struct Reference {
+  RigVector rig;
+  PointVector points;
+  double weight = 1.0;
+};
+
+struct JointMapping {
+  std::string joint;
+  std::optional<PointExpr> point;
+  double weight = 1.0;  // scales this joint's automatic references
+  std::vector<Reference> refs;
+};
+
+struct JointMap {
+  std::string root;  // joint receiving the root translation; empty: chosen automatically
+  std::map<std::string, PointExpr> named_points;
+  std::vector<JointMapping> joints;
+  std::string source;  // where the map came from ("built-in humanoid", a file name, "identity")
+};
+
+}  // namespace keyrig::keypoints

@@ -1,0 +1,142 @@
+// keyrig/solve/solve.hpp — poses a skeleton from keypoints, frame by frame.
+//
+// For each driven joint, parents first: its references (keypoints/joint_map.hpp) give rest
+// directions in the joint's frame (a_i) and target directions in the world (b_i). Both are
+// expressed in the parent's frame as currently posed; the joint's local rotation becomes
+// delta · rest_rotation, where delta is
+//   * the weighted Wahba/Kabsch rotation when two or more non-collinear references are valid,
+//   * the swing (minimal rotation) of the single reference when the joint has only one,
+//   * when a multi-reference joint degenerates (references collinear or some missing): the swing
+//     of its strongest valid reference applied to the previous frame's rotation, which keeps
+//     the previous frame's twist,
+//   * when no reference is valid (points below `min_confidence`): the previous frame's rotation
+//     (rest on the first frame).
+// Local translations and scales keep their rest values, except the root joint's translation,
+// which puts the root at `root_scale × point(root)` in the world (metres). Joints above the root
+// and joints the map does not drive keep their rest local transforms.
+// Frames: keypoints in keyrig's internal frame (metres, +Y up); poses are parent_from_joint.
+#pragma once
+
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/keypoints/joint_map.hpp"
+#include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/math/types.hpp"
+#include "keyrig/skeleton/pose.hpp"
+#include "keyrig/skeleton/skeleton.hpp"
+
+namespace keyrig::solve {
+
+struct SolveParams {
+  // Points with confidence below this do not drive bones; [0, 1]. Default 0.5.
+  double min_confidence = 0.5;
+  // Metres of rig per metre of subject for the root translation; 0 (default) estimates it as
+  // (rig bone lengths) / (median subject bone lengths) over the mapped chains.
+  double root_scale = 0.0;
+  // Minimum sine of a bend angle for a bend reference to count (weights scale with the sine).
+  double min_bend_sine = 0.08;
+
+  // Errors (InvalidArgument): min_confidence outside [0, 1], negative or non-finite root_scale,
+  // min_bend_sine outside [0, 1).
+  [[nodiscard]] Status validate() const;
+};
+
+// A JointMap compiled against one skeleton and one list of point names. Immutable; shared by
+// all frames. Built by compile_plan.
+struct SolvePlan {
+  struct PointSlot { int begin = 0, count = 0; };  // mean of point_indices[begin, begin+count)
+  struct Ref {
+    math::Vec3 rest_dir_local = math::Vec3::UnitY();  // unit, in the joint's own frame
+    bool bend = false;
+    PointSlot from, to, c;                            // Points: to − from; Bend: cross(to−from, c−to)
+    double weight = 1.0;
+    std::string label;                                // for `keyrig info`
+  };
+  struct Joint {
+    bool driven = false;
+    int ref_begin = 0, ref_count = 0;
+    bool multi = false;  // planned with ≥ 2 references
+  };
+  std::vector<int> point_indices;
+  std::vector<Ref> refs;
+  std::vector<Joint> joints;  // one per skeleton joint
+  int root_joint = -1;
+  PointSlot root_point;
+  bool has_root_point = false;
+  // Rig length and subject point pairs used to estimate root_scale.
+  struct LengthPair { double rig_length = 0; PointSlot from, to; };
+  std::vector<LengthPair> length_pairs;
+  std::vector<int> driven_joints;  // in skeleton order
+  std::vector<math::Quat> root_parent_rotation;  // rotation_of(world_from_root_parent), per joint
+};
+
+// Compiles `map`. `body_axes` is the rig's rest body frame (columns: left, up, forward; world
+// frame, orthonormal; see keypoints::humanoid_body_axes), needed only by maps with BodyAxis or
+// Bend references. Errors: NotFound when the map names a joint or point that does not exist (the
+// message lists it and `where` is map.source), Format when a reference is degenerate on the rig
+// (zero-length rest direction) or a body axis is used without a body frame, InvalidArgument when
+// nothing would be driven.
+Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::JointMap& map,
+                               const std::vector<std::string>& point_names,
+                               const math::Mat3* body_axes = nullptr);
+
+// State carried from frame to frame and scratch memory; sized once for one skeleton, so the
+// per-frame call does not allocate.
+struct SolveWorkspace {
+  explicit SolveWorkspace(const skeleton::Skeleton& skel);
+  void reset(const skeleton::Skeleton& skel);  // back to "first frame"
+  std::vector<math::Quat> previous_local;  // last solved local rotation per joint
+  math::Vec3 previous_root_translation = math::Vec3::Zero();
+  std::vector<math::Quat> world_rotation;  // scratch
+  std::vector<math::Mat4> world;           // scratch: world_from_joint
+  std::vector<math::Vec3> from, to;        // scratch for Wahba
+  std::vector<double> weights;
+};
+
+struct FrameReport {
+  int wahba = 0;     // joints solved with full orientation
+  int swing = 0;     // single-reference swings
+  int fallback = 0;  // multi-reference joints that fell back to swing on the previous twist
+  int held = 0;      // driven joints held for lack of confident references
+};
+
+// Solves one frame. `points`/`confidence` have one entry per point name the plan was compiled
+// with (asserted). `out_pose.local` must have joint_count entries (asserted); every entry is
+// written. Does not allocate.
+FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan,
+                        const SolveParams& params, double root_scale,
+                        std::span<const math::Vec3> points, std::span<const float> confidence,
+                        SolveWorkspace& ws, skeleton::Pose& out_pose);
+
+// root_scale as SolveParams documents (uses params.root_scale when > 0).
+double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip& clip,
+                           const SolveParams& params);
+
+// A whole clip, solved: per frame one local rotation per driven joint and the root's local
+// translation.
+struct SolvedClip {
+  std::vector<double> times_s;
+  std::vector<int> rotation_joints;        // = plan.driven_joints
+  std::vector<math::Quat> rotations;       // [frame * rotation_joints.size() + k]
+  int root_joint = -1;
+  std::vector<math::Vec3> root_translations;  // [frame], parent_from_joint translation
+  double root_scale = 1.0;
+  FrameReport totals;
+};
+
+// Solves every frame of `clip`. `progress(done, total)` is called now and then when set.
+// Errors: those of params.validate(), InvalidArgument when the clip's point count differs from
+// the plan's.
+Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& plan,
+                              const keypoints::KeypointClip& clip, const SolveParams& params,
+                              const std::function<void(int, int)>& progress = {});
+
+// The pose of frame `frame` of a solved clip (rest pose with the solved values applied).
+void pose_at(const skeleton::Skeleton& skel, const SolvedClip& solved, int frame,
+             skeleton::Pose& out_pose);
+
+}  // namespace keyrig::solve

@@ -1,0 +1,424 @@
+#include "keyrig/keypoints/humanoid.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+namespace keyrig::keypoints {
+
+namespace {
+
+constexpr std::array<std::string_view, kHumanBoneCount> kNames = {
+    "hips",          "spine",         "chest",         "neck",          "head",
+    "leftShoulder",  "leftUpperArm",  "leftLowerArm",  "leftHand",      "rightShoulder",
+    "rightUpperArm", "rightLowerArm", "rightHand",     "leftUpperLeg",  "leftLowerLeg",
+    "leftFoot",      "leftToes",      "rightUpperLeg", "rightLowerLeg", "rightFoot",
+    "rightToes"};
+
+enum class Side { None, Left, Right };
+
+// A joint name split into lower-case word tokens: separators (_ . - : space digits kept as
+// their own tokens) and camelCase boundaries ("LHipJoint" → l hip joint).
+std::vector<std::string> tokens_of(std::string_view name) {
+  std::vector<std::string> out;
+  std::string cur;
+  auto flush = [&] {
+    if (!cur.empty()) out.push_back(cur);
+    cur.clear();
+  };
+  for (size_t i = 0; i < name.size(); ++i) {
+    const auto ch = static_cast<unsigned char>(name[i]);
+    if (!std::isalnum(ch)) {
+      flush();
+      continue;
+    }
+    if (!cur.empty()) {
+      const auto prev = static_cast<unsigned char>(name[i - 1]);
+      const bool next_lower = i + 1 < name.size() && std::islower(static_cast<unsigned char>(name[i + 1]));
+      const bool boundary = (std::isupper(ch) && std::islower(prev)) ||
+                            (std::isupper(ch) && std::isupper(prev) && next_lower) ||
+                            (std::isdigit(ch) != 0) != (std::isdigit(prev) != 0);
+      if (boundary) flush();
+    }
+    cur.push_back(static_cast<char>(std::tolower(ch)));
+  }
+  flush();
+  return out;
+}
+
+struct NameInfo {
+  Side side = Side::None;
+  std::string joined;  // tokens without the side token and without vendor prefixes
+};
+
+NameInfo info_of(std::string_view name) {
+  NameInfo info;
+  for (const auto& t : tokens_of(name)) {
+    if (t == "l" || t == "left") {
+      if (info.side == Side::None) info.side = Side::Left;
+      continue;
+    }
+    if (t == "r" || t == "right") {
+      if (info.side == Side::None) info.side = Side::Right;
+      continue;
+    }
+    if (t == "mixamorig" || t == "bip" || t == "bip01" || t == "j" || t == "def" || t == "skeleton" ||
+        t == "b" || t == "c")
+      continue;
+    info.joined += t;
+  }
+  return info;
+}
+
+bool has(const std::string& s, std::string_view sub) { return s.find(sub) != std::string::npos; }
+
+bool is_helper(const std::string& j) {
+  return has(j, "ik") || has(j, "pole") || has(j, "target") || has(j, "socket") || has(j, "nub") ||
+         has(j, "end") || has(j, "twist") || has(j, "roll");
+}
+bool is_finger(const std::string& j) {
+  return has(j, "thumb") || has(j, "index") || has(j, "middle") || has(j, "ring") || has(j, "pinky") ||
+         has(j, "little") || has(j, "finger");
+}
+bool is_leg_word(const std::string& j) {
+  return has(j, "leg") || has(j, "thigh") || has(j, "knee") || has(j, "calf") || has(j, "shin") ||
+         has(j, "foot") || has(j, "ankle") || has(j, "toe") || has(j, "ball") || has(j, "hip");
+}
+bool is_arm_word(const std::string& j) {
+  return has(j, "arm") || has(j, "shoulder") || has(j, "clavicle") || has(j, "collar") ||
+         has(j, "elbow") || has(j, "hand") || has(j, "wrist") || has(j, "palm");
+}
+
+// The longest parent→child chain inside `set` (joints in skeleton order, parents first).
+std::vector<int> longest_chain(const skeleton::Skeleton& skel, const std::vector<bool>& in_set) {
+  const int n = skel.joint_count();
+  std::vector<int> len(static_cast<size_t>(n), 0), next(static_cast<size_t>(n), -1);
+  for (int j = n - 1; j >= 0; --j) {
+    if (!in_set[static_cast<size_t>(j)]) continue;
+    len[static_cast<size_t>(j)] = 1;
+    for (int c : skel.children(j)) {
+      if (!in_set[static_cast<size_t>(c)]) continue;
+      if (len[static_cast<size_t>(c)] + 1 > len[static_cast<size_t>(j)]) {
+        len[static_cast<size_t>(j)] = len[static_cast<size_t>(c)] + 1;
+        next[static_cast<size_t>(j)] = c;
+      }
+    }
+  }
+  int best = -1;
+  for (int j = 0; j < n; ++j)
+    if (in_set[static_cast<size_t>(j)] && (skel.parent(j) < 0 || !in_set[static_cast<size_t>(skel.parent(j))]))
+      if (best < 0 || len[static_cast<size_t>(j)] > len[static_cast<size_t>(best)]) best = j;
+  std::vector<int> chain;
+  for (int j = best; j >= 0; j = next[static_cast<size_t>(j)]) chain.push_back(j);
+  return chain;
+}
+
+bool is_ancestor(const skeleton::Skeleton& skel, int a, int j) {
+  for (int p = j; p >= 0; p = skel.parent(p))
+    if (p == a) return true;
+  return false;
+}
+
+int common_ancestor(const skeleton::Skeleton& skel, int a, int b) {
+  if (a < 0 || b < 0) return -1;
+  for (int p = a; p >= 0; p = skel.parent(p))
+    if (is_ancestor(skel, p, b)) return p;
+  return -1;
+}
+
+void set(HumanoidMatch& m, HumanBone b, int j) { m.joint[static_cast<size_t>(b)] = j; }
+
+}  // namespace
+
+std::string_view human_bone_name(HumanBone bone) { return kNames[static_cast<size_t>(bone)]; }
+
+bool HumanoidMatch::is_humanoid() const {
+  auto f = [&](HumanBone b) { return (*this)[b] >= 0; };
+  return f(HumanBone::Hips) && f(HumanBone::LeftUpperLeg) && f(HumanBone::RightUpperLeg) &&
+         f(HumanBone::LeftUpperArm) && f(HumanBone::RightUpperArm) && (f(HumanBone::Head) || f(HumanBone::Neck));
+}
+
+int HumanoidMatch::found_count() const {
+  return static_cast<int>(std::count_if(joint.begin(), joint.end(), [](int j) { return j >= 0; }));
+}
+
+HumanoidMatch match_humanoid(const skeleton::Skeleton& skel) {
+  HumanoidMatch m;
+  m.joint.fill(-1);
+  const int n = skel.joint_count();
+  std::vector<NameInfo> info;
+  for (int j = 0; j < n; ++j) info.push_back(info_of(skel.name(j)));
+
+  // Legs and arms per side.
+  std::array<std::vector<int>, 2> legs, arms;
+  for (int s = 0; s < 2; ++s) {
+    const Side side = s == 0 ? Side::Left : Side::Right;
+    std::vector<bool> leg(static_cast<size_t>(n), false), arm(static_cast<size_t>(n), false);
+    for (int j = 0; j < n; ++j) {
+      const NameInfo& ni = info[static_cast<size_t>(j)];
+      if (ni.side != side || is_helper(ni.joined) || is_finger(ni.joined)) continue;
+      if (is_arm_word(ni.joined)) arm[static_cast<size_t>(j)] = true;
+      else if (is_leg_word(ni.joined)) leg[static_cast<size_t>(j)] = true;
+    }
+    // A hand made of several sibling "palm" bones is really the fingers' roots.
+    for (int j = 0; j < n; ++j) {
+      if (!arm[static_cast<size_t>(j)] || !has(info[static_cast<size_t>(j)].joined, "palm")) continue;
+      const int p = skel.parent(j);
+      if (p < 0) continue;
+      int palms = 0;
+      for (int c : skel.children(p)) palms += has(info[static_cast<size_t>(c)].joined, "palm") ? 1 : 0;
+      if (palms > 1) arm[static_cast<size_t>(j)] = false;
+    }
+    legs[static_cast<size_t>(s)] = longest_chain(skel, leg);
+    arms[static_cast<size_t>(s)] = longest_chain(skel, arm);
+    auto& lc = legs[static_cast<size_t>(s)];
+    // CMU's LHipJoint: a short pelvis-to-hip bone before the thigh.
+    if (lc.size() >= 3 && has(info[static_cast<size_t>(lc[0])].joined, "hipjoint")) lc.erase(lc.begin());
+  }
+  const int lul = legs[0].empty() ? -1 : legs[0][0];
+  const int rul = legs[1].empty() ? -1 : legs[1][0];
+  const int hips = common_ancestor(skel, lul, rul);
+  set(m, HumanBone::Hips, hips);
+  for (int s = 0; s < 2; ++s) {
+    const bool left = s == 0;
+    const auto& lc = legs[static_cast<size_t>(s)];
+    const HumanBone leg_bones[4] = {left ? HumanBone::LeftUpperLeg : HumanBone::RightUpperLeg,
+                                    left ? HumanBone::LeftLowerLeg : HumanBone::RightLowerLeg,
+                                    left ? HumanBone::LeftFoot : HumanBone::RightFoot,
+                                    left ? HumanBone::LeftToes : HumanBone::RightToes};
+    for (size_t k = 0; k < std::min<size_t>(4, lc.size()); ++k) set(m, leg_bones[k], lc[k]);
+    auto ac = arms[static_cast<size_t>(s)];
+    // Arms must hang off the body (not IK helpers or sockets elsewhere in the joint list).
+    if (!ac.empty() && hips >= 0 && !is_ancestor(skel, hips, ac[0])) ac.clear();
+    if (!ac.empty()) {
+      const std::string& first = info[static_cast<size_t>(ac[0])].joined;
+      const bool has_shoulder = ac.size() >= 3 && (has(first, "shoulder") || has(first, "clavicle") || has(first, "collar")) &&
+                                !has(first, "upperarm");
+      size_t k = 0;
+      if (has_shoulder) set(m, left ? HumanBone::LeftShoulder : HumanBone::RightShoulder, ac[k++]);
+      const HumanBone arm_bones[3] = {left ? HumanBone::LeftUpperArm : HumanBone::RightUpperArm,
+                                      left ? HumanBone::LeftLowerArm : HumanBone::RightLowerArm,
+                                      left ? HumanBone::LeftHand : HumanBone::RightHand};
+      for (size_t a = 0; a < 3 && k < ac.size(); ++a, ++k) set(m, arm_bones[a], ac[k]);
+    }
+  }
+  // Chest: common ancestor of both arms' first bones; spine: the chain from hips to chest.
+  const int la = m[HumanBone::LeftShoulder] >= 0 ? m[HumanBone::LeftShoulder] : m[HumanBone::LeftUpperArm];
+  const int ra = m[HumanBone::RightShoulder] >= 0 ? m[HumanBone::RightShoulder] : m[HumanBone::RightUpperArm];
+  int chest = common_ancestor(skel, la, ra);
+  if (chest >= 0 && hips >= 0 && chest != hips && is_ancestor(skel, hips, chest)) {
+    set(m, HumanBone::Chest, chest);
+    int first_spine = chest;
+    while (skel.parent(first_spine) >= 0 && skel.parent(first_spine) != hips) first_spine = skel.parent(first_spine);
+    if (first_spine != chest) set(m, HumanBone::Spine, first_spine);
+  } else {
+    chest = hips;
+  }
+  // Neck and head: the side-less chain above the chest.
+  if (chest >= 0) {
+    std::vector<bool> up(static_cast<size_t>(n), false);
+    for (int j = 0; j < n; ++j) {
+      const NameInfo& ni = info[static_cast<size_t>(j)];
+      if (j == chest || ni.side != Side::None || !is_ancestor(skel, chest, j)) continue;
+      if (is_helper(ni.joined) && !has(ni.joined, "hat")) continue;
+      if (is_leg_word(ni.joined) || is_arm_word(ni.joined) || has(ni.joined, "eye") || has(ni.joined, "jaw")) continue;
+      up[static_cast<size_t>(j)] = true;
+    }
+    // Only chains that start at a child of the chest.
+    for (int j = 0; j < n; ++j)
+      if (up[static_cast<size_t>(j)] && skel.parent(j) != chest && !up[static_cast<size_t>(skel.parent(j))])
+        up[static_cast<size_t>(j)] = false;
+    const std::vector<int> chain = longest_chain(skel, up);
+    int head = -1, neck = -1;
+    for (int j : chain) {
+      const std::string& s = info[static_cast<size_t>(j)].joined;
+      if (has(s, "head") && !has(s, "top") && head < 0) head = j;
+      if (has(s, "neck") && neck < 0) neck = j;
+    }
+    if (head < 0 && !chain.empty()) head = chain.size() >= 2 ? chain[1] : chain[0];
+    if (neck < 0 && chain.size() >= 2 && chain[0] != head) neck = chain[0];
+    set(m, HumanBone::Head, head);
+    set(m, HumanBone::Neck, neck);
+  }
+  return m;
+}
+
+namespace {
+
+PointExpr pt(std::initializer_list<const char*> names) {
+  PointExpr e;
+  for (const char* s : names) e.mean_of.emplace_back(s);
+  return e;
+}
+
+}  // namespace
+
+JointMap mediapipe_humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match) {
+  JointMap map;
+  map.source = "built-in MediaPipe-33 humanoid map";
+  map.named_points["hip_center"] = pt({"left_hip", "right_hip"});
+  map.named_points["shoulder_center"] = pt({"left_shoulder", "right_shoulder"});
+  map.named_points["head_center"] = pt({"left_ear", "right_ear"});
+  map.named_points["left_hand_tip"] = pt({"left_index", "left_pinky"});
+  map.named_points["right_hand_tip"] = pt({"right_index", "right_pinky"});
+  auto name = [&](HumanBone b) -> std::string {
+    const int j = match[b];
+    return j >= 0 ? skel.name(j) : std::string();
+  };
+  auto add = [&](HumanBone b, std::optional<PointExpr> p, std::vector<Reference> refs = {}) {
+    if (name(b).empty()) return;
+    JointMapping jm;
+    jm.joint = name(b);
+    jm.point = std::move(p);
+    jm.refs = std::move(refs);
+    map.joints.push_back(std::move(jm));
+  };
+  auto joints_ref = [&](HumanBone from, bool from_tail, HumanBone to, bool to_tail, PointExpr pf, PointExpr pto,
+                        double w) -> std::optional<Reference> {
+    if (name(from).empty() || name(to).empty()) return std::nullopt;
+    Reference r;
+    r.rig.kind = RigVector::Kind::Joints;
+    r.rig.from = name(from);
+    r.rig.to = name(to);
+    r.rig.from_tail = from_tail;
+    r.rig.to_tail = to_tail;
+    r.points.from = std::move(pf);
+    r.points.to = std::move(pto);
+    r.weight = w;
+    return r;
+  };
+  auto bend_ref = [&](HumanBone a, HumanBone b, BodyAxis toward, PointExpr pa, PointExpr pb, PointExpr pc,
+                      double w) -> std::optional<Reference> {
+    if (name(a).empty() || name(b).empty()) return std::nullopt;
+    Reference r;
+    r.rig.kind = RigVector::Kind::Bend;
+    r.rig.from = name(a);
+    r.rig.to = name(b);
+    r.rig.axis = toward;
+    r.points.kind = PointVector::Kind::Bend;
+    r.points.a = std::move(pa);
+    r.points.b = std::move(pb);
+    r.points.c = std::move(pc);
+    r.weight = w;
+    return r;
+  };
+  auto refs = [](std::initializer_list<std::optional<Reference>> list) {
+    std::vector<Reference> out;
+    for (const auto& r : list)
+      if (r) out.push_back(*r);
+    return out;
+  };
+  const HumanBone top = match[HumanBone::Neck] >= 0 ? HumanBone::Neck : HumanBone::Head;
+  const PointExpr top_point = top == HumanBone::Neck ? pt({"shoulder_center"}) : pt({"head_center"});
+
+  // Pelvis: the hip line (automatic, through the upper legs) plus the spine direction.
+  add(HumanBone::Hips, pt({"hip_center"}),
+      refs({joints_ref(HumanBone::Hips, false, top, false, pt({"hip_center"}), top_point, 1.0)}));
+  // Chest: the shoulder line and the spine direction (twist of the upper body).
+  if (match[HumanBone::Chest] >= 0) {
+    const HumanBone ls = match[HumanBone::LeftShoulder] >= 0 ? HumanBone::LeftShoulder : HumanBone::LeftUpperArm;
+    const HumanBone rs = match[HumanBone::RightShoulder] >= 0 ? HumanBone::RightShoulder : HumanBone::RightUpperArm;
+    add(HumanBone::Chest, std::nullopt,
+        refs({joints_ref(HumanBone::Hips, false, top, false, pt({"hip_center"}), top_point, 1.0),
+              joints_ref(rs == HumanBone::RightShoulder ? HumanBone::RightUpperArm : rs, false,
+                         ls == HumanBone::LeftShoulder ? HumanBone::LeftUpperArm : ls, false,
+                         pt({"right_shoulder"}), pt({"left_shoulder"}), 1.0)}));
+  }
+  add(HumanBone::Neck, pt({"shoulder_center"}));
+  // Head: its own bone direction (neck → ears' midpoint → nose gives facing) and the ear line.
+  {
+    Reference facing;
+    facing.rig.kind = RigVector::Kind::BodyAxis;
+    facing.rig.axis = BodyAxis::Forward;
+    facing.points.from = pt({"head_center"});
+    facing.points.to = pt({"nose"});
+    Reference ears;
+    ears.rig.kind = RigVector::Kind::BodyAxis;
+    ears.rig.axis = BodyAxis::Left;
+    ears.points.from = pt({"right_ear"});
+    ears.points.to = pt({"left_ear"});
+    add(HumanBone::Head, pt({"head_center"}), {facing, ears});
+  }
+  for (int s = 0; s < 2; ++s) {
+    const bool L = s == 0;
+    auto P = [&](const char* base) { return pt({(std::string(L ? "left_" : "right_") + base).c_str()}); };
+    const HumanBone upper_arm = L ? HumanBone::LeftUpperArm : HumanBone::RightUpperArm;
+    const HumanBone lower_arm = L ? HumanBone::LeftLowerArm : HumanBone::RightLowerArm;
+    const HumanBone hand = L ? HumanBone::LeftHand : HumanBone::RightHand;
+    const HumanBone upper_leg = L ? HumanBone::LeftUpperLeg : HumanBone::RightUpperLeg;
+    const HumanBone lower_leg = L ? HumanBone::LeftLowerLeg : HumanBone::RightLowerLeg;
+    const HumanBone foot = L ? HumanBone::LeftFoot : HumanBone::RightFoot;
+    const HumanBone toes = L ? HumanBone::LeftToes : HumanBone::RightToes;
+    // Arms: shoulder → elbow → wrist chains; the upper arm's twist from the elbow's bend plane.
+    if (match[lower_arm] < 0) {
+      // A one-bone arm: from the shoulder to the wrist.
+      add(upper_arm, P("shoulder"), refs({joints_ref(upper_arm, false, upper_arm, true, P("shoulder"), P("wrist"), 1.0)}));
+    } else {
+      add(upper_arm, P("shoulder"),
+          refs({bend_ref(upper_arm, lower_arm, BodyAxis::Forward, P("shoulder"), P("elbow"), P("wrist"), 0.5)}));
+      add(lower_arm, P("elbow"));
+    }
+    if (match[hand] >= 0) {
+      add(hand, P("wrist"),
+          refs({joints_ref(hand, false, hand, true, P("wrist"), pt({L ? "left_hand_tip" : "right_hand_tip"}), 1.0)}));
+    } else if (match[lower_arm] >= 0 && map.joints.back().joint == name(lower_arm)) {
+      // No hand bone: the wrist is the lower arm's end.
+      map.joints.back().refs = refs({joints_ref(lower_arm, false, lower_arm, true, P("elbow"), P("wrist"), 1.0)});
+    }
+    // Legs: hip → knee → ankle → toe; the thigh's twist from the knee's bend plane.
+    if (match[lower_leg] < 0) {
+      add(upper_leg, P("hip"), refs({joints_ref(upper_leg, false, upper_leg, true, P("hip"), P("ankle"), 1.0)}));
+      continue;
+    }
+    add(upper_leg, P("hip"),
+        refs({bend_ref(upper_leg, lower_leg, BodyAxis::Backward, P("hip"), P("knee"), P("ankle"), 0.5)}));
+    add(lower_leg, P("knee"));
+    if (match[foot] >= 0) {
+      if (match[toes] >= 0) {
+        add(foot, P("ankle"));
+        add(toes, P("foot_index"));
+      } else {
+        add(foot, P("ankle"), refs({joints_ref(foot, false, foot, true, P("ankle"), P("foot_index"), 1.0)}));
+      }
+    } else if (map.joints.back().joint == name(lower_leg)) {
+      map.joints.back().refs = refs({joints_ref(lower_leg, false, lower_leg, true, P("knee"), P("ankle"), 1.0)});
+    }
+  }
+  map.root = name(HumanBone::Hips);
+  return map;
+}
+
+std::optional<math::Mat3> humanoid_body_axes(const skeleton::Skeleton& skel, const HumanoidMatch& match) {
+  auto pos = [&](HumanBone b) { return math::translation_of(skel.rest_world()[static_cast<size_t>(match[b])]); };
+  math::Vec3 left;
+  if (match[HumanBone::LeftUpperLeg] >= 0 && match[HumanBone::RightUpperLeg] >= 0)
+    left = pos(HumanBone::LeftUpperLeg) - pos(HumanBone::RightUpperLeg);
+  else if (match[HumanBone::LeftUpperArm] >= 0 && match[HumanBone::RightUpperArm] >= 0)
+    left = pos(HumanBone::LeftUpperArm) - pos(HumanBone::RightUpperArm);
+  else
+    return std::nullopt;
+  const HumanBone top = match[HumanBone::Neck] >= 0 ? HumanBone::Neck : HumanBone::Head;
+  if (match[HumanBone::Hips] < 0 || match[top] < 0) return std::nullopt;
+  math::Vec3 up = pos(top) - pos(HumanBone::Hips);
+  if (left.norm() < 1e-9 || up.norm() < 1e-9) return std::nullopt;
+  left.normalize();
+  up = (up - up.dot(left) * left);
+  if (up.norm() < 1e-9) return std::nullopt;
+  up.normalize();
+  const math::Vec3 forward = left.cross(up);
+  return math::mat3_from_columns(left, up, forward);
+}
+
+JointMap identity_map(const skeleton::Skeleton& skel, const std::vector<std::string>& point_names) {
+  JointMap map;
+  map.source = "identity map (keypoint names = joint names)";
+  for (int j = 0; j < skel.joint_count(); ++j) {
+    if (std::find(point_names.begin(), point_names.end(), skel.name(j)) == point_names.end()) continue;
+    JointMapping jm;
+    jm.joint = skel.name(j);
+    jm.point = PointExpr{{skel.name(j)}};
+    map.joints.push_back(std::move(jm));
+  }
+  return map;
+}
+
+}  // namespace keyrig::keypoints

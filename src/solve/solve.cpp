@@ -1,0 +1,488 @@
+#include "keyrig/solve/solve.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <set>
+#include <unordered_map>
+
+#include "keyrig/math/rotation.hpp"
+
+namespace keyrig::solve {
+
+using math::Mat3;
+using math::Mat4;
+using math::Quat;
+using math::Vec3;
+
+Status SolveParams::validate() const {
+  if (!(min_confidence >= 0.0 && min_confidence <= 1.0))
+    return make_error(ErrorCode::InvalidArgument,
+                      "confidence threshold must be in [0, 1], got " + std::to_string(min_confidence));
+  if (!(root_scale >= 0.0) || !std::isfinite(root_scale))
+    return make_error(ErrorCode::InvalidArgument,
+                      "root scale must be a finite number >= 0 (0 = automatic), got " +
+                          std::to_string(root_scale));
+  if (!(min_bend_sine >= 0.0 && min_bend_sine < 1.0))
+    return make_error(ErrorCode::InvalidArgument,
+                      "min_bend_sine must be in [0, 1), got " + std::to_string(min_bend_sine));
+  return Ok{};
+}
+
+namespace {
+
+struct Compiler {
+  const skeleton::Skeleton& skel;
+  const keypoints::JointMap& map;
+  const std::vector<std::string>& point_names;
+  const math::Mat3* body;
+  SolvePlan plan;
+  std::unordered_map<std::string, int> point_index;
+
+  Result<SolvePlan::PointSlot> slot(const keypoints::PointExpr& e, const std::string& what) {
+    SolvePlan::PointSlot s;
+    s.begin = static_cast<int>(plan.point_indices.size());
+    std::vector<std::string> stack(e.mean_of.rbegin(), e.mean_of.rend());
+    int guard = 0;
+    while (!stack.empty()) {
+      if (++guard > 1000)
+        return make_error(ErrorCode::Format, "named points refer to each other in a cycle (" + what + ")",
+                          map.source);
+      const std::string name = stack.back();
+      stack.pop_back();
+      if (auto it = point_index.find(name); it != point_index.end()) {
+        plan.point_indices.push_back(it->second);
+        continue;
+      }
+      if (auto np = map.named_points.find(name); np != map.named_points.end()) {
+        for (auto r = np->second.mean_of.rbegin(); r != np->second.mean_of.rend(); ++r) stack.push_back(*r);
+        continue;
+      }
+      return make_error(ErrorCode::NotFound,
+                        "map uses point '" + name + "' (" + what +
+                            ") but the keypoints have no such point and the map defines no such named point",
+                        map.source);
+    }
+    s.count = static_cast<int>(plan.point_indices.size()) - s.begin;
+    if (s.count == 0)
+      return make_error(ErrorCode::Format, "empty point expression (" + what + ")", map.source);
+    return s;
+  }
+
+  Result<int> joint(const std::string& name, const std::string& what) {
+    const int j = skel.find(name);
+    if (j < 0)
+      return make_error(ErrorCode::NotFound,
+                        "map names joint '" + name + "' (" + what + ") but the rig has no such joint",
+                        map.source);
+    return j;
+  }
+
+  Vec3 rest_end(int j, bool tail) const {
+    const Mat4& w = skel.rest_world()[static_cast<size_t>(j)];
+    return tail ? math::transform_point(w, skel.tail_local(j)) : math::translation_of(w);
+  }
+
+  Vec3 axis(keypoints::BodyAxis a) const {
+    const Mat3& m = *body;
+    switch (a) {
+      case keypoints::BodyAxis::Left: return m.col(0);
+      case keypoints::BodyAxis::Right: return -m.col(0);
+      case keypoints::BodyAxis::Up: return m.col(1);
+      case keypoints::BodyAxis::Down: return -m.col(1);
+      case keypoints::BodyAxis::Forward: return m.col(2);
+      case keypoints::BodyAxis::Backward: return -m.col(2);
+    }
+    return m.col(0);
+  }
+
+  // Rest direction of a RigVector in world coordinates.
+  Result<Vec3> rig_world(const keypoints::RigVector& rv, const std::string& what) {
+    using K = keypoints::RigVector::Kind;
+    if (rv.kind == K::BodyAxis || rv.kind == K::Bend) {
+      if (!body)
+        return make_error(ErrorCode::Format,
+                          "reference " + what + " uses a body axis but the rig's body frame is unknown "
+                          "(not recognised as a humanoid)", map.source);
+    }
+    if (rv.kind == K::BodyAxis) return axis(rv.axis);
+    auto a = joint(rv.from, what);
+    if (!a) return a.error();
+    auto b = joint(rv.to, what);
+    if (!b) return b.error();
+    const Vec3 d = rest_end(*b, rv.kind == K::Joints && rv.to_tail) - rest_end(*a, rv.from_tail);
+    if (rv.kind == K::Joints) return d;
+    return Vec3(d.normalized().cross(axis(rv.axis)));
+  }
+};
+
+int depth_of(const skeleton::Skeleton& skel, int j) {
+  int d = 0;
+  while ((j = skel.parent(j)) >= 0) ++d;
+  return d;
+}
+
+}  // namespace
+
+Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::JointMap& map,
+                               const std::vector<std::string>& point_names, const math::Mat3* body_axes) {
+  Compiler c{skel, map, point_names, body_axes, {}, {}};
+  for (size_t i = 0; i < point_names.size(); ++i) c.point_index.emplace(point_names[i], static_cast<int>(i));
+  const int n = skel.joint_count();
+  SolvePlan& plan = c.plan;
+  plan.joints.resize(static_cast<size_t>(n));
+  plan.root_parent_rotation.resize(static_cast<size_t>(n), Quat::Identity());
+  for (int j = 0; j < n; ++j)
+    if (skel.parent(j) < 0)
+      plan.root_parent_rotation[static_cast<size_t>(j)] = math::rotation_of(skel.world_from_root_parent(j));
+
+  std::vector<std::optional<SolvePlan::PointSlot>> point_of(static_cast<size_t>(n));
+  std::vector<double> weight_of(static_cast<size_t>(n), 1.0);
+  std::vector<std::vector<SolvePlan::Ref>> explicit_refs(static_cast<size_t>(n));
+  std::set<int> seen;
+  for (const auto& jm : map.joints) {
+    auto j = c.joint(jm.joint, "joint entry");
+    if (!j) return j.error();
+    if (!seen.insert(*j).second)
+      return make_error(ErrorCode::Format, "joint '" + jm.joint + "' is mapped twice", map.source);
+    if (!(jm.weight >= 0.0) || !std::isfinite(jm.weight))
+      return make_error(ErrorCode::Format, "joint '" + jm.joint + "' has an invalid weight", map.source);
+    const auto uj = static_cast<size_t>(*j);
+    weight_of[uj] = jm.weight;
+    if (jm.point) {
+      auto s = c.slot(*jm.point, "point of joint " + jm.joint);
+      if (!s) return s.error();
+      point_of[uj] = *s;
+    }
+    for (size_t r = 0; r < jm.refs.size(); ++r) {
+      const auto& ref = jm.refs[r];
+      const std::string what = jm.joint + " reference " + std::to_string(r);
+      auto w = c.rig_world(ref.rig, what);
+      if (!w) return w.error();
+      if (w->norm() < 1e-9)
+        return make_error(ErrorCode::Format, "reference " + what + " has zero length on the rig's rest pose",
+                          map.source);
+      SolvePlan::Ref out;
+      out.weight = ref.weight;
+      out.label = what;
+      const Quat rest_world_rot = math::rotation_of(skel.rest_world()[uj]);
+      out.rest_dir_local = rest_world_rot.conjugate() * w->normalized();
+      if (ref.points.kind == keypoints::PointVector::Kind::Points) {
+        auto f = c.slot(ref.points.from, what);
+        if (!f) return f.error();
+        auto t = c.slot(ref.points.to, what);
+        if (!t) return t.error();
+        out.from = *f;
+        out.to = *t;
+      } else {
+        auto a = c.slot(ref.points.a, what);
+        if (!a) return a.error();
+        auto b = c.slot(ref.points.b, what);
+        if (!b) return b.error();
+        auto cc = c.slot(ref.points.c, what);
+        if (!cc) return cc.error();
+        out.bend = true;
+        out.from = *a;
+        out.to = *b;
+        out.c = *cc;
+      }
+      explicit_refs[uj].push_back(out);
+    }
+  }
+
+  // Automatic references: nearest descendants with a point, one search per child branch,
+  // stopping at joints that carry explicit references.
+  std::vector<std::vector<SolvePlan::Ref>> auto_refs(static_cast<size_t>(n));
+  std::vector<int> branches(static_cast<size_t>(n), 0);
+  for (int j = 0; j < n; ++j) {
+    const auto uj = static_cast<size_t>(j);
+    if (!point_of[uj]) continue;
+    const Quat rest_world_rot = math::rotation_of(skel.rest_world()[uj]);
+    for (int child : skel.children(j)) {
+      std::vector<int> stack{child};
+      bool branch_used = false;
+      while (!stack.empty()) {
+        const int k = stack.back();
+        stack.pop_back();
+        const auto uk = static_cast<size_t>(k);
+        if (point_of[uk]) {
+          const Vec3 d = c.rest_end(k, false) - c.rest_end(j, false);
+          if (d.norm() > 1e-9) {
+            SolvePlan::Ref r;
+            r.rest_dir_local = rest_world_rot.conjugate() * d.normalized();
+            r.from = *point_of[uj];
+            r.to = *point_of[uk];
+            r.weight = weight_of[uj];
+            r.label = skel.name(j) + " -> " + skel.name(k);
+            auto_refs[uj].push_back(r);
+            plan.length_pairs.push_back({d.norm(), *point_of[uj], *point_of[uk]});
+            branch_used = true;
+          }
+          continue;
+        }
+        if (!explicit_refs[uk].empty()) continue;
+        for (int g : skel.children(k)) stack.push_back(g);
+      }
+      if (branch_used) ++branches[uj];
+    }
+  }
+
+  // Root: the map's choice, else the shallowest joint with a point and two or more mapped
+  // branches (hips of a humanoid, the pelvis of a quadruped), else the shallowest with a point.
+  if (!map.root.empty()) {
+    auto r = c.joint(map.root, "root");
+    if (!r) return r.error();
+    plan.root_joint = *r;
+  } else {
+    int best = -1, best_depth = 1 << 30;
+    for (int pass = 0; pass < 2 && best < 0; ++pass)
+      for (int j = 0; j < n; ++j) {
+        if (!point_of[static_cast<size_t>(j)]) continue;
+        if (pass == 0 && branches[static_cast<size_t>(j)] < 2) continue;
+        const int d = depth_of(skel, j);
+        if (d < best_depth) best = j, best_depth = d;
+      }
+    plan.root_joint = best;
+  }
+  if (plan.root_joint >= 0 && point_of[static_cast<size_t>(plan.root_joint)]) {
+    plan.root_point = *point_of[static_cast<size_t>(plan.root_joint)];
+    plan.has_root_point = true;
+  }
+  std::vector<bool> above_root(static_cast<size_t>(n), false);
+  if (plan.root_joint >= 0)
+    for (int a = skel.parent(plan.root_joint); a >= 0; a = skel.parent(a)) above_root[static_cast<size_t>(a)] = true;
+
+  for (int j = 0; j < n; ++j) {
+    const auto uj = static_cast<size_t>(j);
+    if (above_root[uj]) continue;
+    auto& pj = plan.joints[uj];
+    pj.ref_begin = static_cast<int>(plan.refs.size());
+    for (auto& r : auto_refs[uj]) plan.refs.push_back(r);
+    for (auto& r : explicit_refs[uj]) plan.refs.push_back(r);
+    pj.ref_count = static_cast<int>(plan.refs.size()) - pj.ref_begin;
+    pj.driven = pj.ref_count > 0;
+    pj.multi = pj.ref_count > 1;
+    if (pj.driven) plan.driven_joints.push_back(j);
+  }
+  if (plan.driven_joints.empty())
+    return make_error(ErrorCode::InvalidArgument,
+                      "the map drives no joint of this rig (no joint has a reference with known points)",
+                      map.source);
+  return plan;
+}
+
+SolveWorkspace::SolveWorkspace(const skeleton::Skeleton& skel) { reset(skel); }
+
+void SolveWorkspace::reset(const skeleton::Skeleton& skel) {
+  const auto n = static_cast<size_t>(skel.joint_count());
+  previous_local.resize(n);
+  for (size_t j = 0; j < n; ++j) previous_local[j] = skel.rest_local(static_cast<int>(j)).rotation;
+  previous_root_translation = Vec3::Constant(std::nan(""));
+  world_rotation.assign(n, Quat::Identity());
+  world.assign(n, Mat4::Identity());
+  from.reserve(64);
+  to.reserve(64);
+  weights.reserve(64);
+}
+
+namespace {
+
+struct PointEval {
+  Vec3 p = Vec3::Zero();
+  float conf = 0.0f;
+};
+
+PointEval eval(const SolvePlan& plan, SolvePlan::PointSlot s, std::span<const Vec3> pts,
+               std::span<const float> conf) {
+  PointEval e;
+  e.conf = 1.0f;
+  for (int i = 0; i < s.count; ++i) {
+    const auto k = static_cast<size_t>(plan.point_indices[static_cast<size_t>(s.begin + i)]);
+    e.p += pts[k];
+    e.conf = std::min(e.conf, conf[k]);
+  }
+  e.p /= static_cast<double>(std::max(1, s.count));
+  return e;
+}
+
+}  // namespace
+
+FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, const SolveParams& params,
+                        double root_scale, std::span<const Vec3> points, std::span<const float> confidence,
+                        SolveWorkspace& ws, skeleton::Pose& out_pose) {
+  const int n = skel.joint_count();
+  assert(static_cast<int>(out_pose.local.size()) == n);
+  assert(points.size() == confidence.size());
+  FrameReport report;
+  const auto min_conf = static_cast<float>(params.min_confidence);
+  for (int j = 0; j < n; ++j) {
+    const auto uj = static_cast<size_t>(j);
+    const int p = skel.parent(j);
+    const Mat4& world_from_parent = p < 0 ? skel.world_from_root_parent(j) : ws.world[static_cast<size_t>(p)];
+    const Quat world_rot_parent = p < 0 ? plan.root_parent_rotation[uj] : ws.world_rotation[static_cast<size_t>(p)];
+    math::Transform local = skel.rest_local(j);
+
+    if (j == plan.root_joint && plan.has_root_point) {
+      const PointEval e = eval(plan, plan.root_point, points, confidence);
+      if (e.conf >= min_conf && e.p.allFinite()) {
+        const Vec3 target_world = root_scale * e.p;
+        local.translation = math::transform_point(Mat4(world_from_parent.inverse()), target_world);
+        ws.previous_root_translation = local.translation;
+      } else if (ws.previous_root_translation.allFinite()) {
+        local.translation = ws.previous_root_translation;
+      }
+    }
+
+    const SolvePlan::Joint& pj = plan.joints[uj];
+    if (pj.driven) {
+      ws.from.clear();
+      ws.to.clear();
+      ws.weights.clear();
+      const Quat parent_from_world = world_rot_parent.conjugate();
+      const Quat& rest_rot = skel.rest_local(j).rotation;
+      int strongest = -1;
+      for (int r = 0; r < pj.ref_count; ++r) {
+        const SolvePlan::Ref& ref = plan.refs[static_cast<size_t>(pj.ref_begin + r)];
+        const PointEval a = eval(plan, ref.from, points, confidence);
+        const PointEval b = eval(plan, ref.to, points, confidence);
+        if (a.conf < min_conf || b.conf < min_conf) continue;
+        Vec3 target = b.p - a.p;
+        double w = ref.weight;
+        if (ref.bend) {
+          const PointEval cc = eval(plan, ref.c, points, confidence);
+          if (cc.conf < min_conf) continue;
+          const Vec3 u = b.p - a.p, v = cc.p - b.p;
+          const double nu = u.norm(), nv = v.norm();
+          if (nu < 1e-9 || nv < 1e-9) continue;
+          target = u.cross(v) / (nu * nv);
+          const double sine = target.norm();
+          if (sine < params.min_bend_sine) continue;
+          w *= sine;
+        }
+        if (!(target.norm() > 1e-9) || !target.allFinite() || !(w > 0.0)) continue;
+        if (strongest < 0 || w > ws.weights[static_cast<size_t>(strongest)]) strongest = static_cast<int>(ws.weights.size());
+        ws.from.push_back(ref.rest_dir_local);  // in the joint's frame; rotated below
+        ws.to.push_back(parent_from_world * target);
+        ws.weights.push_back(w);
+      }
+      const size_t valid = ws.weights.size();
+      if (valid == 0) {
+        local.rotation = ws.previous_local[uj];
+        ++report.held;
+      } else {
+        // Rest directions in the parent's frame with the joint at its rest rotation.
+        for (auto& f : ws.from) f = rest_rot * f;
+        bool done = false;
+        if (valid >= 2) {
+          const math::WahbaSolution sol = math::solve_wahba(ws.from, ws.to, ws.weights);
+          if (sol.well_posed) {
+            local.rotation = (sol.rotation * rest_rot).normalized();
+            ++report.wahba;
+            done = true;
+          }
+        }
+        if (!done) {
+          const auto s = static_cast<size_t>(strongest);
+          if (pj.multi) {
+            // Keep the previous frame's twist: swing from the previous orientation.
+            const Quat& prev = ws.previous_local[uj];
+            const Vec3 dir_prev = prev * (rest_rot.conjugate() * ws.from[s]);
+            local.rotation = (math::swing_rotation(dir_prev, ws.to[s]) * prev).normalized();
+            ++report.fallback;
+          } else {
+            local.rotation = (math::swing_rotation(ws.from[s], ws.to[s]) * rest_rot).normalized();
+            ++report.swing;
+          }
+        }
+      }
+      ws.previous_local[uj] = local.rotation;
+    }
+
+    out_pose.local[uj] = local;
+    ws.world[uj] = world_from_parent * local.to_matrix();
+    ws.world_rotation[uj] = (world_rot_parent * local.rotation).normalized();
+  }
+  return report;
+}
+
+double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip& clip, const SolveParams& params) {
+  if (params.root_scale > 0.0) return params.root_scale;
+  double rig = 0.0, subject = 0.0;
+  std::vector<double> lengths;
+  const auto min_conf = static_cast<float>(params.min_confidence);
+  for (const auto& lp : plan.length_pairs) {
+    lengths.clear();
+    for (int f = 0; f < clip.frame_count(); ++f) {
+      const auto base = static_cast<size_t>(f) * static_cast<size_t>(clip.point_count());
+      const std::span<const Vec3> pts(clip.positions.data() + base, static_cast<size_t>(clip.point_count()));
+      const std::span<const float> conf(clip.confidence.data() + base, static_cast<size_t>(clip.point_count()));
+      const PointEval a = eval(plan, lp.from, pts, conf);
+      const PointEval b = eval(plan, lp.to, pts, conf);
+      if (a.conf >= min_conf && b.conf >= min_conf) lengths.push_back((b.p - a.p).norm());
+    }
+    if (lengths.empty()) continue;
+    std::nth_element(lengths.begin(), lengths.begin() + static_cast<long>(lengths.size() / 2), lengths.end());
+    const double median = lengths[lengths.size() / 2];
+    if (!(median > 1e-9)) continue;
+    rig += lp.rig_length;
+    subject += median;
+  }
+  if (!(subject > 0.0) || !(rig > 0.0)) return 1.0;
+  return rig / subject;
+}
+
+Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& plan,
+                              const keypoints::KeypointClip& clip, const SolveParams& params,
+                              const std::function<void(int, int)>& progress) {
+  KEYRIG_TRY_STATUS(params.validate());
+  const int np = clip.point_count();
+  if (plan.point_indices.empty() && np == 0)
+    return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", clip.source);
+  for (int idx : plan.point_indices)
+    if (idx >= np)
+      return make_error(ErrorCode::InvalidArgument, "the plan was compiled for other keypoint names", clip.source);
+  SolvedClip out;
+  out.times_s = clip.times_s;
+  out.rotation_joints = plan.driven_joints;
+  out.root_joint = plan.has_root_point ? plan.root_joint : -1;
+  out.root_scale = estimate_root_scale(plan, clip, params);
+  const auto nf = static_cast<size_t>(clip.frame_count());
+  const size_t nd = plan.driven_joints.size();
+  out.rotations.resize(nf * nd);
+  if (out.root_joint >= 0) out.root_translations.resize(nf);
+  SolveWorkspace ws(skel);
+  skeleton::Pose pose = skeleton::rest_pose(skel);
+  const int step = std::max(1, clip.frame_count() / 100);
+  for (size_t f = 0; f < nf; ++f) {
+    const size_t base = f * static_cast<size_t>(np);
+    const FrameReport r = solve_frame(
+        skel, plan, params, out.root_scale,
+        std::span<const Vec3>(clip.positions.data() + base, static_cast<size_t>(np)),
+        std::span<const float>(clip.confidence.data() + base, static_cast<size_t>(np)), ws, pose);
+    out.totals.wahba += r.wahba;
+    out.totals.swing += r.swing;
+    out.totals.fallback += r.fallback;
+    out.totals.held += r.held;
+    for (size_t k = 0; k < nd; ++k) {
+      Quat q = pose.local[static_cast<size_t>(plan.driven_joints[k])].rotation;
+      // Sign continuity with the previous frame so that linear interpolation takes the short arc.
+      if (f > 0 && q.dot(out.rotations[(f - 1) * nd + k]) < 0.0) q.coeffs() *= -1.0;
+      out.rotations[f * nd + k] = q;
+    }
+    if (out.root_joint >= 0) out.root_translations[f] = pose.local[static_cast<size_t>(out.root_joint)].translation;
+    if (progress && (f % static_cast<size_t>(step) == 0 || f + 1 == nf)) progress(static_cast<int>(f + 1), static_cast<int>(nf));
+  }
+  return out;
+}
+
+void pose_at(const skeleton::Skeleton& skel, const SolvedClip& solved, int frame, skeleton::Pose& out_pose) {
+  out_pose = skeleton::rest_pose(skel);
+  const size_t nd = solved.rotation_joints.size();
+  const auto f = static_cast<size_t>(frame);
+  for (size_t k = 0; k < nd; ++k)
+    out_pose.local[static_cast<size_t>(solved.rotation_joints[k])].rotation = solved.rotations[f * nd + k];
+  if (solved.root_joint >= 0)
+    out_pose.local[static_cast<size_t>(solved.root_joint)].translation = solved.root_translations[f];
+}
+
+}  // namespace keyrig::solve
