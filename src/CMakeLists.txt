@@ -1,10 +1,12 @@
 # keyrig_core: math, skeleton, keypoints, solve, skin — no file formats, no third-party parsers.
 # keyrig_io: readers and writers; the only place that includes third-party parsers.
+# keyrig_pipeline: end-to-end jobs behind the CLI sub-commands.
 # keyrig_demo: the built-in character and clip used by `keyrig demo` and by tests.
 # Sources are globbed per module folder so that the folder layout is the build description.
 file(GLOB_RECURSE KEYRIG_CORE_SOURCES CONFIGURE_DEPENDS
   core/*.cpp math/*.cpp skeleton/*.cpp keypoints/*.cpp solve/*.cpp skin/*.cpp filter/*.cpp)
 file(GLOB_RECURSE KEYRIG_IO_SOURCES CONFIGURE_DEPENDS io/*.cpp)
+file(GLOB_RECURSE KEYRIG_PIPELINE_SOURCES CONFIGURE_DEPENDS pipeline/*.cpp)
 file(GLOB_RECURSE KEYRIG_DEMO_SOURCES CONFIGURE_DEPENDS demo/*.cpp)
 
 add_library(keyrig_core ${KEYRIG_CORE_SOURCES})
@@ -20,6 +22,11 @@ add_library(keyrig::io ALIAS keyrig_io)
 target_include_directories(keyrig_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(keyrig_io PUBLIC keyrig_core
   PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json keyrig_warnings)
+
+# keyrig_pipeline: end-to-end jobs (map choice, solve, export) used by the CLI.
+add_library(keyrig_pipeline ${KEYRIG_PIPELINE_SOURCES})
+add_library(keyrig::pipeline ALIAS keyrig_pipeline)
+target_link_libraries(keyrig_pipeline PUBLIC keyrig_core keyrig_io PRIVATE keyrig_warnings)
 
 if(KEYRIG_DEMO_SOURCES)
   add_library(keyrig_demo ${KEYRIG_DEMO_SOURCES})

@@ -9,7 +9,7 @@ set(KEYRIG_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-par
 file(GLOB_RECURSE KEYRIG_TEST_SOURCES CONFIGURE_DEPENDS *_test.cpp support/*.cpp)
 add_executable(keyrig_tests ${KEYRIG_TEST_SOURCES})
 target_include_directories(keyrig_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(keyrig_tests PRIVATE keyrig_core keyrig_io
+target_link_libraries(keyrig_tests PRIVATE keyrig_core keyrig_io keyrig_pipeline
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main keyrig_warnings)
 if(TARGET keyrig_demo)
   target_link_libraries(keyrig_tests PRIVATE keyrig_demo)

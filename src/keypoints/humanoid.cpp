@@ -171,8 +171,15 @@ HumanoidMatch match_humanoid(const skeleton::Skeleton& skel) {
     legs[static_cast<size_t>(s)] = longest_chain(skel, leg);
     arms[static_cast<size_t>(s)] = longest_chain(skel, arm);
     auto& lc = legs[static_cast<size_t>(s)];
-    // CMU's LHipJoint: a short pelvis-to-hip bone before the thigh.
-    if (lc.size() >= 3 && has(info[static_cast<size_t>(lc[0])].joined, "hipjoint")) lc.erase(lc.begin());
+    // CMU's LHipJoint, greenman's hip_L: a pelvis-to-hip bone before the thigh, named so or
+    // lying sideways (a thigh hangs down at rest).
+    if (lc.size() >= 2) {
+      const math::Vec3 d = math::translation_of(skel.rest_world()[static_cast<size_t>(lc[1])]) -
+                           math::translation_of(skel.rest_world()[static_cast<size_t>(lc[0])]);
+      const bool sideways = d.norm() > 1e-9 && std::abs(d.normalized().y()) < 0.5;
+      if ((lc.size() >= 3 && has(info[static_cast<size_t>(lc[0])].joined, "hipjoint")) || sideways)
+        lc.erase(lc.begin());
+    }
   }
   const int lul = legs[0].empty() ? -1 : legs[0][0];
   const int rul = legs[1].empty() ? -1 : legs[1][0];
@@ -310,15 +317,23 @@ JointMap mediapipe_humanoid_map(const skeleton::Skeleton& skel, const HumanoidMa
   const HumanBone top = match[HumanBone::Neck] >= 0 ? HumanBone::Neck : HumanBone::Head;
   const PointExpr top_point = top == HumanBone::Neck ? pt({"shoulder_center"}) : pt({"head_center"});
 
+  // The spine direction: the rig's rest body up against hips → shoulders (or head).
+  auto spine_ref = [&]() {
+    Reference r;
+    r.rig.kind = RigVector::Kind::BodyAxis;
+    r.rig.axis = BodyAxis::Up;
+    r.points.from = pt({"hip_center"});
+    r.points.to = top_point;
+    return std::optional<Reference>(r);
+  };
   // Pelvis: the hip line (automatic, through the upper legs) plus the spine direction.
-  add(HumanBone::Hips, pt({"hip_center"}),
-      refs({joints_ref(HumanBone::Hips, false, top, false, pt({"hip_center"}), top_point, 1.0)}));
+  add(HumanBone::Hips, pt({"hip_center"}), refs({spine_ref()}));
   // Chest: the shoulder line and the spine direction (twist of the upper body).
   if (match[HumanBone::Chest] >= 0) {
     const HumanBone ls = match[HumanBone::LeftShoulder] >= 0 ? HumanBone::LeftShoulder : HumanBone::LeftUpperArm;
     const HumanBone rs = match[HumanBone::RightShoulder] >= 0 ? HumanBone::RightShoulder : HumanBone::RightUpperArm;
     add(HumanBone::Chest, std::nullopt,
-        refs({joints_ref(HumanBone::Hips, false, top, false, pt({"hip_center"}), top_point, 1.0),
+        refs({spine_ref(),
               joints_ref(rs == HumanBone::RightShoulder ? HumanBone::RightUpperArm : rs, false,
                          ls == HumanBone::LeftShoulder ? HumanBone::LeftUpperArm : ls, false,
                          pt({"right_shoulder"}), pt({"left_shoulder"}), 1.0)}));
@@ -384,25 +399,31 @@ JointMap mediapipe_humanoid_map(const skeleton::Skeleton& skel, const HumanoidMa
     }
   }
   map.root = name(HumanBone::Hips);
+  for (int b = 0; b < kHumanBoneCount; ++b)
+    if (match.joint[static_cast<size_t>(b)] < 0) map.unmatched.emplace_back(human_bone_name(static_cast<HumanBone>(b)));
   return map;
 }
 
 std::optional<math::Mat3> humanoid_body_axes(const skeleton::Skeleton& skel, const HumanoidMatch& match) {
   auto pos = [&](HumanBone b) { return math::translation_of(skel.rest_world()[static_cast<size_t>(match[b])]); };
-  math::Vec3 left;
-  if (match[HumanBone::LeftUpperLeg] >= 0 && match[HumanBone::RightUpperLeg] >= 0)
-    left = pos(HumanBone::LeftUpperLeg) - pos(HumanBone::RightUpperLeg);
-  else if (match[HumanBone::LeftUpperArm] >= 0 && match[HumanBone::RightUpperArm] >= 0)
-    left = pos(HumanBone::LeftUpperArm) - pos(HumanBone::RightUpperArm);
-  else
-    return std::nullopt;
+  // Left: the sum of left-minus-right over the limb pairs found (robust when one pair coincides).
+  math::Vec3 left = math::Vec3::Zero();
+  const std::pair<HumanBone, HumanBone> pairs[] = {{HumanBone::LeftUpperLeg, HumanBone::RightUpperLeg},
+                                                   {HumanBone::LeftLowerLeg, HumanBone::RightLowerLeg},
+                                                   {HumanBone::LeftUpperArm, HumanBone::RightUpperArm},
+                                                   {HumanBone::LeftLowerArm, HumanBone::RightLowerArm}};
+  for (const auto& [l, r] : pairs)
+    if (match[l] >= 0 && match[r] >= 0) left += pos(l) - pos(r);
   const HumanBone top = match[HumanBone::Neck] >= 0 ? HumanBone::Neck : HumanBone::Head;
-  if (match[HumanBone::Hips] < 0 || match[top] < 0) return std::nullopt;
-  math::Vec3 up = pos(top) - pos(HumanBone::Hips);
-  if (left.norm() < 1e-9 || up.norm() < 1e-9) return std::nullopt;
+  if (left.norm() < 1e-9 || match[HumanBone::Hips] < 0 || match[top] < 0) return std::nullopt;
   left.normalize();
-  up = (up - up.dot(left) * left);
+  // Up: the world's +Y (glTF rigs stand on it) unless the rig's spine says otherwise.
+  math::Vec3 up = pos(top) - pos(HumanBone::Hips);
   if (up.norm() < 1e-9) return std::nullopt;
+  up.normalize();
+  if (up.y() > 0.5) up = math::Vec3::UnitY();
+  up = up - up.dot(left) * left;
+  if (up.norm() < 1e-6) return std::nullopt;
   up.normalize();
   const math::Vec3 forward = left.cross(up);
   return math::mat3_from_columns(left, up, forward);

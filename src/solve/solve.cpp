@@ -193,6 +193,7 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
   // Automatic references: nearest descendants with a point, one search per child branch,
   // stopping at joints that carry explicit references.
   std::vector<std::vector<SolvePlan::Ref>> auto_refs(static_cast<size_t>(n));
+  std::vector<std::pair<int, SolvePlan::LengthPair>> length_pairs;
   std::vector<int> branches(static_cast<size_t>(n), 0);
   for (int j = 0; j < n; ++j) {
     const auto uj = static_cast<size_t>(j);
@@ -215,7 +216,7 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
             r.weight = weight_of[uj];
             r.label = skel.name(j) + " -> " + skel.name(k);
             auto_refs[uj].push_back(r);
-            plan.length_pairs.push_back({d.norm(), *point_of[uj], *point_of[uk]});
+            length_pairs.push_back({j, {d.norm(), *point_of[uj], *point_of[uk]}});
             branch_used = true;
           }
           continue;
@@ -252,6 +253,9 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
   if (plan.root_joint >= 0)
     for (int a = skel.parent(plan.root_joint); a >= 0; a = skel.parent(a)) above_root[static_cast<size_t>(a)] = true;
 
+  // Only bones the solver moves measure the subject (above the root, lengths may be animated).
+  for (const auto& [j, lp] : length_pairs)
+    if (!above_root[static_cast<size_t>(j)]) plan.length_pairs.push_back(lp);
   for (int j = 0; j < n; ++j) {
     const auto uj = static_cast<size_t>(j);
     if (above_root[uj]) continue;

@@ -34,7 +34,7 @@ enum class KeypointFormat { Auto, KeyrigJson, MediaPipeJson, Csv };
 
 struct KeypointReadOptions {
   KeypointFormat format = KeypointFormat::Auto;  // Auto: by content/extension
-  std::optional<double> fps;                     // overrides the file's rate (and times)
+  std::optional<double> fps = std::nullopt;      // overrides the file's rate (and times)
   // CSV only (other formats state their own): metres per unit and up axis ("+y" or "+z").
   double csv_metres_per_unit = 1.0;
   std::string csv_up = "+y";

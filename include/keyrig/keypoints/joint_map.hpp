@@ -73,6 +73,8 @@ struct JointMap {
   std::map<std::string, PointExpr> named_points;
   std::vector<JointMapping> joints;
   std::string source;  // where the map came from ("built-in humanoid", a file name, "identity")
+  // Informational: canonical bones the matcher could not find (written as "unmatched").
+  std::vector<std::string> unmatched;
 };
 
 }  // namespace keyrig::keypoints

@@ -1,0 +1,282 @@
+// MediaPipe Pose world landmarks (JSON document or JSON Lines). docs/formats.md, "Keypoint files".
+//
+// MediaPipe's world landmarks are metres with the origin between the hips, x to the image's
+// right, y down, z away from the camera. (x, y, z) → (x, −y, −z) is a rotation of 180° about X
+// (determinant +1), so handedness is kept: a subject facing the camera has its own left at
+// MediaPipe +x and, after the rotation, faces +Z with its left at +X and its head at +Y.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "keypoints_detail.hpp"
+#include "keyrig/keypoints/layouts.hpp"
+
+namespace keyrig::io::keypoints_detail {
+
+namespace {
+
+using keypoints::KeypointClip;
+
+constexpr std::size_t kLandmarks = 33;
+constexpr double kDefaultFps = 30.0;
+constexpr float kFloorConfidence = 0.5f;
+
+// Collects frames in source units before the clip-wide floor shift.
+struct Builder {
+  KeypointClip clip;
+  std::vector<bool> detected;        // per frame: false for an empty / null frame
+  std::optional<bool> has_time;      // fixed by the first frame
+  std::int64_t max_frames = 0;
+};
+
+// Reads one frame: an array of 33 landmarks, [] / null (no pose detected: every point missing),
+// or {"t": s | "timestamp_ms": ms, "landmarks": [...]}.
+Status read_frame(const Json& frame, const std::string& ptr, const WhereFn& at, Builder& b) {
+  if (static_cast<std::int64_t>(b.clip.times_s.size()) >= b.max_frames)
+    return make_error(ErrorCode::Limit,
+                      "more than " + std::to_string(b.max_frames) + " frames (the limit)", at(ptr));
+  const std::size_t f = b.clip.times_s.size();
+  const Json* landmarks = &frame;
+  std::string lptr = ptr;
+  std::optional<double> time;
+  if (frame.is_object()) {
+    const auto lm = frame.find("landmarks");
+    if (lm == frame.end())
+      return make_error(ErrorCode::Format,
+                        "expected a frame object to have \"landmarks\" (an array of 33 landmarks)",
+                        at(pointer_join(ptr, "landmarks")));
+    landmarks = &*lm;
+    lptr = pointer_join(ptr, "landmarks");
+    if (const auto t = frame.find("t"); t != frame.end()) {
+      if (!t->is_number())
+        return make_error(ErrorCode::Format, "expected \"t\" in seconds, found " + describe(*t),
+                          at(pointer_join(ptr, "t")));
+      time = t->get<double>();
+    } else if (const auto ms = frame.find("timestamp_ms"); ms != frame.end()) {
+      if (!ms->is_number())
+        return make_error(ErrorCode::Format,
+                          "expected \"timestamp_ms\" in milliseconds, found " + describe(*ms),
+                          at(pointer_join(ptr, "timestamp_ms")));
+      time = ms->get<double>() / 1000.0;
+    }
+  }
+  if (!b.has_time) b.has_time = time.has_value();
+  if (*b.has_time != time.has_value())
+    return make_error(ErrorCode::Format,
+                      std::string("expected every frame to ") + (*b.has_time ? "have" : "omit") +
+                          " a time (\"t\" or \"timestamp_ms\") like the first frame",
+                      at(ptr));
+  const double t = time ? *time : static_cast<double>(f) / b.clip.fps;
+  if (!b.clip.times_s.empty() && !(t > b.clip.times_s.back()))
+    return make_error(ErrorCode::Format,
+                      "times must increase: expected a time greater than " +
+                          Json(b.clip.times_s.back()).dump() + " s (previous frame), found " +
+                          Json(t).dump() + " s",
+                      at(ptr));
+
+  if (landmarks->is_null() || (landmarks->is_array() && landmarks->empty())) {
+    for (std::size_t i = 0; i < kLandmarks; ++i) {
+      b.clip.positions.emplace_back(0.0, 0.0, 0.0);
+      b.clip.confidence.push_back(0.0f);
+    }
+    b.detected.push_back(false);
+    b.clip.times_s.push_back(t);
+    return Ok{};
+  }
+  if (!landmarks->is_array())
+    return make_error(ErrorCode::Format,
+                      "expected a frame: an array of 33 landmarks, found " + describe(*landmarks),
+                      at(lptr));
+  if (landmarks->size() != kLandmarks)
+    return make_error(ErrorCode::Format,
+                      "expected 33 landmarks in a MediaPipe Pose frame, found " +
+                          std::to_string(landmarks->size()),
+                      at(lptr));
+  for (std::size_t i = 0; i < kLandmarks; ++i) {
+    const Json& lm = (*landmarks)[i];
+    const std::string ptr_i = pointer_join(lptr, i);
+    if (!lm.is_object())
+      return make_error(ErrorCode::Format,
+                        "expected a landmark {\"x\", \"y\", \"z\", \"visibility\"}, found " +
+                            describe(lm),
+                        at(ptr_i));
+    double xyz[3] = {0.0, 0.0, 0.0};
+    const char* const axes[3] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k) {
+      const auto v = lm.find(axes[k]);
+      if (v == lm.end())
+        return make_error(ErrorCode::Format, std::string("landmark is missing \"") + axes[k] + "\"",
+                          at(pointer_join(ptr_i, axes[k])));
+      if (!v->is_number())
+        return make_error(ErrorCode::Format,
+                          std::string("expected a finite number for \"") + axes[k] + "\", found " +
+                              describe(*v),
+                          at(pointer_join(ptr_i, axes[k])));
+      xyz[k] = v->get<double>();
+    }
+    double conf = 1.0;
+    for (const char* key : {"visibility", "presence"}) {
+      const auto v = lm.find(key);
+      if (v == lm.end()) continue;
+      if (!v->is_number())
+        return make_error(ErrorCode::Format,
+                          std::string("expected a number for \"") + key + "\", found " + describe(*v),
+                          at(pointer_join(ptr_i, key)));
+      conf *= v->get<double>();
+    }
+    if (!std::isfinite(conf)) conf = 0.0;  // e.g. 1e300 * 1e300; clamped like any other value
+    b.clip.positions.emplace_back(xyz[0], -xyz[1], -xyz[2]);
+    b.clip.confidence.push_back(static_cast<float>(std::clamp(conf, 0.0, 1.0)));
+  }
+  b.detected.push_back(true);
+  b.clip.times_s.push_back(t);
+  return Ok{};
+}
+
+// Fixes fps and shifts detected frames so that the lowest confident foot point is at y = 0.
+Result<KeypointClip> finish(Builder b, const Json* fps_value, const WhereFn& at) {
+  if (b.clip.times_s.empty())
+    return make_error(ErrorCode::Format, "expected at least one frame, found 0", at(""));
+  if (fps_value) {
+    b.clip.fps = fps_value->get<double>();
+  } else if (b.has_time && *b.has_time) {
+    b.clip.fps = estimate_fps(b.clip, kDefaultFps);
+  }
+  const std::vector<std::string>& names = b.clip.names;
+  std::vector<std::size_t> feet;
+  for (const char* n : {"left_ankle", "right_ankle", "left_heel", "right_heel", "left_foot_index",
+                        "right_foot_index"})
+    feet.push_back(static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin()));
+  double floor = std::numeric_limits<double>::infinity();
+  const std::size_t n = names.size();
+  for (std::size_t f = 0; f < b.detected.size(); ++f) {
+    if (!b.detected[f]) continue;
+    for (std::size_t i : feet)
+      if (b.clip.confidence[f * n + i] >= kFloorConfidence)
+        floor = std::min(floor, b.clip.positions[f * n + i].y());
+  }
+  if (std::isfinite(floor)) {
+    for (std::size_t f = 0; f < b.detected.size(); ++f) {
+      if (!b.detected[f]) continue;
+      for (std::size_t i = 0; i < n; ++i) b.clip.positions[f * n + i].y() -= floor;
+    }
+  }
+  for (const math::Vec3& p : b.clip.positions)
+    if (!p.allFinite())
+      return make_error(ErrorCode::Format, "a landmark overflows to infinity after the floor shift",
+                        at(""));
+  return std::move(b.clip);
+}
+
+Builder make_builder(const std::string& name, const KeypointReadOptions& options) {
+  Builder b;
+  b.clip.layout = std::string(keypoints::layout_id(keypoints::Layout::MediaPipe33));
+  b.clip.names = keypoints::layout_name_strings(keypoints::Layout::MediaPipe33);
+  b.clip.source = name;
+  b.clip.fps = kDefaultFps;
+  b.max_frames = options.limits.max_frames;
+  return b;
+}
+
+bool is_blank(std::string_view s) {
+  return s.find_first_not_of(" \t\r\n") == std::string_view::npos;
+}
+
+}  // namespace
+
+Result<KeypointClip> read_mediapipe_doc(const Json& doc, const std::string& name,
+                                        const KeypointReadOptions& options) {
+  const WhereFn at = [&name](const std::string& ptr) { return json_where(name, ptr); };
+  Builder b = make_builder(name, options);
+  const Json* frames = &doc;
+  std::string fptr;
+  const Json* fps_value = nullptr;
+  if (doc.is_object()) {
+    const auto fr = doc.find("frames");
+    if (fr == doc.end())
+      return make_error(ErrorCode::Format,
+                        "expected MediaPipe landmarks: an array of frames or {\"fps\": N, "
+                        "\"frames\": [...]}, found an object without \"frames\"",
+                        at("/frames"));
+    frames = &*fr;
+    fptr = "/frames";
+    if (const auto fps = doc.find("fps"); fps != doc.end()) {
+      if (!fps->is_number() || !(fps->get<double>() > 0.0))
+        return make_error(ErrorCode::Format,
+                          "expected \"fps\" to be a positive number, found " + describe(*fps),
+                          at("/fps"));
+      fps_value = &*fps;
+      b.clip.fps = fps->get<double>();
+    }
+  }
+  if (!frames->is_array())
+    return make_error(ErrorCode::Format, "expected an array of frames, found " + describe(*frames),
+                      at(fptr));
+  // A top-level array of landmark objects is a single frame (a one-line JSON Lines file).
+  if (frames == &doc && !frames->empty() && (*frames)[0].is_object() && (*frames)[0].contains("x")) {
+    KEYRIG_TRY_STATUS(read_frame(*frames, fptr, at, b));
+  } else {
+    for (std::size_t f = 0; f < frames->size(); ++f)
+      KEYRIG_TRY_STATUS(read_frame((*frames)[f], pointer_join(fptr, f), at, b));
+  }
+  return finish(std::move(b), fps_value, at);
+}
+
+bool looks_like_json_lines(std::string_view text, int max_depth) {
+  std::size_t pos = 0;
+  std::string_view first;
+  int lines = 0;
+  while (pos <= text.size() && lines < 2) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view line = text.substr(pos, end - pos);
+    if (!is_blank(line)) {
+      if (lines == 0) first = line;
+      ++lines;
+    }
+    pos = end + 1;
+  }
+  if (lines < 2) return false;
+  const std::size_t last = first.find_last_not_of(" \t\r");
+  if (last == std::string_view::npos || (first[last] != ']' && first[last] != '}')) return false;
+  return parse_json(first, "", max_depth).ok();
+}
+
+Result<KeypointClip> read_mediapipe(std::string_view text, const std::string& name,
+                                    const KeypointReadOptions& options) {
+  text = strip_bom(text);
+  if (!looks_like_json_lines(text, options.limits.max_json_depth)) {
+    Result<Json> doc = parse_json(text, name, options.limits.max_json_depth);
+    if (!doc) return doc.error();
+    return read_mediapipe_doc(*doc, name, options);
+  }
+  // JSON Lines: one frame per non-blank line.
+  Builder b = make_builder(name, options);
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (is_blank(line)) continue;
+    Result<Json> frame = parse_json(line, name, options.limits.max_json_depth, line_no);
+    if (!frame) {
+      Error e = frame.error();
+      // Pointer-located errors (overflow, depth) become "file:line: pointer".
+      if (e.code != ErrorCode::Parse && e.where.rfind(name + ": ", 0) == 0)
+        e.where = name + ":" + std::to_string(line_no) + e.where.substr(name.size());
+      return e;
+    }
+    const WhereFn at = [&name, line_no](const std::string& ptr) {
+      return name + ":" + std::to_string(line_no) + (ptr.empty() ? std::string() : ": " + ptr);
+    };
+    KEYRIG_TRY_STATUS(read_frame(*frame, "", at, b));
+  }
+  const WhereFn at_end = [&name](const std::string&) { return name; };
+  return finish(std::move(b), nullptr, at_end);
+}
+
+}  // namespace keyrig::io::keypoints_detail

@@ -1,0 +1,73 @@
+#include "keyrig/pipeline/pose_pipeline.hpp"
+
+#include "keyrig/io/joint_map_io.hpp"
+
+namespace keyrig::pipeline {
+
+Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
+                             const std::string& map_path) {
+  MapChoice c;
+  c.match = keypoints::match_humanoid(skel);
+  if (c.match.is_humanoid()) c.body_axes = keypoints::humanoid_body_axes(skel, c.match);
+  if (!map_path.empty()) {
+    auto m = io::read_joint_map(map_path);
+    if (!m) return m.error();
+    c.map = std::move(*m);
+    c.description = "map file " + map_path;
+    return c;
+  }
+  keypoints::JointMap identity = keypoints::identity_map(skel, clip.names);
+  if (identity.joints.size() >= 2) {
+    c.description = "identity map: " + std::to_string(identity.joints.size()) + " of " +
+                    std::to_string(skel.joint_count()) + " joints named like keypoints";
+    c.map = std::move(identity);
+    return c;
+  }
+  if (clip.layout == "mediapipe33") {
+    if (!c.match.is_humanoid())
+      return make_error(ErrorCode::NotFound,
+                        "the rig was not recognised as a humanoid (found " + std::to_string(c.match.found_count()) +
+                            " of " + std::to_string(keypoints::kHumanBoneCount) +
+                            " humanoid bones), so the built-in MediaPipe map cannot be applied; "
+                            "write a map (start from `keyrig map MODEL`) and pass --map",
+                        clip.source);
+    c.map = keypoints::mediapipe_humanoid_map(skel, c.match);
+    c.description = "built-in MediaPipe-33 humanoid map (" + std::to_string(c.match.found_count()) + " of " +
+                    std::to_string(keypoints::kHumanBoneCount) + " humanoid bones found)";
+    return c;
+  }
+  return make_error(ErrorCode::NotFound,
+                    "no map applies: keypoint layout '" + clip.layout +
+                        "' has no built-in map and no keypoint is named like a joint; pass --map MAP.json",
+                    clip.source);
+}
+
+Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
+                             const solve::SolveParams& params, const std::string& map_path,
+                             const std::function<void(int, int)>& progress) {
+  KEYRIG_TRY_STATUS(params.validate());
+  auto choice = choose_map(skel, clip, map_path);
+  if (!choice) return choice.error();
+  const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
+  auto plan = solve::compile_plan(skel, choice->map, clip.names, axes);
+  if (!plan) return plan.error();
+  auto solved = solve::solve_clip(skel, *plan, clip, params, progress);
+  if (!solved) return solved.error();
+  return PoseResult{std::move(*choice), std::move(*plan), std::move(*solved)};
+}
+
+io::NewAnimation to_new_animation(const solve::SolvedClip& solved, const std::string& name) {
+  io::NewAnimation a;
+  a.name = name;
+  const double t0 = solved.times_s.empty() ? 0.0 : solved.times_s.front();
+  for (double t : solved.times_s) a.times_s.push_back(t - t0);
+  a.rotation_joints = solved.rotation_joints;
+  a.rotations = solved.rotations;
+  if (solved.root_joint >= 0) {
+    a.translation_joints = {solved.root_joint};
+    a.translations = solved.root_translations;
+  }
+  return a;
+}
+
+}  // namespace keyrig::pipeline

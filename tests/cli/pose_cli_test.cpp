@@ -1,0 +1,173 @@
+// End-to-end: `keyrig pose` on real models, checked by reloading what it wrote.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "keyrig/demo/humanoid_character.hpp"
+#include "keyrig/demo/synthetic_clip.hpp"
+#include "keyrig/io/file.hpp"
+#include "keyrig/io/gltf.hpp"
+#include "keyrig/io/keypoints_io.hpp"
+#include "keyrig/keypoints/humanoid.hpp"
+#include "keyrig/skeleton/fk.hpp"
+#include "support/data_dir.hpp"
+#include "support/gltf_validator.hpp"
+#include "support/run_cli.hpp"
+
+using namespace keyrig;
+using math::Mat3;
+using math::Vec3;
+
+namespace {
+
+// World joint positions of `model`'s last animation at each of `times`.
+std::vector<std::vector<Vec3>> last_animation_positions(const io::GltfModel& model, const std::vector<double>& times) {
+  std::vector<std::vector<Vec3>> out;
+  skeleton::Pose pose;
+  for (double t : times) {
+    skeleton::sample_animation(model.skeleton, model.animations.back(), t, skeleton::rest_pose(model.skeleton), pose);
+    out.push_back(skeleton::joint_positions(model.skeleton, pose));
+  }
+  return out;
+}
+
+void expect_valid_gltf(const std::string& path) {
+  const test::ValidatorReport r = test::run_gltf_validator(path);
+  ASSERT_TRUE(r.ran) << r.messages;
+  EXPECT_EQ(r.errors, 0) << path << "\n" << r.messages;
+}
+
+}  // namespace
+
+// The Fox's Walk, computed with our own FK, written as keypoints named after the joints, solved
+// back onto the Fox by the CLI: every joint within 1 mm on every frame.
+TEST(CliPose, FoxSelfRetargetWithinOneMillimetre) {
+  const std::string fox_path = test::require_data_file("models/gltf/Fox.glb");
+  auto fox = io::load_gltf(fox_path);
+  ASSERT_TRUE(fox) << fox.error().to_string();
+  int walk = -1;
+  for (size_t i = 0; i < fox->animation_names.size(); ++i)
+    if (fox->animation_names[i] == "Walk") walk = static_cast<int>(i);
+  ASSERT_GE(walk, 0);
+  const skeleton::Animation& anim = fox->animations[static_cast<size_t>(walk)];
+  const std::vector<double> times = anim.key_times();
+  ASSERT_GT(times.size(), 10u);
+
+  keypoints::KeypointClip clip;
+  clip.names = fox->skeleton.names();
+  clip.fps = 30.0;
+  skeleton::Pose pose;
+  for (double t : times) {
+    skeleton::sample_animation(fox->skeleton, anim, t, skeleton::rest_pose(fox->skeleton), pose);
+    clip.times_s.push_back(t);
+    for (const Vec3& p : skeleton::joint_positions(fox->skeleton, pose)) {
+      clip.positions.push_back(p);
+      clip.confidence.push_back(1.0f);
+    }
+  }
+  const std::string dir = test::scratch_dir("fox");
+  const std::string kp = dir + "/fox_walk.json";
+  const std::string out = dir + "/fox_walk_posed.glb";
+  ASSERT_TRUE(io::write_keypoints_json(clip, kp));
+  std::filesystem::remove(out);
+  const test::CliResult r = test::run_cli({"pose", fox_path, kp, "-o", out});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("identity map"), std::string::npos) << r.output;
+
+  auto posed = io::load_gltf(out);
+  ASSERT_TRUE(posed) << posed.error().to_string();
+  ASSERT_EQ(posed->animations.size(), fox->animations.size() + 1);
+  EXPECT_EQ(posed->animation_names.back(), "fox_walk");
+  const auto got = last_animation_positions(*posed, std::vector<double>(times.begin(), times.end()));
+  // The exported times start at 0: shift back.
+  const double t0 = times.front();
+  std::vector<double> shifted;
+  for (double t : times) shifted.push_back(t - t0);
+  const auto got_shifted = last_animation_positions(*posed, shifted);
+  double worst = 0.0;
+  for (size_t f = 0; f < times.size(); ++f)
+    for (int j = 0; j < clip.point_count(); ++j)
+      worst = std::max(worst, (got_shifted[f][static_cast<size_t>(j)] - clip.position(static_cast<int>(f), j)).norm());
+  EXPECT_LT(worst, 1e-3) << "worst joint error " << worst << " m over " << times.size() << " frames";
+  (void)got;
+  expect_valid_gltf(out);
+}
+
+// A synthesized MediaPipe clip raising the LEFT arm must raise each rig's left arm: no
+// left/right or up/down flips.
+class CliPoseHumanoid : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CliPoseHumanoid, RaisingTheLeftArmRaisesTheRigsLeftArm) {
+  std::string model_path;
+  const std::string dir = test::scratch_dir("humanoid_" + GetParam());
+  if (GetParam() == "demo") {
+    model_path = dir + "/demo_character.glb";
+    ASSERT_TRUE(io::write_file_atomic(model_path, demo::build_humanoid_glb()));
+  } else {
+    model_path = test::require_data_file("models/gltf/" + GetParam());
+  }
+  auto model = io::load_gltf(model_path);
+  ASSERT_TRUE(model) << model.error().to_string();
+  const auto match = keypoints::match_humanoid(model->skeleton);
+  ASSERT_TRUE(match.is_humanoid()) << GetParam();
+
+  demo::SyntheticMotion motion;
+  motion.kind = demo::SyntheticMotion::Kind::RaiseLeftArm;
+  motion.duration_s = 2.0;
+  const auto clip = demo::synthesize_mediapipe_clip(motion);
+  const std::string kp = dir + "/raise_left.json";
+  ASSERT_TRUE(io::write_file_atomic(kp, demo::to_mediapipe_world_json(clip)));
+  const std::string out = dir + "/raised.glb";
+  const test::CliResult r = test::run_cli({"pose", model_path, kp, "-o", out});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("MediaPipe-33 humanoid map"), std::string::npos) << r.output;
+
+  auto posed = io::load_gltf(out);
+  ASSERT_TRUE(posed) << posed.error().to_string();
+  const double last = posed->animations.back().duration_s();
+  const auto frames = last_animation_positions(*posed, {0.0, last});
+  const auto& skel = posed->skeleton;
+  auto at = [&](size_t f, keypoints::HumanBone b) { return frames[f][static_cast<size_t>(match[b])]; };
+  auto arm_tip = [&](size_t f, bool left) {
+    using HB = keypoints::HumanBone;
+    const HB hand = left ? HB::LeftHand : HB::RightHand;
+    if (match[hand] >= 0) return at(f, hand);
+    const HB lower = left ? HB::LeftLowerArm : HB::RightLowerArm;
+    const HB upper = left ? HB::LeftUpperArm : HB::RightUpperArm;
+    const int j = match[lower] >= 0 ? match[lower] : match[upper];
+    skeleton::Pose pose;
+    skeleton::sample_animation(skel, posed->animations.back(), f == 0 ? 0.0 : last, skeleton::rest_pose(skel), pose);
+    const auto world = skeleton::compute_world(skel, pose);
+    return math::transform_point(world[static_cast<size_t>(j)], skel.tail_local(j));
+  };
+  using HB = keypoints::HumanBone;
+  const Mat3 axes = *keypoints::humanoid_body_axes(model->skeleton, match);
+  const Vec3 left = axes.col(0), up = axes.col(1);
+  // Proportions differ wildly (greenman's arms are a third of a human's): measure in arm lengths.
+  const double arm_l = (arm_tip(0, true) - at(0, HB::LeftUpperArm)).norm();
+  const double arm_r = (arm_tip(0, false) - at(0, HB::RightUpperArm)).norm();
+  ASSERT_GT(arm_l, 0.0);
+  // Frame 0: both arms hang.
+  EXPECT_LT((arm_tip(0, true) - at(0, HB::LeftUpperArm)).dot(up), -0.5 * arm_l) << GetParam();
+  EXPECT_LT((arm_tip(0, false) - at(0, HB::RightUpperArm)).dot(up), -0.5 * arm_r) << GetParam();
+  // Last frame: the left arm points up, on the rig's left side; the right one still hangs.
+  EXPECT_GT((arm_tip(1, true) - at(1, HB::LeftUpperArm)).dot(up), 0.7 * arm_l) << GetParam();
+  EXPECT_GT((arm_tip(1, true) - at(1, HB::Hips)).dot(left), 0.0) << GetParam();
+  EXPECT_LT((arm_tip(1, false) - at(1, HB::RightUpperArm)).dot(up), -0.5 * arm_r) << GetParam();
+  EXPECT_LT((arm_tip(1, false) - at(1, HB::Hips)).dot(left), 0.0) << GetParam();
+  // A full-size humanoid's raised hand is above its head.
+  if (GetParam() != "greenman.glb") {
+    EXPECT_GT((arm_tip(1, true) - at(1, HB::Head)).dot(up), 0.0) << GetParam();
+  }
+  expect_valid_gltf(out);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, CliPoseHumanoid,
+                         ::testing::Values("demo", "CesiumMan.glb", "RiggedFigure.glb", "robot_quaternius.glb",
+                                           "girl.glb", "greenman.glb"),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param;
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });

@@ -1,0 +1,60 @@
+// Shared pieces of the keyrig CLI: exit codes, error printing, progress.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "keyrig/core/result.hpp"
+
+namespace keyrig::cli {
+
+// Named exit codes (listed in `keyrig --help`), following sysexits.h.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitUsage = 64,        // bad command line or option value
+  kExitInput = 65,        // an input file is malformed or inconsistent
+  kExitNoInput = 66,      // an input file is missing or unreadable
+  kExitUnsupported = 69,  // valid input keyrig does not handle
+  kExitOutput = 73,       // the output could not be written
+};
+
+inline constexpr const char* kExitCodeHelp =
+    "Exit codes: 0 ok, 64 usage (bad option), 65 input (malformed or inconsistent file), 66 no input "
+    "(missing/unreadable file), 69 unsupported input, 73 output could not be written.";
+
+// Prints "keyrig: <where>: <message>" on stderr and returns the matching exit code.
+int report(const Error& e, bool writing = false);
+
+// Progress on stderr, only when stderr is a terminal: "label: 42% (420/1000)".
+class Progress {
+ public:
+  explicit Progress(std::string label);
+  ~Progress();
+  void operator()(int done, int total);
+
+ private:
+  std::string label_;
+  bool tty_ = false;
+  bool printed_ = false;
+};
+
+struct PoseArgs {
+  std::string model, keypoints, output, map;
+  std::optional<double> fps;
+  double confidence = 0.5;
+};
+int run_pose(const PoseArgs& a);
+
+int run_info(const std::string& model);
+
+struct ExplainArgs {
+  std::string model, animated, joint;
+  int frame = 0;
+};
+int run_explain(const ExplainArgs& a);
+
+int run_demo(const std::string& out_dir);
+
+int run_map(const std::string& model, const std::string& layout);
+
+}  // namespace keyrig::cli
