@@ -11,8 +11,11 @@ PACKAGES=(
   build-essential cmake ninja-build g++ clang libclang-rt-14-dev
   libeigen3-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  nodejs npm
 )
+# Node.js may come from the base image rather than from Debian: only ask apt when it is absent.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,170 @@
+// End-to-end tests of `keyrig explain`, `info`, `map`, `demo` and of the CLI's error handling.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "keyrig/io/file.hpp"
+#include "keyrig/io/gltf.hpp"
+#include "keyrig/io/joint_map_io.hpp"
+#include "support/data_dir.hpp"
+#include "support/gltf_validator.hpp"
+#include "support/run_cli.hpp"
+
+using namespace keyrig;
+
+namespace {
+
+// The four matrix rows that `explain` prints after the "rows:" line.
+math::Mat4 parse_rows(const std::string& out) {
+  std::istringstream in(out.substr(out.find("rows:") + 5));
+  math::Mat4 m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) in >> m(r, c);
+  return m;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+TEST(CliExplain, PrintsRowsAndTheRotationInWords) {
+  // SimpleSkin: node_2 (pivot at (0, 1, 0)) turns about +Z. For a rotation by θ about Z through
+  // p, the difference matrix is [R | p − R·p]: row 0 = (cos, −sin, 0, sin θ), row 1 = (sin, cos,
+  // 0, 1 − cos θ). The off-diagonal signs tell a transposed print at once.
+  const std::string path = test::require_data_file("models/gltf/SimpleSkin.gltf");
+  auto model = io::load_gltf(path);
+  ASSERT_TRUE(model);
+  const auto& ch = model->animations.back().channels.at(0);
+  const int key = 3;
+  const math::Quat q = math::quat_from_xyzw(ch.values[4 * key], ch.values[4 * key + 1], ch.values[4 * key + 2],
+                                            ch.values[4 * key + 3]);
+  const double theta = 2.0 * std::atan2(q.z(), q.w());
+  ASSERT_GT(std::abs(theta), 0.1);
+  const test::CliResult r = test::run_cli({"explain", path, "--joint", "node_2", "--frame", std::to_string(key)});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const math::Mat4 m = parse_rows(r.output);
+  const double c = std::cos(theta), s = std::sin(theta);
+  EXPECT_NEAR(m(0, 0), c, 1e-5);
+  EXPECT_NEAR(m(0, 1), -s, 1e-5);
+  EXPECT_NEAR(m(1, 0), s, 1e-5);
+  EXPECT_NEAR(m(0, 3), s, 1e-5);
+  EXPECT_NEAR(m(1, 3), 1.0 - c, 1e-5);
+  EXPECT_NEAR(m(3, 3), 1.0, 1e-9);
+  EXPECT_NEAR(m(3, 0), 0.0, 1e-9);
+  std::ostringstream angle;
+  angle.setf(std::ios::fixed);
+  angle.precision(3);
+  angle << std::abs(theta) * 180.0 / math::kPi << " degrees";
+  EXPECT_NE(r.output.find(angle.str()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(theta > 0 ? "(0.0000, 0.0000, 1.0000)" : "(0.0000, 0.0000, -1.0000)"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("(0.0000, 1.0000, 0.0000) m"), std::string::npos) << r.output;  // the pivot
+}
+
+TEST(CliExplain, BadJointOrFrameIsOneClearError) {
+  const std::string path = test::require_data_file("models/gltf/SimpleSkin.gltf");
+  test::CliResult r = test::run_cli({"explain", path, "--joint", "nope", "--frame", "0"});
+  EXPECT_EQ(r.exit_code, 65);
+  EXPECT_NE(r.output.find("no joint named 'nope'"), std::string::npos) << r.output;
+  r = test::run_cli({"explain", path, "--joint", "node_2", "--frame", "999"});
+  EXPECT_EQ(r.exit_code, 64);
+  EXPECT_NE(r.output.find("out of range"), std::string::npos) << r.output;
+}
+
+TEST(CliInfo, ShowsTreeDirectionsAndHumanoidBones) {
+  const test::CliResult r = test::run_cli({"info", test::require_data_file("models/gltf/CesiumMan.glb")});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("19 joints"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("leftUpperArm"), std::string::npos);
+  EXPECT_NE(r.output.find("recognised as a humanoid"), std::string::npos);
+  EXPECT_NE(r.output.find("bone ("), std::string::npos);
+}
+
+TEST(CliMap, PrintsAMapThatPoseAcceptsBack) {
+  const std::string model = test::require_data_file("models/gltf/robot_quaternius.glb");
+  const test::CliResult r = test::run_cli({"map", model});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto m = io::read_joint_map_from_memory(std::as_bytes(std::span(r.output.data(), r.output.size())), "stdout");
+  ASSERT_TRUE(m) << m.error().to_string();
+  EXPECT_GT(m->joints.size(), 10u);
+  EXPECT_FALSE(m->unmatched.empty());  // the robot has no hand or foot bones: listed
+  // Edited map back through --map.
+  const std::string dir = test::scratch_dir("cli_map");
+  ASSERT_TRUE(io::write_file_atomic(dir + "/robot.map.json", r.output));
+  const test::CliResult demo = test::run_cli({"demo", "-o", dir + "/demo"});
+  ASSERT_EQ(demo.exit_code, 0) << demo.output;
+  const test::CliResult p = test::run_cli(
+      {"pose", model, dir + "/demo/demo_landmarks.json", "-o", dir + "/robot.glb", "--map", dir + "/robot.map.json"});
+  EXPECT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_NE(p.output.find("map file"), std::string::npos) << p.output;
+}
+
+TEST(CliDemo, WritesAValidAnimatedGlbWithNoInputFiles) {
+  const std::string dir = test::scratch_dir("cli_demo") + "/out";
+  std::filesystem::remove_all(dir);
+  const test::CliResult r = test::run_cli({"demo", "-o", dir});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(dir + "/demo_posed.glb"), std::string::npos) << r.output;
+  auto posed = io::load_gltf(dir + "/demo_posed.glb");
+  ASSERT_TRUE(posed) << posed.error().to_string();
+  ASSERT_EQ(posed->animation_names.size(), 1u);
+  EXPECT_EQ(posed->animation_names[0], "demo_landmarks");
+  EXPECT_GT(posed->animations[0].channels.size(), 10u);
+  const auto v = test::run_gltf_validator(dir + "/demo_posed.glb");
+  ASSERT_TRUE(v.ran) << v.messages;
+  EXPECT_EQ(v.errors, 0) << v.messages;
+}
+
+TEST(CliErrors, BadInputsFailWithOneLineAndTheirExitCode) {
+  const std::string fox = test::require_data_file("models/gltf/Fox.glb");
+  const std::string dir = test::scratch_dir("cli_errors");
+  const std::string good_kp = test::fixture("good/keypoints/mediapipe_world.json");
+  struct Case {
+    std::vector<std::string> args;
+    int exit_code;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{"pose", test::fixture("bad/gltf/truncated.glb"), good_kp, "-o", dir + "/o.glb"}, 65, "truncated.glb"},
+      {{"pose", test::fixture("bad/gltf/accessor_out_of_range.gltf"), good_kp, "-o", dir + "/o.glb"}, 65, "/accessors/"},
+      {{"pose", fox, test::fixture("bad/keypoints/nan_string.json"), "-o", dir + "/o.glb"}, 65, "nan_string.json"},
+      {{"pose", fox, test::fixture("bad/keypoints/wrong_point_count.json"), "-o", dir + "/o.glb"}, 65, "wrong_point_count.json"},
+      {{"pose", fox, test::fixture("good/keypoints/fox_two_points.json"), "-o", dir + "/o.glb", "--map",
+        test::fixture("bad/map/unknown_joint.map.json")}, 65, "b_Tail99"},
+      {{"pose", fox, dir + "/missing.json", "-o", dir + "/o.glb"}, 66, "missing.json"},
+      {{"pose", fox, good_kp, "-o", dir + "/o.fbx"}, 64, ".fbx"},
+      {{"pose", fox, good_kp, "-o", dir + "/o.glb", "--confidence", "2"}, 64, "confidence"},
+      {{"pose", fox, good_kp, "-o", dir + "/no/such/dir/o.glb"}, 73, "o.glb"},
+      {{"frobnicate"}, 64, ""},
+  };
+  for (const auto& c : cases) {
+    const test::CliResult r = test::run_cli(c.args);
+    EXPECT_EQ(r.exit_code, c.exit_code) << c.args[0] << " " << (c.args.size() > 2 ? c.args[2] : "") << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.says << " not in: " << r.output;
+    if (c.exit_code != 64 || c.says != "") {
+      // One line, starting with "keyrig: ".
+      EXPECT_EQ(r.output.rfind("keyrig: ", 0), 0u) << r.output;
+      EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/no/such/dir"));
+}
+
+TEST(CliErrors, AFailedRunLeavesAnExistingOutputUntouched) {
+  const std::string fox = test::require_data_file("models/gltf/Fox.glb");
+  const std::string dir = test::scratch_dir("cli_untouched");
+  const std::string out = dir + "/keep.glb";
+  ASSERT_TRUE(io::write_file_atomic(out, std::string("previous contents")));
+  const test::CliResult r = test::run_cli({"pose", fox, test::fixture("bad/keypoints/truncated.json"), "-o", out});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(read_text(out), "previous contents");
+  // And no temporary file is left behind.
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;
+  EXPECT_EQ(files, 1);
+}

@@ -1,0 +1,73 @@
+#include <gtest/gtest.h>
+
+#include "keyrig/io/joint_map_io.hpp"
+#include "keyrig/io/gltf.hpp"
+#include "keyrig/keypoints/humanoid.hpp"
+#include "keyrig/solve/solve.hpp"
+#include "support/data_dir.hpp"
+
+using namespace keyrig;
+
+TEST(JointMapIo, ReadsAllReferenceKinds) {
+  auto m = io::read_joint_map(test::fixture("good/map/fox_partial.map.json"));
+  ASSERT_TRUE(m) << m.error().to_string();
+  EXPECT_EQ(m->root, "b_Hip_01");
+  ASSERT_EQ(m->joints.size(), 6u);
+  EXPECT_EQ(m->named_points.at("front").mean_of.size(), 2u);
+  EXPECT_EQ(m->joints[1].refs[0].weight, 2.0);
+  EXPECT_TRUE(m->joints[5].refs[0].rig.to_tail);
+  EXPECT_EQ(m->joints[5].refs[0].rig.to, "b_Head_05");
+}
+
+TEST(JointMapIo, WriteReadRoundTripOfTheBuiltInHumanoidMap) {
+  auto model = io::load_gltf(test::require_data_file("models/gltf/CesiumMan.glb"));
+  ASSERT_TRUE(model);
+  const auto match = keypoints::match_humanoid(model->skeleton);
+  const auto map = keypoints::mediapipe_humanoid_map(model->skeleton, match);
+  const std::string text = io::joint_map_to_json(map);
+  auto back = io::read_joint_map_from_memory(std::as_bytes(std::span(text.data(), text.size())), "x.json");
+  ASSERT_TRUE(back) << back.error().to_string();
+  EXPECT_EQ(io::joint_map_to_json(*back), text);
+  // Rich enough to contain every reference kind.
+  bool bend = false, axis = false, tail = false;
+  for (const auto& j : back->joints)
+    for (const auto& r : j.refs) {
+      bend = bend || r.rig.kind == keypoints::RigVector::Kind::Bend;
+      axis = axis || r.rig.kind == keypoints::RigVector::Kind::BodyAxis;
+      tail = tail || r.rig.to_tail;
+    }
+  EXPECT_TRUE(bend && axis && tail);
+}
+
+TEST(JointMapIo, BadFilesGiveOneClearError) {
+  struct Case {
+    const char* file;
+    ErrorCode code;
+    const char* where_has;
+  };
+  const Case cases[] = {
+      {"bad/map/truncated.map.json", ErrorCode::Parse, "truncated.map.json"},
+      {"bad/map/wrong_format.map.json", ErrorCode::Format, "/format"},
+      {"bad/map/bad_axis.map.json", ErrorCode::Format, "/joints/0/refs/0/rig/axis"},
+      {"bad/map/no_point_no_refs.map.json", ErrorCode::Format, "/joints/0"},
+  };
+  for (const auto& c : cases) {
+    auto m = io::read_joint_map(test::fixture(c.file));
+    ASSERT_FALSE(m) << c.file;
+    EXPECT_EQ(m.error().code, c.code) << c.file << ": " << m.error().to_string();
+    EXPECT_NE(m.error().where.find(c.where_has), std::string::npos) << m.error().to_string();
+  }
+}
+
+TEST(JointMapIo, UnknownJointOrPointIsReportedWhenCompiledAgainstTheRig) {
+  auto fox = io::load_gltf(test::require_data_file("models/gltf/Fox.glb"));
+  ASSERT_TRUE(fox);
+  for (const char* f : {"bad/map/unknown_joint.map.json", "bad/map/unknown_point.map.json"}) {
+    auto m = io::read_joint_map(test::fixture(f));
+    ASSERT_TRUE(m) << m.error().to_string();
+    auto plan = solve::compile_plan(fox->skeleton, *m, fox->skeleton.names());
+    ASSERT_FALSE(plan) << f;
+    EXPECT_EQ(plan.error().code, ErrorCode::NotFound);
+    EXPECT_NE(plan.error().where.find(".map.json"), std::string::npos);
+  }
+}
