@@ -259,14 +259,22 @@ PointExpr pt(std::initializer_list<const char*> names) {
 
 }  // namespace
 
-JointMap mediapipe_humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match) {
+JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match, Layout layout) {
   JointMap map;
-  map.source = "built-in MediaPipe-33 humanoid map";
-  map.named_points["hip_center"] = pt({"left_hip", "right_hip"});
-  map.named_points["shoulder_center"] = pt({"left_shoulder", "right_shoulder"});
-  map.named_points["head_center"] = pt({"left_ear", "right_ear"});
-  map.named_points["left_hand_tip"] = pt({"left_index", "left_pinky"});
-  map.named_points["right_hand_tip"] = pt({"right_index", "right_pinky"});
+  if (layout == Layout::Custom) return map;
+  map.source = "built-in " + std::string(layout_id(layout)) + " humanoid map";
+  // What each layout offers: MediaPipe has everything; COCO lacks hand and toe points; H36M has
+  // a pelvis, thorax and head top but no ears, nose, hand or toe points.
+  const bool h36m = layout == Layout::H36M17;
+  const bool hand_tips = layout == Layout::MediaPipe33;
+  const bool toes_points = layout == Layout::MediaPipe33;
+  map.named_points["hip_center"] = h36m ? pt({"pelvis"}) : pt({"left_hip", "right_hip"});
+  map.named_points["shoulder_center"] = h36m ? pt({"thorax"}) : pt({"left_shoulder", "right_shoulder"});
+  map.named_points["head_center"] = h36m ? pt({"neck"}) : pt({"left_ear", "right_ear"});
+  if (hand_tips) {
+    map.named_points["left_hand_tip"] = pt({"left_index", "left_pinky"});
+    map.named_points["right_hand_tip"] = pt({"right_index", "right_pinky"});
+  }
   auto name = [&](HumanBone b) -> std::string {
     const int j = match[b];
     return j >= 0 ? skel.name(j) : std::string();
@@ -339,8 +347,11 @@ JointMap mediapipe_humanoid_map(const skeleton::Skeleton& skel, const HumanoidMa
                          pt({"right_shoulder"}), pt({"left_shoulder"}), 1.0)}));
   }
   add(HumanBone::Neck, pt({"shoulder_center"}));
-  // Head: its own bone direction (neck → ears' midpoint → nose gives facing) and the ear line.
-  {
+  // Head: facing (ears' midpoint → nose) and the ear line; H36M: the head's own bone direction.
+  if (h36m) {
+    add(HumanBone::Head, pt({"head_center"}),
+        refs({joints_ref(HumanBone::Head, false, HumanBone::Head, true, pt({"neck"}), pt({"head_top"}), 1.0)}));
+  } else {
     Reference facing;
     facing.rig.kind = RigVector::Kind::BodyAxis;
     facing.rig.axis = BodyAxis::Forward;
@@ -372,9 +383,11 @@ JointMap mediapipe_humanoid_map(const skeleton::Skeleton& skel, const HumanoidMa
           refs({bend_ref(upper_arm, lower_arm, BodyAxis::Forward, P("shoulder"), P("elbow"), P("wrist"), 0.5)}));
       add(lower_arm, P("elbow"));
     }
-    if (match[hand] >= 0) {
+    if (match[hand] >= 0 && hand_tips) {
       add(hand, P("wrist"),
           refs({joints_ref(hand, false, hand, true, P("wrist"), pt({L ? "left_hand_tip" : "right_hand_tip"}), 1.0)}));
+    } else if (match[hand] >= 0) {
+      add(hand, P("wrist"));  // no hand points: the hand follows the forearm
     } else if (match[lower_arm] >= 0 && map.joints.back().joint == name(lower_arm)) {
       // No hand bone: the wrist is the lower arm's end.
       map.joints.back().refs = refs({joints_ref(lower_arm, false, lower_arm, true, P("elbow"), P("wrist"), 1.0)});
@@ -387,7 +400,9 @@ JointMap mediapipe_humanoid_map(const skeleton::Skeleton& skel, const HumanoidMa
     add(upper_leg, P("hip"),
         refs({bend_ref(upper_leg, lower_leg, BodyAxis::Backward, P("hip"), P("knee"), P("ankle"), 0.5)}));
     add(lower_leg, P("knee"));
-    if (match[foot] >= 0) {
+    if (match[foot] >= 0 && !toes_points) {
+      add(foot, P("ankle"));  // no toe points: the foot follows the shin
+    } else if (match[foot] >= 0) {
       if (match[toes] >= 0) {
         add(foot, P("ankle"));
         add(toes, P("foot_index"));

@@ -23,16 +23,17 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
     c.map = std::move(identity);
     return c;
   }
-  if (clip.layout == "mediapipe33") {
+  const auto layout = keypoints::layout_from_id(clip.layout);
+  if (layout && *layout != keypoints::Layout::Custom) {
     if (!c.match.is_humanoid())
       return make_error(ErrorCode::NotFound,
                         "the rig was not recognised as a humanoid (found " + std::to_string(c.match.found_count()) +
                             " of " + std::to_string(keypoints::kHumanBoneCount) +
-                            " humanoid bones), so the built-in MediaPipe map cannot be applied; "
-                            "write a map (start from `keyrig map MODEL`) and pass --map",
+                            " humanoid bones), so the built-in " + clip.layout +
+                            " map cannot be applied; write a map (start from `keyrig map MODEL`) and pass --map",
                         clip.source);
-    c.map = keypoints::mediapipe_humanoid_map(skel, c.match);
-    c.description = "built-in MediaPipe-33 humanoid map (" + std::to_string(c.match.found_count()) + " of " +
+    c.map = keypoints::humanoid_map(skel, c.match, *layout);
+    c.description = "built-in " + clip.layout + " humanoid map (" + std::to_string(c.match.found_count()) + " of " +
                     std::to_string(keypoints::kHumanBoneCount) + " humanoid bones found)";
     return c;
   }

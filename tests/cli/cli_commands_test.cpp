@@ -168,3 +168,17 @@ TEST(CliErrors, AFailedRunLeavesAnExistingOutputUntouched) {
   for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;
   EXPECT_EQ(files, 1);
 }
+
+TEST(CliProgress, ShownOnATerminalOnly) {
+  // `script` gives the command a pseudo-terminal; through a pipe no progress is printed.
+  ASSERT_EQ(std::system("command -v script >/dev/null 2>&1"), 0) << "util-linux `script` is needed for this test";
+  const std::string dir = test::scratch_dir("cli_progress");
+  const std::string cmd = std::string("script -qec \"'") + KEYRIG_CLI_PATH + "' demo -o '" + dir +
+                          "/out'\" /dev/null > '" + dir + "/tty.txt' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_NE(read_text(dir + "/tty.txt").find("solving: 100% (121/121 frames)"), std::string::npos)
+      << read_text(dir + "/tty.txt");
+  const test::CliResult piped = test::run_cli({"demo", "-o", dir + "/out2"});
+  ASSERT_EQ(piped.exit_code, 0);
+  EXPECT_EQ(piped.output.find("solving:"), std::string::npos) << piped.output;
+}

@@ -120,7 +120,7 @@ TEST_P(CliPoseHumanoid, RaisingTheLeftArmRaisesTheRigsLeftArm) {
   const std::string out = dir + "/raised.glb";
   const test::CliResult r = test::run_cli({"pose", model_path, kp, "-o", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("MediaPipe-33 humanoid map"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mediapipe33 humanoid map"), std::string::npos) << r.output;
 
   auto posed = io::load_gltf(out);
   ASSERT_TRUE(posed) << posed.error().to_string();

@@ -23,7 +23,7 @@ TEST(JointMapIo, WriteReadRoundTripOfTheBuiltInHumanoidMap) {
   auto model = io::load_gltf(test::require_data_file("models/gltf/CesiumMan.glb"));
   ASSERT_TRUE(model);
   const auto match = keypoints::match_humanoid(model->skeleton);
-  const auto map = keypoints::mediapipe_humanoid_map(model->skeleton, match);
+  const auto map = keypoints::humanoid_map(model->skeleton, match, keypoints::Layout::MediaPipe33);
   const std::string text = io::joint_map_to_json(map);
   auto back = io::read_joint_map_from_memory(std::as_bytes(std::span(text.data(), text.size())), "x.json");
   ASSERT_TRUE(back) << back.error().to_string();

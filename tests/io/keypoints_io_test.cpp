@@ -308,6 +308,7 @@ TEST(KeypointLimits, EachLimitReturnsLimit) {
       {csv, {.max_frames = 2}},         {csv, {.max_points = 1}},
       {mp, {.max_frames = 1}},          {jsonl, {.max_frames = 2}},
       {mp, {.max_json_depth = 2}},      {jsonl, {.max_json_depth = 1}},
+      {mp, {.max_points = 32}},         {jsonl, {.max_points = 32}},
   };
   for (const Case& c : cases) {
     const Error e = read_bad(c.path, {.limits = c.limits});

@@ -27,7 +27,7 @@ Progress::~Progress() {
 }
 
 void Progress::operator()(int done, int total) {
-  if (!tty_ || total < 200) return;
+  if (!tty_ || total < 100) return;  // short clips finish before anyone looks
   printed_ = true;
   std::fprintf(stderr, "\r%s: %3d%% (%d/%d frames)", label_.c_str(),
                static_cast<int>(100.0 * done / std::max(1, total)), done, total);

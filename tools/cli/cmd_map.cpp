@@ -8,14 +8,13 @@
 namespace keyrig::cli {
 
 int run_map(const std::string& path, const std::string& layout) {
-  (void)layout;  // only mediapipe33 has a built-in map so far
   auto model = io::load_gltf(path);
   if (!model) return report(model.error());
   const auto m = keypoints::match_humanoid(model->skeleton);
   if (!m.is_humanoid())
     std::fprintf(stderr, "keyrig: %s: not recognised as a humanoid (%d of %d bones found); the map is partial\n",
                  path.c_str(), m.found_count(), keypoints::kHumanBoneCount);
-  const auto map = keypoints::mediapipe_humanoid_map(model->skeleton, m);
+  const auto map = keypoints::humanoid_map(model->skeleton, m, *keypoints::layout_from_id(layout));
   std::fputs(io::joint_map_to_json(map).c_str(), stdout);
   return kExitOk;
 }

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   std::string map_model, map_layout = "mediapipe33";
   auto* m = app.add_subcommand("map", "Print the map keyrig finds for a model, as editable JSON");
   m->add_option("model", map_model, "Rigged model (.glb/.gltf)")->required();
-  m->add_option("--layout", map_layout, "Keypoint layout")->check(CLI::IsMember({"mediapipe33"}))->capture_default_str();
+  m->add_option("--layout", map_layout, "Keypoint layout")->check(CLI::IsMember({"mediapipe33", "h36m17", "coco17"}))->capture_default_str();
 
   try {
     app.parse(argc, argv);

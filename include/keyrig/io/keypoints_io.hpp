@@ -2,21 +2,29 @@
 //
 // Formats (docs/formats.md has the full description):
 //  1. keyrig keypoints JSON: {"format": "keyrig.keypoints", "version": 1, "layout":
-//     "mediapipe33"|"h36m17"|"coco17"|"custom", "names": [...] (custom only), "fps": N,
-//     "units": "m"|"cm"|"mm"|<metres per unit>, "up": "+y"|"+z", "frames": [{"t": s, "points":
-//     [[x,y,z] | [x,y,z,c] | null, ...]}]}. "+z" up is converted to +Y up by the right-handed
-//     rotation (x, y, z) → (x, z, −y).
+//     "mediapipe33"|"h36m17"|"coco17"|"custom", "names": [...] (required for custom; optional for a
+//     named layout, and then equal to its names), "fps": N, "units": "m"|"cm"|"mm"|<metres per
+//     unit>, "up": "+y"|"+z", "frames": [{"t": s, "points": [[x,y,z] | [x,y,z,c] | null, ...]}]}.
+//     "+z" up is converted to +Y up by the right-handed rotation (x, y, z) → (x, z, −y). Either
+//     every frame has "t" or none does (then t = frame / fps).
 //  2. MediaPipe Pose world landmarks: a JSON array of frames (each 33 {x, y, z, visibility
-//     [, presence]}), or {"fps": N, "frames": [...]}, or JSON Lines with one frame per line.
-//     MediaPipe's axes (metres, origin between the hips, x right, y down, z away from the camera)
-//     become keyrig's by (x, y, z) → (x, −y, −z), a proper rotation: a subject facing the camera
-//     faces +Z with its left at +X. Confidence = visibility (× presence when given). The clip is
-//     then shifted up so that its lowest confident foot point over the clip is at y = 0.
+//     [, presence]}), or {"fps": N, "frames": [...]}, or JSON Lines with one frame per line; a
+//     frame may also be {"t": s | "timestamp_ms": ms, "landmarks": [...]}, and [] or null is a
+//     frame with no pose (all points missing). MediaPipe's axes (metres, origin between the hips,
+//     x right, y down, z away from the camera) become keyrig's by (x, y, z) → (x, −y, −z), a proper
+//     rotation: a subject facing the camera faces +Z with its left at +X. Confidence = visibility
+//     (× presence when given), clamped to [0, 1]. The clip is then shifted along Y so that its
+//     lowest confident (≥ 0.5) foot point (ankles, heels, foot_index) over the clip is at y = 0.
+//     fps: the file's, else estimated from timestamps, else 30.
 //  3. Wide CSV: header `frame,time,<name>_x,<name>_y,<name>_z[,<name>_c]...`, metres, +Y up
-//     unless the caller overrides units/up. Empty cells mean a missing point.
+//     unless the caller overrides units/up. Empty cells mean a missing point. Names equal to a
+//     built-in layout's give that layout, else "custom". fps is estimated from the time column.
 // Output: metres, +Y up (keypoints/keypoint_clip.hpp). Every reader rejects NaN/Inf, wrong point
-// counts, non-increasing times and oversized input with one Error naming the file and location
-// (`clip.json: /frames/12/points/4`, `clip.csv:14:7`). Safe on untrusted input.
+// counts, non-increasing times, zero frames and oversized input (ErrorCode::Limit, io::Limits)
+// with one Error naming the file and location (`clip.json: /frames/12/points/4`, `clip.csv:14:7`,
+// `clip.jsonl:3`). Safe on untrusted input: never throws, never reads out of bounds; memory use is
+// proportional to the input size.
+
 #pragma once
 
 #include <cstddef>
@@ -41,14 +49,26 @@ struct KeypointReadOptions {
   Limits limits{};
 };
 
+// Reads the file at `path` (Io when it cannot; Limit above limits.max_file_bytes) and parses it
+// like read_keypoints_from_memory, naming it `path` in errors and in clip.source.
 Result<keypoints::KeypointClip> read_keypoints(const std::string& path,
                                                const KeypointReadOptions& options = {});
+// Parses `bytes` (not retained) in options.format, or detects it (content first: "frame," → CSV,
+// JSON object with "format" → keyrig JSON, other JSON or JSON Lines → MediaPipe; then the
+// extension of `name`). `name` is used in Error::where and clip.source ("<memory>" when empty).
+// options.fps, when set, must be positive (InvalidArgument) and replaces rate and times.
 Result<keypoints::KeypointClip> read_keypoints_from_memory(std::span<const std::byte> bytes,
                                                            const std::string& name,
                                                            const KeypointReadOptions& options = {});
 
-// Writes a clip as keyrig keypoints JSON (metres, "+y"), atomically. Used by tests and the demo.
+// Writes a clip as keyrig keypoints JSON (metres, "+y", names, fps and every frame's "t"),
+// atomically (io::write_file_atomic). Points are [x, y, z, confidence]; a point with confidence 0
+// at the origin is written null. Reading the file back gives bit-identical values. The layout is
+// written when the names are exactly that layout's, else "custom". Errors: InvalidArgument for an
+// inconsistent clip (array sizes, non-finite values, confidence outside [0, 1], times not
+// increasing, fps not positive), Io. Used by tests and the demo.
 Status write_keypoints_json(const keypoints::KeypointClip& clip, const std::string& path);
+// The text write_keypoints_json writes. Precondition (asserted): a consistent clip as above.
 std::string keypoints_to_json(const keypoints::KeypointClip& clip);
 
 }  // namespace keyrig::io

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "keyrig/keypoints/joint_map.hpp"
+#include "keyrig/keypoints/layouts.hpp"
 #include "keyrig/skeleton/skeleton.hpp"
 
 namespace keyrig::keypoints {
@@ -46,10 +47,12 @@ struct HumanoidMatch {
 // Finds the canonical bones on `skel`. Never fails; unmatched bones are -1.
 HumanoidMatch match_humanoid(const skeleton::Skeleton& skel);
 
-// The built-in MediaPipe-33 → humanoid map, resolved to `skel`'s joint names through `match`.
-// References whose joints are missing are dropped (e.g. a rig without toes aims the foot at
-// its bone tail). Point names are MediaPipe-33's (keypoints/layouts.hpp).
-JointMap mediapipe_humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match);
+// The built-in map from a keypoint layout (MediaPipe-33, Human3.6M-17 or COCO-17) onto the
+// humanoid, resolved to `skel`'s joint names through `match`. References whose joints are
+// missing are dropped (e.g. a rig without toes aims the foot at its bone tail); bones whose
+// points the layout lacks (COCO and H36M have no hand or toe points) follow their parent.
+// Point names are the layout's (keypoints/layouts.hpp). Custom: an empty map.
+JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match, Layout layout);
 
 // The rig's rest body frame as columns (left, up, forward), orthonormal, world frame: left from
 // the right to the left upper leg (or upper arm), up from the hips to the neck/head, forward =

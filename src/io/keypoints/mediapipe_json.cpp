@@ -179,6 +179,15 @@ Builder make_builder(const std::string& name, const KeypointReadOptions& options
   return b;
 }
 
+Status check_point_limit(const std::string& name, const KeypointReadOptions& options) {
+  if (static_cast<int>(kLandmarks) > options.limits.max_points)
+    return make_error(ErrorCode::Limit,
+                      "MediaPipe Pose has 33 points, limit is " +
+                          std::to_string(options.limits.max_points),
+                      name);
+  return Ok{};
+}
+
 bool is_blank(std::string_view s) {
   return s.find_first_not_of(" \t\r\n") == std::string_view::npos;
 }
@@ -187,6 +196,7 @@ bool is_blank(std::string_view s) {
 
 Result<KeypointClip> read_mediapipe_doc(const Json& doc, const std::string& name,
                                         const KeypointReadOptions& options) {
+  KEYRIG_TRY_STATUS(check_point_limit(name, options));
   const WhereFn at = [&name](const std::string& ptr) { return json_where(name, ptr); };
   Builder b = make_builder(name, options);
   const Json* frames = &doc;
@@ -252,6 +262,7 @@ Result<KeypointClip> read_mediapipe(std::string_view text, const std::string& na
     return read_mediapipe_doc(*doc, name, options);
   }
   // JSON Lines: one frame per non-blank line.
+  KEYRIG_TRY_STATUS(check_point_limit(name, options));
   Builder b = make_builder(name, options);
   std::size_t pos = 0;
   int line_no = 0;
