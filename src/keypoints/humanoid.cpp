@@ -133,7 +133,7 @@ std::string_view human_bone_name(HumanBone bone) { return kNames[static_cast<siz
 
 bool HumanoidMatch::is_humanoid() const {
   auto f = [&](HumanBone b) { return (*this)[b] >= 0; };
-  return f(HumanBone::Hips) && f(HumanBone::LeftUpperLeg) && f(HumanBone::RightUpperLeg) &&
+  return upright && f(HumanBone::Hips) && f(HumanBone::LeftUpperLeg) && f(HumanBone::RightUpperLeg) &&
          f(HumanBone::LeftUpperArm) && f(HumanBone::RightUpperArm) && (f(HumanBone::Head) || f(HumanBone::Neck));
 }
 
@@ -245,6 +245,13 @@ HumanoidMatch match_humanoid(const skeleton::Skeleton& skel) {
     if (neck < 0 && chain.size() >= 2 && chain[0] != head) neck = chain[0];
     set(m, HumanBone::Head, head);
     set(m, HumanBone::Neck, neck);
+  }
+  // Upright at rest: the spine rises (a quadruped's runs along the ground).
+  const int top = m[HumanBone::Neck] >= 0 ? m[HumanBone::Neck] : m[HumanBone::Head];
+  if (hips >= 0 && top >= 0) {
+    const math::Vec3 d = math::translation_of(skel.rest_world()[static_cast<size_t>(top)]) -
+                         math::translation_of(skel.rest_world()[static_cast<size_t>(hips)]);
+    m.upright = d.norm() > 1e-9 && d.normalized().y() > 0.5;
   }
   return m;
 }
@@ -414,6 +421,27 @@ JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match
     }
   }
   map.root = name(HumanBone::Hips);
+  // The hip-centre point stands for the middle of the hip joints on the rig.
+  if (!name(HumanBone::LeftUpperLeg).empty() && !name(HumanBone::RightUpperLeg).empty())
+    map.root_point_on_rig = {name(HumanBone::LeftUpperLeg), name(HumanBone::RightUpperLeg)};
+  // The legs carry the hips: the rig's hip height above its floor (the lowest of y = 0 and its
+  // joints) against the subject's hip → knee → ankle sets how far and how high the root moves,
+  // whatever the rig's thigh/shin proportions.
+  {
+    double floor_y = 0.0;
+    for (const auto& w : skel.rest_world()) floor_y = std::min(floor_y, math::translation_of(w).y());
+    for (int s = 0; s < 2; ++s) {
+      const HumanBone ul = s == 0 ? HumanBone::LeftUpperLeg : HumanBone::RightUpperLeg;
+      if (match[ul] < 0) continue;
+      const double h = math::translation_of(skel.rest_world()[static_cast<size_t>(match[ul])]).y() - floor_y;
+      if (!(h > 1e-6)) continue;
+      const std::string side = s == 0 ? "left_" : "right_";
+      JointMap::ScaleChain sc;
+      sc.rig_length = h;
+      sc.points = {pt({(side + "hip").c_str()}), pt({(side + "knee").c_str()}), pt({(side + "ankle").c_str()})};
+      map.scale_chains.push_back(std::move(sc));
+    }
+  }
   for (int b = 0; b < kHumanBoneCount; ++b)
     if (match.joint[static_cast<size_t>(b)] < 0) map.unmatched.emplace_back(human_bone_name(static_cast<HumanBone>(b)));
   return map;
@@ -421,14 +449,13 @@ JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match
 
 std::optional<math::Mat3> humanoid_body_axes(const skeleton::Skeleton& skel, const HumanoidMatch& match) {
   auto pos = [&](HumanBone b) { return math::translation_of(skel.rest_world()[static_cast<size_t>(match[b])]); };
-  // Left: the sum of left-minus-right over the limb pairs found (robust when one pair coincides).
+  // Left: the hip line (the upper legs), else the shoulder line. Never distal joints: a rest pose
+  // need not be neutral (girl.glb rests mid-stride).
   math::Vec3 left = math::Vec3::Zero();
-  const std::pair<HumanBone, HumanBone> pairs[] = {{HumanBone::LeftUpperLeg, HumanBone::RightUpperLeg},
-                                                   {HumanBone::LeftLowerLeg, HumanBone::RightLowerLeg},
-                                                   {HumanBone::LeftUpperArm, HumanBone::RightUpperArm},
-                                                   {HumanBone::LeftLowerArm, HumanBone::RightLowerArm}};
-  for (const auto& [l, r] : pairs)
-    if (match[l] >= 0 && match[r] >= 0) left += pos(l) - pos(r);
+  if (match[HumanBone::LeftUpperLeg] >= 0 && match[HumanBone::RightUpperLeg] >= 0)
+    left = pos(HumanBone::LeftUpperLeg) - pos(HumanBone::RightUpperLeg);
+  if (left.norm() < 1e-9 && match[HumanBone::LeftUpperArm] >= 0 && match[HumanBone::RightUpperArm] >= 0)
+    left = pos(HumanBone::LeftUpperArm) - pos(HumanBone::RightUpperArm);
   const HumanBone top = match[HumanBone::Neck] >= 0 ? HumanBone::Neck : HumanBone::Head;
   if (left.norm() < 1e-9 || match[HumanBone::Hips] < 0 || match[top] < 0) return std::nullopt;
   left.normalize();

@@ -1,5 +1,7 @@
 #include "keyrig/pipeline/pose_pipeline.hpp"
 
+#include <cmath>
+
 #include "keyrig/io/joint_map_io.hpp"
 
 namespace keyrig::pipeline {
@@ -52,8 +54,25 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
   auto plan = solve::compile_plan(skel, choice->map, clip.names, axes);
   if (!plan) return plan.error();
+  // glTF stores times and values as 32-bit floats: catch what would not survive that here, as
+  // an input problem, rather than write an invalid file.
+  for (size_t f = 0; f < clip.times_s.size(); ++f) {
+    const double t = clip.times_s[f] - clip.times_s.front();
+    if (!std::isfinite(static_cast<float>(t)) ||
+        (f > 0 && !(static_cast<float>(t) > static_cast<float>(clip.times_s[f - 1] - clip.times_s.front()))))
+      return make_error(ErrorCode::Format,
+                        "frame " + std::to_string(f) + " at t = " + std::to_string(t) +
+                            " s cannot be stored as a distinct 32-bit float time (frame rate too low or too high?)",
+                        clip.source);
+  }
   auto solved = solve::solve_clip(skel, *plan, clip, params, progress);
   if (!solved) return solved.error();
+  for (size_t f = 0; f < solved->root_translations.size(); ++f)
+    if (!solved->root_translations[f].cast<float>().allFinite())
+      return make_error(ErrorCode::Format,
+                        "frame " + std::to_string(f) +
+                            ": the root would move beyond 32-bit float range (are the keypoint units right?)",
+                        clip.source);
   return PoseResult{std::move(*choice), std::move(*plan), std::move(*solved)};
 }
 

@@ -130,6 +130,7 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
   for (size_t i = 0; i < point_names.size(); ++i) c.point_index.emplace(point_names[i], static_cast<int>(i));
   const int n = skel.joint_count();
   SolvePlan& plan = c.plan;
+  plan.point_count = static_cast<int>(point_names.size());
   plan.joints.resize(static_cast<size_t>(n));
   plan.root_parent_rotation.resize(static_cast<size_t>(n), Quat::Identity());
   for (int j = 0; j < n; ++j)
@@ -139,6 +140,7 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
   std::vector<std::optional<SolvePlan::PointSlot>> point_of(static_cast<size_t>(n));
   std::vector<double> weight_of(static_cast<size_t>(n), 1.0);
   std::vector<std::vector<SolvePlan::Ref>> explicit_refs(static_cast<size_t>(n));
+  std::vector<std::pair<int, SolvePlan::LengthPair>> explicit_lengths, tail_lengths;
   std::set<int> seen;
   for (const auto& jm : map.joints) {
     auto j = c.joint(jm.joint, "joint entry");
@@ -163,7 +165,7 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
         return make_error(ErrorCode::Format, "reference " + what + " has zero length on the rig's rest pose",
                           map.source);
       SolvePlan::Ref out;
-      out.weight = ref.weight;
+      out.weight = ref.weight * jm.weight;
       out.label = what;
       const Quat rest_world_rot = math::rotation_of(skel.rest_world()[uj]);
       out.rest_dir_local = rest_world_rot.conjugate() * w->normalized();
@@ -174,6 +176,11 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
         if (!t) return t.error();
         out.from = *f;
         out.to = *t;
+        if (ref.rig.kind == keypoints::RigVector::Kind::Joints) {
+          // Bone tails of leaves are estimates: such lengths count only when nothing better exists.
+          const bool uses_tail = ref.rig.from_tail || ref.rig.to_tail;
+          (uses_tail ? tail_lengths : explicit_lengths).push_back({*j, {w->norm(), {*f, *t}}});
+        }
       } else {
         auto a = c.slot(ref.points.a, what);
         if (!a) return a.error();
@@ -216,7 +223,7 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
             r.weight = weight_of[uj];
             r.label = skel.name(j) + " -> " + skel.name(k);
             auto_refs[uj].push_back(r);
-            length_pairs.push_back({j, {d.norm(), *point_of[uj], *point_of[uk]}});
+            length_pairs.push_back({j, {d.norm(), {*point_of[uj], *point_of[uk]}}});
             branch_used = true;
           }
           continue;
@@ -248,14 +255,51 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
   if (plan.root_joint >= 0 && point_of[static_cast<size_t>(plan.root_joint)]) {
     plan.root_point = *point_of[static_cast<size_t>(plan.root_joint)];
     plan.has_root_point = true;
+    if (!map.root_point_on_rig.empty()) {
+      Vec3 mean = Vec3::Zero();
+      for (const auto& name : map.root_point_on_rig) {
+        auto j = c.joint(name, "root_point_on_rig");
+        if (!j) return j.error();
+        mean += c.rest_end(*j, false);
+      }
+      mean /= static_cast<double>(map.root_point_on_rig.size());
+      plan.root_point_local = math::transform_point(
+          Mat4(skel.rest_world()[static_cast<size_t>(plan.root_joint)].inverse()), mean);
+    }
   }
   std::vector<bool> above_root(static_cast<size_t>(n), false);
   if (plan.root_joint >= 0)
     for (int a = skel.parent(plan.root_joint); a >= 0; a = skel.parent(a)) above_root[static_cast<size_t>(a)] = true;
 
   // Only bones the solver moves measure the subject (above the root, lengths may be animated).
-  for (const auto& [j, lp] : length_pairs)
-    if (!above_root[static_cast<size_t>(j)]) plan.length_pairs.push_back(lp);
+  // The root's own pairs are skipped too: its point (a hip centre) and the rig's root joint need
+  // not be the same place.
+  length_pairs.insert(length_pairs.end(), explicit_lengths.begin(), explicit_lengths.end());
+  auto take = [&](const std::vector<std::pair<int, SolvePlan::LengthPair>>& pairs) {
+    for (const auto& [j, lp] : pairs)
+      if (!above_root[static_cast<size_t>(j)] && j != plan.root_joint) plan.length_pairs.push_back(lp);
+  };
+  if (!map.scale_chains.empty()) {
+    for (size_t i = 0; i < map.scale_chains.size(); ++i) {
+      const auto& sc = map.scale_chains[i];
+      if (!(sc.rig_length > 0.0) || !std::isfinite(sc.rig_length) || sc.points.size() < 2)
+        return make_error(ErrorCode::Format,
+                          "scale chain " + std::to_string(i) + " needs a rig_length > 0 and at least two points",
+                          map.source);
+      SolvePlan::LengthPair lp;
+      lp.rig_length = sc.rig_length;
+      for (const auto& pe : sc.points) {
+        auto sl = c.slot(pe, "scale chain " + std::to_string(i));
+        if (!sl) return sl.error();
+        lp.chain.push_back(*sl);
+      }
+      plan.length_pairs.push_back(std::move(lp));
+    }
+  } else {
+    // Joint-to-joint lengths first; estimated bone tails only when nothing better exists.
+    take(length_pairs);
+    if (plan.length_pairs.empty()) take(tail_lengths);
+  }
   for (int j = 0; j < n; ++j) {
     const auto uj = static_cast<size_t>(j);
     if (above_root[uj]) continue;
@@ -326,17 +370,6 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
     const Quat world_rot_parent = p < 0 ? plan.root_parent_rotation[uj] : ws.world_rotation[static_cast<size_t>(p)];
     math::Transform local = skel.rest_local(j);
 
-    if (j == plan.root_joint && plan.has_root_point) {
-      const PointEval e = eval(plan, plan.root_point, points, confidence);
-      if (e.conf >= min_conf && e.p.allFinite()) {
-        const Vec3 target_world = root_scale * e.p;
-        local.translation = math::transform_point(Mat4(world_from_parent.inverse()), target_world);
-        ws.previous_root_translation = local.translation;
-      } else if (ws.previous_root_translation.allFinite()) {
-        local.translation = ws.previous_root_translation;
-      }
-    }
-
     const SolvePlan::Joint& pj = plan.joints[uj];
     if (pj.driven) {
       ws.from.clear();
@@ -402,6 +435,20 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
       ws.previous_local[uj] = local.rotation;
     }
 
+    if (j == plan.root_joint && plan.has_root_point) {
+      // After the rotation: the rig's root point must land on the target, wherever the root
+      // joint's own origin is relative to it.
+      const PointEval e = eval(plan, plan.root_point, points, confidence);
+      if (e.conf >= min_conf && e.p.allFinite()) {
+        const Vec3 target_world = root_scale * e.p;
+        const Vec3 offset = local.rotation * local.scale.cwiseProduct(plan.root_point_local);
+        local.translation = math::transform_point(Mat4(world_from_parent.inverse()), target_world) - offset;
+        ws.previous_root_translation = local.translation;
+      } else if (ws.previous_root_translation.allFinite()) {
+        local.translation = ws.previous_root_translation;
+      }
+    }
+
     out_pose.local[uj] = local;
     ws.world[uj] = world_from_parent * local.to_matrix();
     ws.world_rotation[uj] = (world_rot_parent * local.rotation).normalized();
@@ -411,8 +458,8 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
 
 double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip& clip, const SolveParams& params) {
   if (params.root_scale > 0.0) return params.root_scale;
+  std::vector<double> lengths, ratios;
   double rig = 0.0, subject = 0.0;
-  std::vector<double> lengths;
   const auto min_conf = static_cast<float>(params.min_confidence);
   for (const auto& lp : plan.length_pairs) {
     lengths.clear();
@@ -420,18 +467,25 @@ double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip&
       const auto base = static_cast<size_t>(f) * static_cast<size_t>(clip.point_count());
       const std::span<const Vec3> pts(clip.positions.data() + base, static_cast<size_t>(clip.point_count()));
       const std::span<const float> conf(clip.confidence.data() + base, static_cast<size_t>(clip.point_count()));
-      const PointEval a = eval(plan, lp.from, pts, conf);
-      const PointEval b = eval(plan, lp.to, pts, conf);
-      if (a.conf >= min_conf && b.conf >= min_conf) lengths.push_back((b.p - a.p).norm());
+      double len = 0.0;
+      bool ok = true;
+      for (size_t k = 0; k + 1 < lp.chain.size() && ok; ++k) {
+        const PointEval a = eval(plan, lp.chain[k], pts, conf);
+        const PointEval b = eval(plan, lp.chain[k + 1], pts, conf);
+        ok = a.conf >= min_conf && b.conf >= min_conf;
+        len += (b.p - a.p).norm();
+      }
+      if (ok) lengths.push_back(len);
     }
     if (lengths.empty()) continue;
     std::nth_element(lengths.begin(), lengths.begin() + static_cast<long>(lengths.size() / 2), lengths.end());
     const double median = lengths[lengths.size() / 2];
-    if (!(median > 1e-9)) continue;
+    if (!(median > 1e-9) || !(lp.rig_length > 1e-9)) continue;
+    ratios.push_back(lp.rig_length / median);
     rig += lp.rig_length;
     subject += median;
   }
-  if (!(subject > 0.0) || !(rig > 0.0)) return 1.0;
+  if (ratios.empty()) return 1.0;
   return rig / subject;
 }
 
@@ -442,9 +496,11 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
   const int np = clip.point_count();
   if (plan.point_indices.empty() && np == 0)
     return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", clip.source);
-  for (int idx : plan.point_indices)
-    if (idx >= np)
-      return make_error(ErrorCode::InvalidArgument, "the plan was compiled for other keypoint names", clip.source);
+  if (plan.point_count != np)
+    return make_error(ErrorCode::InvalidArgument,
+                      "the plan was compiled for " + std::to_string(plan.point_count) + " points, the clip has " +
+                          std::to_string(np),
+                      clip.source);
   SolvedClip out;
   out.times_s = clip.times_s;
   out.rotation_joints = plan.driven_joints;

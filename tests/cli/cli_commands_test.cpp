@@ -124,6 +124,7 @@ TEST(CliErrors, BadInputsFailWithOneLineAndTheirExitCode) {
   const std::string fox = test::require_data_file("models/gltf/Fox.glb");
   const std::string dir = test::scratch_dir("cli_errors");
   const std::string good_kp = test::fixture("good/keypoints/mediapipe_world.json");
+  const std::string cesium = test::require_data_file("models/gltf/CesiumMan.glb");
   struct Case {
     std::vector<std::string> args;
     int exit_code;
@@ -137,9 +138,11 @@ TEST(CliErrors, BadInputsFailWithOneLineAndTheirExitCode) {
       {{"pose", fox, test::fixture("good/keypoints/fox_two_points.json"), "-o", dir + "/o.glb", "--map",
         test::fixture("bad/map/unknown_joint.map.json")}, 65, "b_Tail99"},
       {{"pose", fox, dir + "/missing.json", "-o", dir + "/o.glb"}, 66, "missing.json"},
-      {{"pose", fox, good_kp, "-o", dir + "/o.fbx"}, 64, ".fbx"},
-      {{"pose", fox, good_kp, "-o", dir + "/o.glb", "--confidence", "2"}, 64, "confidence"},
-      {{"pose", fox, good_kp, "-o", dir + "/no/such/dir/o.glb"}, 73, "o.glb"},
+      {{"pose", cesium, good_kp, "-o", dir + "/o.fbx"}, 64, ".fbx"},
+      {{"pose", cesium, good_kp, "-o", dir + "/o.glb", "--confidence", "2"}, 64, "confidence"},
+      {{"pose", cesium, good_kp, "-o", dir + "/no/such/dir/o.glb"}, 73, "o.glb"},
+      // MediaPipe landmarks onto a quadruped: no built-in map applies.
+      {{"pose", fox, good_kp, "-o", dir + "/o.glb"}, 65, "not recognised as a humanoid"},
       {{"frobnicate"}, 64, ""},
   };
   for (const auto& c : cases) {

@@ -150,11 +150,24 @@ TEST_P(CliPoseHumanoid, RaisingTheLeftArmRaisesTheRigsLeftArm) {
   // Frame 0: both arms hang.
   EXPECT_LT((arm_tip(0, true) - at(0, HB::LeftUpperArm)).dot(up), -0.5 * arm_l) << GetParam();
   EXPECT_LT((arm_tip(0, false) - at(0, HB::RightUpperArm)).dot(up), -0.5 * arm_r) << GetParam();
-  // Last frame: the left arm points up, on the rig's left side; the right one still hangs.
+  // Last frame: the left arm points up, on the rig's left side; the right one still hangs. The
+  // side is checked against glTF's fixed convention (a character facing +Z has its left at +X),
+  // not against the matcher's own idea of left.
+  (void)left;
+  const Vec3 hip_mid1 = 0.5 * (at(1, HB::LeftUpperLeg) + at(1, HB::RightUpperLeg));
   EXPECT_GT((arm_tip(1, true) - at(1, HB::LeftUpperArm)).dot(up), 0.7 * arm_l) << GetParam();
-  EXPECT_GT((arm_tip(1, true) - at(1, HB::Hips)).dot(left), 0.0) << GetParam();
+  EXPECT_GT(arm_tip(1, true).x() - hip_mid1.x(), 0.0) << GetParam();
   EXPECT_LT((arm_tip(1, false) - at(1, HB::RightUpperArm)).dot(up), -0.5 * arm_r) << GetParam();
-  EXPECT_LT((arm_tip(1, false) - at(1, HB::Hips)).dot(left), 0.0) << GetParam();
+  EXPECT_LT(arm_tip(1, false).x() - hip_mid1.x(), 0.0) << GetParam();
+  // The subject stands still: the rig's hips stay at their rest height (root placement and
+  // subject-to-rig scale), and its hip midpoint over the subject's (x, z) origin.
+  const auto rest = skeleton::joint_positions(model->skeleton, skeleton::rest_pose(model->skeleton));
+  auto rest_at = [&](HB b) { return rest[static_cast<size_t>(match[b])]; };
+  const Vec3 rest_mid = 0.5 * (rest_at(HB::LeftUpperLeg) + rest_at(HB::RightUpperLeg));
+  const Vec3 hip_mid0 = 0.5 * (at(0, HB::LeftUpperLeg) + at(0, HB::RightUpperLeg));
+  const double leg = (rest_at(HB::LeftUpperLeg) - rest_at(HB::LeftLowerLeg)).norm() * 2.0;
+  EXPECT_NEAR(hip_mid0.y(), rest_mid.y(), 0.15 * leg) << GetParam();
+  EXPECT_NEAR(hip_mid0.x(), 0.0, 0.05 * leg) << GetParam();
   // A full-size humanoid's raised hand is above its head.
   if (GetParam() != "greenman.glb") {
     EXPECT_GT((arm_tip(1, true) - at(1, HB::Head)).dot(up), 0.0) << GetParam();

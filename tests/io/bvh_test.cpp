@@ -2,16 +2,18 @@
 // ../shared/data/SOURCES.md), the Euler convention against a hand computation, read → write →
 // read and glTF → BVH round trips on joint world positions, and malformed fixtures
 // (tests/data/bad/bvh, one defect per file, see its README.md).
+#include "keyrig/io/bvh.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "keyrig/io/bvh.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/math/conventions.hpp"
 #include "keyrig/skeleton/animation.hpp"
@@ -46,11 +48,10 @@ std::vector<Vec3> world_positions(const BvhClip& clip) {
 const std::vector<std::string> kCmuFiles = {"02_01", "05_06", "131_01", "131_02"};
 const std::vector<std::pair<std::string, int>> kCmuFrames = {
     {"02_01", 343}, {"05_06", 885}, {"131_01", 994}, {"131_02", 1247}};
-const std::vector<std::pair<std::string, int>> kBandaiFrames = {
-    {"dataset-1_walk_normal_001", 195},
-    {"dataset-1_run_normal_001", 24},
-    {"dataset-1_punch_normal_001", 224},
-    {"dataset-1_bow_normal_001", 138}};
+const std::vector<std::pair<std::string, int>> kBandaiFrames = {{"dataset-1_walk_normal_001", 195},
+                                                                {"dataset-1_run_normal_001", 24},
+                                                                {"dataset-1_punch_normal_001", 224},
+                                                                {"dataset-1_bow_normal_001", 138}};
 
 TEST(Bvh, ReadsEveryCmuFileWithSourcesCounts) {
   int checked = 0;
@@ -164,7 +165,7 @@ TEST(Bvh, AcceptsCrlfTabsAnyChannelOrderAndPositionsOnAnyJoint) {
       "\tJOINT b\r\n\t{\r\n\t\tOFFSET 0 -4 1\r\n"
       "\t\tCHANNELS 6 Zrotation Xposition Yrotation Yposition Zposition Xrotation\r\n"
       "\t\tEnd Site\r\n\t\t{\r\n\t\t\tOFFSET 0 -2 0\r\n\t\t}\r\n\t}\r\n}\r\n"
-      "MOTION\r\nFrames: 1\r\nFrame Time: 0.01\r\n0 0 90 5 0 6 7 0\r\n";
+      "MOTION\r\nFrames: 1\r\nFrame Time: 0.01\r\n0 0 90 0 5 0 6 7 0\r\n";
   Result<BvhClip> clip = read_text(text);
   ASSERT_TRUE(clip) << clip.error().to_string();
   const std::vector<Vec3> p = world_positions(*clip);
@@ -247,7 +248,8 @@ void expect_round_trip(const std::string& relative, double metres_per_unit) {
 }
 
 TEST(Bvh, RoundTripReproducesJointWorldPositionsCmu) {
-  for (const std::string& stem : kCmuFiles) expect_round_trip("bvh/cmu/" + stem + ".bvh", kCmuMetresPerUnit);
+  for (const std::string& stem : kCmuFiles)
+    expect_round_trip("bvh/cmu/" + stem + ".bvh", kCmuMetresPerUnit);
 }
 
 TEST(Bvh, RoundTripReproducesJointWorldPositionsBandai) {
@@ -274,27 +276,31 @@ TEST(Bvh, GltfFoxWalkToBvhKeepsJointWorldPositions) {
     poses.push_back(p);
   }
   ASSERT_GT(poses.size(), 10u);
-  Result<std::string> text = io::format_bvh(skel, dt, poses);
-  ASSERT_TRUE(text) << text.error().to_string();
-  Result<BvhClip> back = read_text(*text);
-  ASSERT_TRUE(back) << back.error().to_string();
-  ASSERT_EQ(back->skeleton.joint_count(), skel.joint_count());
-  const std::vector<Vec3> got = world_positions(*back);
-  const int n = skel.joint_count();
-  double worst = 0.0;
-  for (std::size_t f = 0; f < poses.size(); ++f) {
-    const std::vector<Vec3> want = skeleton::joint_positions(skel, poses[f]);
-    for (int j = 0; j < n; ++j) {
-      const int k = back->skeleton.find(skel.name(j));
-      ASSERT_GE(k, 0) << skel.name(j);
-      worst = std::max(worst, (want[static_cast<std::size_t>(j)] -
-                               got[f * static_cast<std::size_t>(n) + static_cast<std::size_t>(k)])
-                                  .norm());
+  for (const int decimals : {6, 10}) {
+    Result<std::string> text = io::format_bvh(skel, dt, poses, {.decimals = decimals});
+    ASSERT_TRUE(text) << text.error().to_string();
+    Result<BvhClip> back = read_text(*text);
+    ASSERT_TRUE(back) << back.error().to_string();
+    ASSERT_EQ(back->skeleton.joint_count(), skel.joint_count());
+    const std::vector<Vec3> got = world_positions(*back);
+    const int n = skel.joint_count();
+    double worst = 0.0;
+    for (std::size_t f = 0; f < poses.size(); ++f) {
+      const std::vector<Vec3> want = skeleton::joint_positions(skel, poses[f]);
+      for (int j = 0; j < n; ++j) {
+        const int k = back->skeleton.find(skel.name(j));
+        ASSERT_GE(k, 0) << skel.name(j);
+        worst = std::max(worst, (want[static_cast<std::size_t>(j)] -
+                                 got[f * static_cast<std::size_t>(n) + static_cast<std::size_t>(k)])
+                                    .norm());
+      }
     }
+    std::printf(
+        "[ round trip ] Fox.glb Walk -> BVH (%d decimals): max joint position error %.3g m "
+        "over %zu frames\n",
+        decimals, worst, poses.size());
+    EXPECT_LT(worst, decimals == 6 ? 1e-4 : 1e-8);
   }
-  std::printf("[ round trip ] Fox.glb Walk -> BVH: max joint position error %.3g m over %zu frames\n",
-              worst, poses.size());
-  EXPECT_LT(worst, 1e-4);
 }
 
 TEST(Bvh, KeypointClipIsNamedAfterJoints) {
@@ -322,16 +328,18 @@ TEST(Bvh, MalformedFixturesGiveSpecificErrors) {
       {"truncated.bvh", ErrorCode::Parse, "truncated.bvh:15:1", "unexpected end of file"},
       {"two_roots.bvh", ErrorCode::Unsupported, "two_roots.bvh:16:1",
        "multiple roots are not supported"},
-      {"unknown_channel.bvh", ErrorCode::Format, "unknown_channel.bvh:9:36", "unknown channel 'Wrotation'"},
+      {"unknown_channel.bvh", ErrorCode::Format, "unknown_channel.bvh:9:36",
+       "unknown channel 'Wrotation'"},
       {"wrong_value_count.bvh", ErrorCode::Format, "wrong_value_count.bvh:20", "expected 9, got 8"},
-      {"nan.bvh", ErrorCode::Format, "nan.bvh:19:12", "finite"},
-      {"non_numeric.bvh", ErrorCode::Parse, "non_numeric.bvh:19:12", "expected a number"},
+      {"nan.bvh", ErrorCode::Format, "nan.bvh:19:17", "finite"},
+      {"non_numeric.bvh", ErrorCode::Parse, "non_numeric.bvh:19:17", "expected a number"},
       {"frames_mismatch.bvh", ErrorCode::Format, "frames_mismatch.bvh:17:9",
        "Frames says 3 but found 2 data rows"},
       {"missing_motion.bvh", ErrorCode::Parse, "missing_motion.bvh:16:1", "'MOTION'"},
       {"missing_hierarchy.bvh", ErrorCode::Parse, "missing_hierarchy.bvh:1:1", "'HIERARCHY'"},
       {"zero_frame_time.bvh", ErrorCode::Format, "zero_frame_time.bvh:18:13", "Frame Time > 0"},
-      {"unbalanced_braces.bvh", ErrorCode::Parse, "unbalanced_braces.bvh:16:1", "unbalanced braces"},
+      {"unbalanced_braces.bvh", ErrorCode::Parse, "unbalanced_braces.bvh:16:1",
+       "unbalanced braces"},
   };
   int checked = 0;
   for (const Case& c : cases) {
@@ -385,14 +393,59 @@ TEST(Bvh, EnforcesLimitsAndValidatesOptions) {
   const std::vector<skeleton::Pose> p1(1, skeleton::Pose{std::vector<math::Transform>(1)});
   EXPECT_EQ(io::format_bvh(*one, 0.0, p1).error().code, ErrorCode::InvalidArgument);
   EXPECT_EQ(io::format_bvh(*one, 0.1, {}).error().code, ErrorCode::InvalidArgument);
-  EXPECT_EQ(io::format_bvh(*one, 0.1, p1, {.decimals = 3}).error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(io::format_bvh(*one, 0.1, p1, {.decimals = 3}).error().code,
+            ErrorCode::InvalidArgument);
   EXPECT_TRUE(io::format_bvh(*one, 0.1, p1));
+}
+
+TEST(Bvh, BraceOnTheNameLineAndNamesWithSpaces) {
+  const std::string text =
+      "HIERARCHY\nROOT My Hips {\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      " JOINT left leg\n {\n  OFFSET 0 -1 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n }\n}\n"
+      "MOTION\nFrames : 1\nFrame Time : 0.1\n0 0 0 0 0 0\n";
+  Result<BvhClip> clip = read_text(text);
+  ASSERT_TRUE(clip) << clip.error().to_string();
+  EXPECT_EQ(clip->skeleton.names(), (std::vector<std::string>{"My Hips", "left leg"}));
+}
+
+// Every prefix and a few thousand seeded byte edits of a valid file give a clip or an Error,
+// never a crash (a cheap stand-in for the fuzzer in ordinary test runs).
+TEST(Bvh, PrefixesAndByteEditsNeverCrash) {
+  const std::string base =
+      "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n"
+      "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+      "  JOINT Chest\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "    End Site\n    {\n      OFFSET 0 5 0\n    }\n  }\n}\n"
+      "MOTION\nFrames: 2\nFrame Time: 0.033333\n0 90 0 0 0 0 10 20 30\n1 90 0 0 0 0 15 25 35\n";
+  ASSERT_TRUE(read_text(base));
+  int failures = 0;
+  for (std::size_t n = 0; n < base.size(); ++n) {
+    if (!read_text(base.substr(0, n))) ++failures;
+  }
+  EXPECT_GT(failures, 100);
+  const char alphabet[] = " \t\n\r{}0123456789.-+eENa:#";
+  std::uint32_t seed = 12345u;
+  auto next = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return seed >> 8;
+  };
+  for (int i = 0; i < 3000; ++i) {
+    std::string s = base;
+    for (int k = 0; k < 3; ++k) {
+      s[next() % s.size()] = alphabet[next() % (sizeof(alphabet) - 1)];
+    }
+    Result<BvhClip> r = read_text(s);
+    if (r) {
+      const std::vector<skeleton::Pose> poses = io::bvh_frame_poses(*r);
+      EXPECT_TRUE(io::format_bvh(r->skeleton, r->frame_time_s, poses)) << "seed step " << i;
+    }
+  }
 }
 
 TEST(Bvh, FuzzCorpusSeedsParseOrFailCleanly) {
   int checked = 0;
-  for (const auto& e : std::filesystem::directory_iterator(std::string(KEYRIG_SOURCE_DIR) +
-                                                           "/fuzz/corpus/bvh")) {
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(KEYRIG_SOURCE_DIR) + "/fuzz/corpus/bvh")) {
     Result<BvhClip> r = io::read_bvh(e.path().string());
     if (e.path().filename() == "tiny.bvh" || e.path().filename() == "crlf_mixed.bvh") {
       EXPECT_TRUE(r) << r.error().to_string();

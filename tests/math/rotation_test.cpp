@@ -109,10 +109,14 @@ TEST(Wahba, CollinearReferencesAreNotWellPosed) {
 }
 
 TEST(Wahba, NeverReturnsAReflection) {
-  // Mirror-image targets: the best proper rotation, det = +1.
+  // Mirror-image targets (x flipped): the best *proper* rotation. With weights (3, 1, 2) the
+  // optimum of trace(Rᵀ B), B = diag(−3, 1, 2), over rotations is the half turn about Z
+  // (score 4; identity scores 0, the half turn about Y 2).
   const std::vector<Vec3> from{Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
   const std::vector<Vec3> to{Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
-  const WahbaSolution s = solve_wahba(from, to, std::vector<double>{1, 1, 1});
+  const WahbaSolution s = solve_wahba(from, to, std::vector<double>{3, 1, 2});
   ASSERT_TRUE(s.well_posed);
-  EXPECT_NEAR(s.rotation.toRotationMatrix().determinant(), 1.0, 1e-12);
+  const Mat3 r = s.rotation.toRotationMatrix();
+  EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
+  EXPECT_LT((r - Vec3(-1, -1, 1).asDiagonal().toDenseMatrix()).norm(), 1e-9);
 }

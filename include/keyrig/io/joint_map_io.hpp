@@ -2,6 +2,9 @@
 //
 //   {"format": "keyrig.map", "version": 1,
 //    "root": "Hips",                                   // optional
+//    "root_point_on_rig": ["LeftUpperLeg", "RightUpperLeg"],  // optional: where the root's point sits
+//    "scale_chains": [{"rig_length": 0.92, "points": ["left_hip", "left_knee", "left_ankle"]}],
+//                                                      // optional: how the subject's size is measured
 //    "points": {"hip_center": ["left_hip", "right_hip"]},  // named means of keypoints
 //    "joints": [
 //      {"joint": "Hips", "point": "hip_center", "weight": 1,

@@ -39,7 +39,9 @@ std::string_view human_bone_name(HumanBone bone);
 struct HumanoidMatch {
   std::array<int, kHumanBoneCount> joint{};
   int operator[](HumanBone b) const { return joint[static_cast<size_t>(b)]; }
-  // True when hips, both upper legs, both upper arms and a head or neck were found.
+  // The spine rises at rest (hips → neck/head within 60° of +Y), unlike a quadruped's.
+  bool upright = false;
+  // True when upright and hips, both upper legs, both upper arms and a head or neck were found.
   bool is_humanoid() const;
   int found_count() const;
 };

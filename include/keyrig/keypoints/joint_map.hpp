@@ -70,6 +70,18 @@ struct JointMapping {
 
 struct JointMap {
   std::string root;  // joint receiving the root translation; empty: chosen automatically
+  // Joints whose rest positions' mean is the place on the rig that the root's point stands for
+  // (e.g. the upper legs for a hip-centre point); empty: the root joint's own origin.
+  std::vector<std::string> root_point_on_rig;
+  // Optional measures of size for root_scale: each pairs a length on the rig (metres, rest pose)
+  // with a chain of points whose summed segment lengths (median over the clip) is the same
+  // length on the subject; root_scale = Σ rig / Σ subject. Humanoid maps use each leg: the rig's
+  // hip height above its floor against hip → knee → ankle. Empty: the driven bones below the root.
+  struct ScaleChain {
+    double rig_length = 0.0;
+    std::vector<PointExpr> points;
+  };
+  std::vector<ScaleChain> scale_chains;
   std::map<std::string, PointExpr> named_points;
   std::vector<JointMapping> joints;
   std::string source;  // where the map came from ("built-in humanoid", a file name, "identity")

@@ -12,7 +12,8 @@
 //   * when no reference is valid (points below `min_confidence`): the previous frame's rotation
 //     (rest on the first frame).
 // Local translations and scales keep their rest values, except the root joint's translation,
-// which puts the root at `root_scale × point(root)` in the world (metres). Joints above the root
+// which puts the rig's root point (JointMap::root_point_on_rig, by default the root joint's
+// origin) at `root_scale × point(root)` in the world (metres). Joints above the root
 // and joints the map does not drive keep their rest local transforms.
 // Frames: keypoints in keyrig's internal frame (metres, +Y up); poses are parent_from_joint.
 #pragma once
@@ -35,7 +36,8 @@ struct SolveParams {
   // Points with confidence below this do not drive bones; [0, 1]. Default 0.5.
   double min_confidence = 0.5;
   // Metres of rig per metre of subject for the root translation; 0 (default) estimates it as
-  // (rig bone lengths) / (median subject bone lengths) over the mapped chains.
+  // Σ rig lengths / Σ median subject lengths over the map's scale chains (JointMap::scale_chains;
+  // by default the driven bones below the root).
   double root_scale = 0.0;
   // Minimum sine of a bend angle for a bend reference to count (weights scale with the sine).
   double min_bend_sine = 0.08;
@@ -64,11 +66,13 @@ struct SolvePlan {
   std::vector<int> point_indices;
   std::vector<Ref> refs;
   std::vector<Joint> joints;  // one per skeleton joint
+  int point_count = 0;  // number of point names the plan was compiled for
   int root_joint = -1;
+  math::Vec3 root_point_local = math::Vec3::Zero();  // the rig's root point in the root's frame
   PointSlot root_point;
   bool has_root_point = false;
-  // Rig length and subject point pairs used to estimate root_scale.
-  struct LengthPair { double rig_length = 0; PointSlot from, to; };
+  // Rig length and subject point chain (summed segment lengths) used to estimate root_scale.
+  struct LengthPair { double rig_length = 0; std::vector<PointSlot> chain; };
   std::vector<LengthPair> length_pairs;
   std::vector<int> driven_joints;  // in skeleton order
   std::vector<math::Quat> root_parent_rotation;  // rotation_of(world_from_root_parent), per joint

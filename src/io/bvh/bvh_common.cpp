@@ -9,12 +9,18 @@ namespace keyrig::io {
 
 const char* to_string(BvhChannel channel) {
   switch (channel) {
-    case BvhChannel::Xposition: return "Xposition";
-    case BvhChannel::Yposition: return "Yposition";
-    case BvhChannel::Zposition: return "Zposition";
-    case BvhChannel::Xrotation: return "Xrotation";
-    case BvhChannel::Yrotation: return "Yrotation";
-    case BvhChannel::Zrotation: return "Zrotation";
+    case BvhChannel::Xposition:
+      return "Xposition";
+    case BvhChannel::Yposition:
+      return "Yposition";
+    case BvhChannel::Zposition:
+      return "Zposition";
+    case BvhChannel::Xrotation:
+      return "Xrotation";
+    case BvhChannel::Yrotation:
+      return "Yrotation";
+    case BvhChannel::Zrotation:
+      return "Zrotation";
   }
   return "?";
 }
@@ -23,19 +29,27 @@ namespace bvh_detail {
 
 int rotation_axis(BvhChannel channel) {
   switch (channel) {
-    case BvhChannel::Xrotation: return 0;
-    case BvhChannel::Yrotation: return 1;
-    case BvhChannel::Zrotation: return 2;
-    default: return -1;
+    case BvhChannel::Xrotation:
+      return 0;
+    case BvhChannel::Yrotation:
+      return 1;
+    case BvhChannel::Zrotation:
+      return 2;
+    default:
+      return -1;
   }
 }
 
 int position_axis(BvhChannel channel) {
   switch (channel) {
-    case BvhChannel::Xposition: return 0;
-    case BvhChannel::Yposition: return 1;
-    case BvhChannel::Zposition: return 2;
-    default: return -1;
+    case BvhChannel::Xposition:
+      return 0;
+    case BvhChannel::Yposition:
+      return 1;
+    case BvhChannel::Zposition:
+      return 2;
+    default:
+      return -1;
   }
 }
 

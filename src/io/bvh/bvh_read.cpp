@@ -189,12 +189,21 @@ class Reader {
 
   Status open_joint(const Token& keyword, int parent) {
     if (static_cast<std::int64_t>(joints_.size()) >= options_.limits.max_joints) {
-      return make_error(ErrorCode::Limit,
-                        "more than " + std::to_string(options_.limits.max_joints) +
-                            " joints (limits.max_joints)",
-                        cur_.where(keyword));
+      return make_error(
+          ErrorCode::Limit,
+          "more than " + std::to_string(options_.limits.max_joints) + " joints (limits.max_joints)",
+          cur_.where(keyword));
     }
-    const Token name = cur_.rest_of_line();
+    Token name = cur_.rest_of_line();
+    // Some writers put the brace on the name line ("JOINT Hips {").
+    bool brace_on_line = false;
+    if (name.text.size() > 1 && name.text.back() == '{') {
+      brace_on_line = true;
+      name.text.remove_suffix(1);
+      while (!name.text.empty() && (name.text.back() == ' ' || name.text.back() == '\t')) {
+        name.text.remove_suffix(1);
+      }
+    }
     if (name.text.empty() || name.text == "{") return parse_error(name, "a joint name");
     ParsedJoint j;
     j.name = std::string(name.text);
@@ -202,7 +211,7 @@ class Reader {
     j.open = keyword;
     if (parent >= 0) ++joints_[static_cast<std::size_t>(parent)].child_count;
     joints_.push_back(std::move(j));
-    KEYRIG_TRY_STATUS(expect("{"));
+    if (!brace_on_line) KEYRIG_TRY_STATUS(expect("{"));
     stack_.push_back(static_cast<int>(joints_.size()) - 1);
     return Ok{};
   }
@@ -234,9 +243,10 @@ class Reader {
       }
       for (const BvhChannel prev : j.channels) {
         if (prev == ch) {
-          return make_error(ErrorCode::Format,
-                            "channel " + quoted(t.text) + " appears twice in joint '" + j.name + "'",
-                            cur_.where(t));
+          return make_error(
+              ErrorCode::Format,
+              "channel " + quoted(t.text) + " appears twice in joint '" + j.name + "'",
+              cur_.where(t));
         }
       }
       j.channels.push_back(ch);
@@ -304,10 +314,10 @@ class Reader {
     }
     const Token after = cur_.next();
     if (after.text == "ROOT") {
-      return make_error(ErrorCode::Unsupported,
-                        "multiple roots are not supported: a second ROOT follows '" +
-                            joints_.front().name + "'",
-                        cur_.where(after));
+      return make_error(
+          ErrorCode::Unsupported,
+          "multiple roots are not supported: a second ROOT follows '" + joints_.front().name + "'",
+          cur_.where(after));
     }
     if (after.text == "}") {
       return make_error(ErrorCode::Parse, "unbalanced braces: '}' without a matching '{'",
@@ -332,7 +342,8 @@ class Reader {
     std::int64_t frames = 0;
     if (!parse_int64(frames_tok.text, frames)) return parse_error(frames_tok, "a frame count");
     if (frames < 1) {
-      return make_error(ErrorCode::Format, "expected Frames ≥ 1, got " + std::string(frames_tok.text),
+      return make_error(ErrorCode::Format,
+                        "expected Frames ≥ 1, got " + std::string(frames_tok.text),
                         cur_.where(frames_tok));
     }
     if (frames > options_.limits.max_frames) {
@@ -359,7 +370,8 @@ class Reader {
     std::size_t per_row = 0;
     for (const ParsedJoint& j : joints_) per_row += j.channels.size();
     if (per_row == 0) {
-      return make_error(ErrorCode::Format, "the hierarchy declares no channels", cur_.where(frames_tok));
+      return make_error(ErrorCode::Format, "the hierarchy declares no channels",
+                        cur_.where(frames_tok));
     }
     std::string_view line;
     int line_no = 0;
@@ -376,9 +388,10 @@ class Reader {
       }
       if (cells.empty()) continue;
       if (rows >= frames_) {
-        return make_error(ErrorCode::Format,
-                          "Frames says " + std::to_string(frames_) + " but there are more data rows",
-                          cur_.where_line(line_no));
+        return make_error(
+            ErrorCode::Format,
+            "Frames says " + std::to_string(frames_) + " but there are more data rows",
+            cur_.where_line(line_no));
       }
       if (cells.size() != per_row) {
         return make_error(ErrorCode::Format,
@@ -422,7 +435,8 @@ class Reader {
       jd.name = pj.name;
       jd.parent = pj.parent;
       jd.rest_local.translation = pj.offset_units * unit;
-      if (pj.has_end_site && pj.child_count == 0) jd.tail_local = math::Vec3(pj.end_site_units * unit);
+      if (pj.has_end_site && pj.child_count == 0)
+        jd.tail_local = math::Vec3(pj.end_site_units * unit);
       jd.source_index = static_cast<int>(desc.joints.size());
       desc.joints.push_back(std::move(jd));
     }
@@ -471,7 +485,8 @@ class Reader {
         }
         q.normalize();
         rot.values.insert(rot.values.end(), {q.x(), q.y(), q.z(), q.w()});
-        if (has_position) tr.values.insert(tr.values.end(), {t.x() * unit, t.y() * unit, t.z() * unit});
+        if (has_position)
+          tr.values.insert(tr.values.end(), {t.x() * unit, t.y() * unit, t.z() * unit});
       }
       clip.animation.channels.push_back(std::move(rot));
       if (has_position) clip.animation.channels.push_back(std::move(tr));
@@ -495,9 +510,10 @@ class Reader {
 
 Status BvhReadOptions::validate() const {
   if (!std::isfinite(metres_per_unit) || !(metres_per_unit > 0.0)) {
-    return make_error(ErrorCode::InvalidArgument,
-                      "metres_per_unit must be finite and > 0, got " + std::to_string(metres_per_unit),
-                      "BvhReadOptions.metres_per_unit");
+    return make_error(
+        ErrorCode::InvalidArgument,
+        "metres_per_unit must be finite and > 0, got " + std::to_string(metres_per_unit),
+        "BvhReadOptions.metres_per_unit");
   }
   return Ok{};
 }
@@ -507,7 +523,8 @@ Result<BvhClip> read_bvh_from_memory(std::span<const std::byte> bytes, const std
   KEYRIG_TRY_STATUS(options.validate());
   if (bytes.size() > options.limits.max_file_bytes) {
     return make_error(ErrorCode::Limit,
-                      "file is " + std::to_string(bytes.size()) + " bytes, limits.max_file_bytes is " +
+                      "file is " + std::to_string(bytes.size()) +
+                          " bytes, limits.max_file_bytes is " +
                           std::to_string(options.limits.max_file_bytes),
                       name);
   }

@@ -72,17 +72,18 @@ Result<std::string> format_bvh(const skeleton::Skeleton& skel, double frame_time
     return make_error(ErrorCode::InvalidArgument, "frame_time_s must be finite and > 0",
                       "write_bvh: frame_time_s");
   }
-  if (frames.empty()) return make_error(ErrorCode::InvalidArgument, "no frames", "write_bvh: frames");
+  if (frames.empty())
+    return make_error(ErrorCode::InvalidArgument, "no frames", "write_bvh: frames");
   const int n = skel.joint_count();
   const auto nz = static_cast<std::size_t>(n);
   int root = -1;
   for (int j = 0; j < n; ++j) {
     if (skel.parent(j) >= 0) continue;
     if (root >= 0) {
-      return make_error(ErrorCode::Unsupported,
-                        "multiple roots are not supported: '" + skel.name(root) + "' and '" +
-                            skel.name(j) + "'",
-                        "write_bvh: skeleton");
+      return make_error(
+          ErrorCode::Unsupported,
+          "multiple roots are not supported: '" + skel.name(root) + "' and '" + skel.name(j) + "'",
+          "write_bvh: skeleton");
     }
     root = j;
   }
@@ -95,7 +96,8 @@ Result<std::string> format_bvh(const skeleton::Skeleton& skel, double frame_time
                         where);
     }
     for (const math::Transform& t : frames[f].local) {
-      if (!is_finite(t)) return make_error(ErrorCode::InvalidArgument, "non-finite transform", where);
+      if (!is_finite(t))
+        return make_error(ErrorCode::InvalidArgument, "non-finite transform", where);
     }
   }
 

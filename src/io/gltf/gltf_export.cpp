@@ -32,9 +32,9 @@ Status validate_new_animation(const GltfModel& model, const NewAnimation& a) {
     return bad("no rotation_joints and no translation_joints: a glTF animation needs a channel");
   for (std::size_t i = 0; i < n; ++i) {
     const double t = a.times_s[i];
-    if (!std::isfinite(t) || t < 0.0)
+    if (!std::isfinite(static_cast<float>(t)) || t < 0.0)
       return bad("times_s[" + std::to_string(i) + "] = " + std::to_string(t) +
-                 ", expected a finite time >= 0");
+                 ", expected a time >= 0 that fits a 32-bit float");
     // Strictly increasing also after rounding to float32, as the file stores it.
     if (i > 0 && !(static_cast<float>(t) > static_cast<float>(a.times_s[i - 1])))
       return bad("times_s is not strictly increasing (as float32) at index " + std::to_string(i));
@@ -64,7 +64,8 @@ Status validate_new_animation(const GltfModel& model, const NewAnimation& a) {
     if (!a.rotations[i].coeffs().allFinite() || !(a.rotations[i].norm() > 1e-9))
       return bad("rotations[" + std::to_string(i) + "] is not finite or has zero length");
   for (std::size_t i = 0; i < a.translations.size(); ++i)
-    if (!a.translations[i].allFinite()) return bad("translations[" + std::to_string(i) + "] is not finite");
+    if (!a.translations[i].cast<float>().allFinite())
+      return bad("translations[" + std::to_string(i) + "] does not fit 32-bit floats");
   return Ok{};
 }
 

@@ -126,6 +126,34 @@ struct Reader {
       if (!doc["root"].is_string()) return fail("/root", "expected a joint name");
       map.root = doc["root"].get<std::string>();
     }
+    if (doc.contains("root_point_on_rig")) {
+      const json& r = doc["root_point_on_rig"];
+      if (!r.is_array()) return fail("/root_point_on_rig", "expected an array of joint names");
+      for (size_t i = 0; i < r.size(); ++i) {
+        if (!r[i].is_string()) return fail("/root_point_on_rig/" + std::to_string(i), "expected a joint name");
+        map.root_point_on_rig.push_back(r[i].get<std::string>());
+      }
+    }
+    if (doc.contains("scale_chains")) {
+      const json& r = doc["scale_chains"];
+      if (!r.is_array()) return fail("/scale_chains", "expected an array of {\"rig_length\": metres, \"points\": [...]}");
+      for (size_t i = 0; i < r.size(); ++i) {
+        const std::string ptr = "/scale_chains/" + std::to_string(i);
+        if (!r[i].is_object() || !r[i].contains("rig_length") || !r[i]["rig_length"].is_number() ||
+            !r[i].contains("points") || !r[i]["points"].is_array())
+          return fail(ptr, "expected {\"rig_length\": metres, \"points\": [two or more points]}");
+        keypoints::JointMap::ScaleChain sc;
+        sc.rig_length = r[i]["rig_length"].get<double>();
+        if (!(sc.rig_length > 0.0) || !std::isfinite(sc.rig_length)) return fail(ptr + "/rig_length", "must be > 0");
+        for (size_t k = 0; k < r[i]["points"].size(); ++k) {
+          auto pe = point(r[i]["points"][k], ptr + "/points/" + std::to_string(k));
+          if (!pe) return pe.error();
+          sc.points.push_back(*pe);
+        }
+        if (sc.points.size() < 2) return fail(ptr + "/points", "needs at least two points");
+        map.scale_chains.push_back(std::move(sc));
+      }
+    }
     if (doc.contains("points")) {
       if (!doc["points"].is_object()) return fail("/points", "expected an object of named points");
       for (const auto& [k, v] : doc["points"].items()) {
@@ -224,6 +252,16 @@ std::string joint_map_to_json(const keypoints::JointMap& map) {
   doc["format"] = "keyrig.map";
   doc["version"] = 1;
   if (!map.root.empty()) doc["root"] = map.root;
+  if (!map.root_point_on_rig.empty()) doc["root_point_on_rig"] = map.root_point_on_rig;
+  if (!map.scale_chains.empty()) {
+    json chains = json::array();
+    for (const auto& sc : map.scale_chains) {
+      json pts = json::array();
+      for (const auto& pe : sc.points) pts.push_back(point_json(pe));
+      chains.push_back({{"rig_length", sc.rig_length}, {"points", pts}});
+    }
+    doc["scale_chains"] = chains;
+  }
   json points = json::object();
   for (const auto& [k, v] : map.named_points) points[k] = point_json(v);
   doc["points"] = points;
