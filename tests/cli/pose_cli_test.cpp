@@ -184,3 +184,36 @@ INSTANTIATE_TEST_SUITE_P(Models, CliPoseHumanoid,
                              if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                            return n;
                          });
+
+// Real tracker output: video2bvh's Human3.6M-17 lifter keypoints of a dance (millimetres, z up)
+// pose a humanoid through the built-in h36m17 map; the result validates and stays upright.
+TEST(CliPose, RealH36MNpyKeypointsPoseAHumanoid) {
+  const std::string npy = test::require_data_file("keypoints/video2bvh_cxk/3d_pose.npy");
+  const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
+  const std::string out = test::scratch_dir("cxk") + "/cxk_cesium.glb";
+  const test::CliResult r = test::run_cli(
+      {"pose", model, npy, "--layout", "h36m17", "--units", "mm", "--up", "+z", "-o", out});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("posed 900 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("h36m17 humanoid map"), std::string::npos) << r.output;
+  auto posed = io::load_gltf(out);
+  ASSERT_TRUE(posed) << posed.error().to_string();
+  const auto match = keypoints::match_humanoid(posed->skeleton);
+  std::vector<double> times;
+  for (int f = 0; f < 900; f += 60) times.push_back(f / 30.0);
+  const auto frames = last_animation_positions(*posed, times);
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const Vec3 head = frames[f][static_cast<size_t>(match[keypoints::HumanBone::Head])];
+    const Vec3 hips = frames[f][static_cast<size_t>(match[keypoints::HumanBone::Hips])];
+    const Vec3 lfoot = frames[f][static_cast<size_t>(match[keypoints::HumanBone::LeftFoot])];
+    EXPECT_GT(head.y(), hips.y()) << "frame " << f * 60;
+    EXPECT_GT(hips.y(), lfoot.y()) << "frame " << f * 60;
+    ASSERT_TRUE(head.allFinite());
+  }
+  expect_valid_gltf(out);
+  // A 2D array is refused clearly.
+  const test::CliResult r2 = test::run_cli(
+      {"pose", model, test::require_data_file("keypoints/video2bvh_cxk/2d_pose.npy"), "-o", out + ".2d.glb"});
+  EXPECT_EQ(r2.exit_code, 69) << r2.output;
+  EXPECT_NE(r2.output.find("2D points"), std::string::npos) << r2.output;
+}

@@ -19,14 +19,29 @@ Quat random_rotation(std::mt19937& rng, double max_angle) {
 }
 
 // A random tree: joint 0 is the root with several branches; arbitrary joint frames.
-skeleton::Skeleton random_skeleton(std::mt19937& rng, int joints) {
+skeleton::Skeleton random_skeleton(std::mt19937& rng, int joints, bool under_transformed_parent = false) {
   skeleton::SkeletonDesc d;
+  if (under_transformed_parent) {
+    // A scene node above the skeleton (like CesiumMan's Z_UP) and a first joint above the hub:
+    // the solver must work in the parent frames, not assume identity above the root.
+    skeleton::JointDesc top;
+    top.name = "top";
+    top.rest_local.translation = Vec3(0.3, -0.2, 0.5);
+    top.rest_local.rotation = random_rotation(rng, kPi);
+    top.rest_local.scale = Vec3::Constant(1.7);
+    math::Transform scene;
+    scene.rotation = Quat(Eigen::AngleAxisd(-kPi / 2, Vec3::UnitX()));
+    scene.translation = Vec3(1, 2, 3);
+    top.world_from_root_parent = scene.to_matrix();
+    d.joints.push_back(top);
+  }
+  const int base = static_cast<int>(d.joints.size());
   std::uniform_real_distribution<double> len(0.1, 0.5);
   std::normal_distribution<double> n(0.0, 1.0);
   for (int i = 0; i < joints; ++i) {
     skeleton::JointDesc j;
     j.name = "j" + std::to_string(i);
-    j.parent = i == 0 ? -1 : (i <= 3 ? 0 : static_cast<int>(rng() % static_cast<unsigned>(i)));
+    j.parent = i == 0 ? base - 1 : base + (i <= 3 ? 0 : static_cast<int>(rng() % static_cast<unsigned>(i)));
     j.rest_local.rotation = random_rotation(rng, kPi);
     if (i > 0) j.rest_local.translation = Vec3(n(rng), n(rng), n(rng)).normalized() * len(rng);
     d.joints.push_back(j);
@@ -77,6 +92,35 @@ TEST(Solve, SelfRetargetReproducesJointPositionsOnRandomTrees) {
         EXPECT_LT((got[static_cast<size_t>(j)] - clip.position(f, j)).norm(), 1e-9)
             << "seed " << seed << " frame " << f << " joint " << j;
     }
+  }
+}
+
+TEST(Solve, SelfRetargetUnderATransformedParentAndAJointAboveTheRoot) {
+  std::mt19937 rng(77);
+  const auto skel = random_skeleton(rng, 20, true);
+  ASSERT_EQ(skel.name(0), "top");
+  std::vector<skeleton::Pose> poses;
+  for (int f = 0; f < 6; ++f) {
+    skeleton::Pose p = skeleton::rest_pose(skel);
+    for (int j = 1; j < skel.joint_count(); ++j) {
+      auto& t = p.local[static_cast<size_t>(j)];
+      t.rotation = random_rotation(rng, 1.2) * t.rotation;
+    }
+    p.local[1].translation = Vec3(0.05 * f, 0.1, -0.02 * f);  // the hub moves inside "top"
+    poses.push_back(p);
+  }
+  const auto clip = clip_from_poses(skel, poses);
+  auto plan = solve::compile_plan(skel, keypoints::identity_map(skel, clip.names), clip.names);
+  ASSERT_TRUE(plan) << plan.error().to_string();
+  EXPECT_EQ(skel.name(plan->root_joint), "j0");  // the hub, below "top"
+  auto solved = solve::solve_clip(skel, *plan, clip, {});
+  ASSERT_TRUE(solved) << solved.error().to_string();
+  skeleton::Pose out;
+  for (int f = 0; f < 6; ++f) {
+    solve::pose_at(skel, *solved, f, out);
+    const auto got = skeleton::joint_positions(skel, out);
+    for (int j = 0; j < skel.joint_count(); ++j)
+      EXPECT_LT((got[static_cast<size_t>(j)] - clip.position(f, j)).norm(), 1e-9) << "frame " << f << " joint " << j;
   }
 }
 

@@ -42,6 +42,10 @@ struct PoseArgs {
   std::string model, keypoints, output, map;
   std::optional<double> fps;
   double confidence = 0.5;
+  // For files that do not say so themselves (.npy; .csv): layout, units, up axis.
+  std::string layout = "h36m17";
+  std::string units = "m";
+  std::string up = "+y";
 };
 int run_pose(const PoseArgs& a);
 

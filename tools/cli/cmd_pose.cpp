@@ -1,9 +1,11 @@
 #include <cstdio>
+#include <cstdlib>
 
 #include "cli.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/io/keypoints_io.hpp"
+#include "keyrig/io/npy_io.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 
 namespace keyrig::cli {
@@ -16,11 +18,33 @@ int run_pose(const PoseArgs& a) {
   params.min_confidence = a.confidence;
   if (auto s = params.validate(); !s) return report(make_error(s.error().code, s.error().message, "--confidence"));
 
+  double metres_per_unit = 1.0;
+  if (a.units == "m") metres_per_unit = 1.0;
+  else if (a.units == "cm") metres_per_unit = 0.01;
+  else if (a.units == "mm") metres_per_unit = 0.001;
+  else {
+    char* end = nullptr;
+    metres_per_unit = std::strtod(a.units.c_str(), &end);
+    if (end == a.units.c_str() || *end != '\0' || !(metres_per_unit > 0.0))
+      return report(make_error(ErrorCode::InvalidArgument, "expected m, cm, mm or a positive number, got '" + a.units + "'", "--units"));
+  }
   auto model = io::load_gltf(a.model);
   if (!model) return report(model.error());
-  io::KeypointReadOptions ro;
-  ro.fps = a.fps;
-  auto clip = io::read_keypoints(a.keypoints, ro);
+  Result<keypoints::KeypointClip> clip = make_error(ErrorCode::Io, "not read", a.keypoints);
+  if (io::file_extension(a.keypoints) == ".npy") {
+    io::NpyKeypointOptions no;
+    no.layout = *keypoints::layout_from_id(a.layout);
+    no.metres_per_unit = metres_per_unit;
+    no.up = a.up;
+    no.fps = a.fps.value_or(30.0);
+    clip = io::read_npy_keypoints(a.keypoints, no);
+  } else {
+    io::KeypointReadOptions ro;
+    ro.fps = a.fps;
+    ro.csv_metres_per_unit = metres_per_unit;
+    ro.csv_up = a.up;
+    clip = io::read_keypoints(a.keypoints, ro);
+  }
   if (!clip) return report(clip.error());
 
   Progress progress("solving");

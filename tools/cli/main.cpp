@@ -19,6 +19,10 @@ int main(int argc, char** argv) {
   p->add_option("--fps", pose.fps, "Override the clip's frame rate (frames per second)")->check(CLI::PositiveNumber);
   p->add_option("--confidence", pose.confidence, "Points below this confidence do not drive bones [0, 1]")
       ->capture_default_str();
+  p->add_option("--layout", pose.layout, "Point layout of a .npy file")
+      ->check(CLI::IsMember({"h36m17", "coco17", "mediapipe33"}))->capture_default_str();
+  p->add_option("--units", pose.units, "Units of a .npy or .csv file: m, cm, mm or metres per unit")->capture_default_str();
+  p->add_option("--up", pose.up, "Up axis of a .npy or .csv file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");
