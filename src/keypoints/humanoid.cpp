@@ -131,9 +131,9 @@ void set(HumanoidMatch& m, HumanBone b, int j) { m.joint[static_cast<size_t>(b)]
 
 std::string_view human_bone_name(HumanBone bone) { return kNames[static_cast<size_t>(bone)]; }
 
-bool HumanoidMatch::is_humanoid() const {
+bool HumanoidMatch::has_core_bones() const {
   auto f = [&](HumanBone b) { return (*this)[b] >= 0; };
-  return upright && f(HumanBone::Hips) && f(HumanBone::LeftUpperLeg) && f(HumanBone::RightUpperLeg) &&
+  return f(HumanBone::Hips) && f(HumanBone::LeftUpperLeg) && f(HumanBone::RightUpperLeg) &&
          f(HumanBone::LeftUpperArm) && f(HumanBone::RightUpperArm) && (f(HumanBone::Head) || f(HumanBone::Neck));
 }
 

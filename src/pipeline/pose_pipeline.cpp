@@ -6,6 +6,11 @@
 
 namespace keyrig::pipeline {
 
+bool names_match(const skeleton::Skeleton& skel, const std::vector<std::string>& point_names) {
+  const size_t shared = keypoints::identity_map(skel, point_names).joints.size();
+  return shared >= 2 && (2 * shared >= static_cast<size_t>(skel.joint_count()) || 2 * shared >= point_names.size());
+}
+
 Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const std::string& map_path) {
   MapChoice c;
@@ -19,7 +24,7 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
     return c;
   }
   keypoints::JointMap identity = keypoints::identity_map(skel, clip.names);
-  if (identity.joints.size() >= 2) {
+  if (names_match(skel, clip.names)) {
     c.description = "identity map: " + std::to_string(identity.joints.size()) + " of " +
                     std::to_string(skel.joint_count()) + " joints named like keypoints";
     c.map = std::move(identity);

@@ -5,6 +5,7 @@
 
 #include "keyrig/demo/humanoid_character.hpp"
 #include "keyrig/demo/synthetic_clip.hpp"
+#include "keyrig/io/bvh.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/io/keypoints_io.hpp"
@@ -216,4 +217,53 @@ TEST(CliPose, RealH36MNpyKeypointsPoseAHumanoid) {
       {"pose", model, test::require_data_file("keypoints/video2bvh_cxk/2d_pose.npy"), "-o", out + ".2d.glb"});
   EXPECT_EQ(r2.exit_code, 69) << r2.output;
   EXPECT_NE(r2.output.find("2D points"), std::string::npos) << r2.output;
+}
+
+// BVH as model and as keypoints: a CMU clip solved back onto its own skeleton and written as
+// BVH reproduces its joint positions within 0.1 mm on every frame.
+TEST(CliPose, BvhToKeyrigToBvhKeepsJointPositions) {
+  const std::string src = test::require_data_file("bvh/cmu/02_01.bvh");
+  const std::string out = test::scratch_dir("bvh_self") + "/02_01_solved.bvh";
+  const test::CliResult r = test::run_cli({"pose", src, src, "--units", "0.056444", "-o", out});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  io::BvhReadOptions in_opts;
+  in_opts.metres_per_unit = 0.056444;
+  auto a = io::read_bvh(src, in_opts);
+  auto b = io::read_bvh(out);  // written in centimetres, the writer's default
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->frame_count, b->frame_count);
+  const auto pa = io::bvh_frame_poses(*a);
+  const auto pb = io::bvh_frame_poses(*b);
+  double worst = 0.0;
+  for (size_t f = 0; f < pa.size(); ++f) {
+    const auto xa = skeleton::joint_positions(a->skeleton, pa[f]);
+    const auto xb = skeleton::joint_positions(b->skeleton, pb[f]);
+    for (int j = 0; j < a->skeleton.joint_count(); ++j) {
+      const int k = b->skeleton.find(a->skeleton.name(j));
+      ASSERT_GE(k, 0) << a->skeleton.name(j);
+      worst = std::max(worst, (xa[static_cast<size_t>(j)] - xb[static_cast<size_t>(k)]).norm());
+    }
+  }
+  EXPECT_LT(worst, 1e-4) << "worst joint error " << worst << " m";
+}
+
+// A Bandai Namco mocap clip (its rest pose lies flat) retargeted onto a glTF humanoid.
+TEST(CliPose, BvhClipRetargetsOntoAGltfHumanoid) {
+  const std::string src = test::require_data_file("bvh/bandai_namco/dataset-1_walk_normal_001.bvh");
+  const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
+  const std::string out = test::scratch_dir("bvh_gltf") + "/walk.glb";
+  const test::CliResult r = test::run_cli({"pose", model, src, "-o", out});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("h36m17 humanoid map"), std::string::npos) << r.output;
+  auto posed = io::load_gltf(out);
+  ASSERT_TRUE(posed);
+  const auto match = keypoints::match_humanoid(posed->skeleton);
+  const auto frames = last_animation_positions(*posed, {0.0, 2.0, 4.0});
+  for (const auto& p : frames) {
+    EXPECT_GT(p[static_cast<size_t>(match[keypoints::HumanBone::Head])].y(),
+              p[static_cast<size_t>(match[keypoints::HumanBone::Hips])].y());
+    EXPECT_GT(p[static_cast<size_t>(match[keypoints::HumanBone::Hips])].y(),
+              p[static_cast<size_t>(match[keypoints::HumanBone::LeftFoot])].y());
+  }
+  expect_valid_gltf(out);
 }

@@ -42,9 +42,10 @@ struct PoseArgs {
   std::string model, keypoints, output, map;
   std::optional<double> fps;
   double confidence = 0.5;
-  // For files that do not say so themselves (.npy; .csv): layout, units, up axis.
+  // For files that do not say so themselves: layout (.npy), units (.npy, .csv: m; .bvh: cm),
+  // up axis (.npy, .csv). Empty units: the format's default.
   std::string layout = "h36m17";
-  std::string units = "m";
+  std::string units;
   std::string up = "+y";
 };
 int run_pose(const PoseArgs& a);

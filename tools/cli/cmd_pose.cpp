@@ -1,69 +1,132 @@
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 
 #include "cli.hpp"
+#include "keyrig/io/bvh.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/io/keypoints_io.hpp"
 #include "keyrig/io/npy_io.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/pipeline/skeleton_source.hpp"
 
 namespace keyrig::cli {
 
+namespace {
+
+// Metres per unit from --units; `fallback` when the option was not given.
+Result<double> parse_units(const std::string& units, double fallback) {
+  if (units.empty()) return fallback;
+  if (units == "m") return 1.0;
+  if (units == "cm") return 0.01;
+  if (units == "mm") return 0.001;
+  char* end = nullptr;
+  const double v = std::strtod(units.c_str(), &end);
+  if (end == units.c_str() || *end != '\0' || !(v > 0.0))
+    return make_error(ErrorCode::InvalidArgument, "expected m, cm, mm or a positive number, got '" + units + "'",
+                      "--units");
+  return v;
+}
+
+Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Skeleton& rig) {
+  const std::string ext = io::file_extension(a.keypoints);
+  if (ext == ".npy") {
+    auto mpu = parse_units(a.units, 1.0);
+    if (!mpu) return mpu.error();
+    io::NpyKeypointOptions no;
+    no.layout = *keypoints::layout_from_id(a.layout);
+    no.metres_per_unit = *mpu;
+    no.up = a.up;
+    no.fps = a.fps.value_or(30.0);
+    return io::read_npy_keypoints(a.keypoints, no);
+  }
+  if (ext == ".bvh") {
+    // A BVH clip as a keypoint source: joint names when they match the rig, else (humanoid to
+    // humanoid) its joints as Human3.6M-17 points.
+    auto mpu = parse_units(a.units, 0.01);
+    if (!mpu) return mpu.error();
+    io::BvhReadOptions bo;
+    bo.metres_per_unit = *mpu;
+    auto bvh = io::read_bvh(a.keypoints, bo);
+    if (!bvh) return bvh.error();
+    const auto poses = io::bvh_frame_poses(*bvh);
+    const double dt = a.fps ? 1.0 / *a.fps : bvh->frame_time_s;
+    keypoints::KeypointClip clip = pipeline::joints_as_keypoints(bvh->skeleton, poses, dt);
+    if (!pipeline::names_match(rig, clip.names)) {
+      const auto match = keypoints::match_humanoid(bvh->skeleton);
+      if (match.has_core_bones()) clip = pipeline::humanoid_as_h36m(bvh->skeleton, match, poses, dt);
+    }
+    clip.source = a.keypoints;
+    return clip;
+  }
+  auto mpu = parse_units(a.units, 1.0);
+  if (!mpu) return mpu.error();
+  io::KeypointReadOptions ro;
+  ro.fps = a.fps;
+  ro.csv_metres_per_unit = *mpu;
+  ro.csv_up = a.up;
+  return io::read_keypoints(a.keypoints, ro);
+}
+
+}  // namespace
+
 int run_pose(const PoseArgs& a) {
-  const std::string ext = io::file_extension(a.output);
-  if (ext != ".glb" && ext != ".gltf")
-    return report(make_error(ErrorCode::InvalidArgument, "output must end in .glb or .gltf, got '" + ext + "'", a.output));
+  const std::string out_ext = io::file_extension(a.output);
+  if (out_ext != ".glb" && out_ext != ".gltf" && out_ext != ".bvh")
+    return report(make_error(ErrorCode::InvalidArgument, "output must end in .glb, .gltf or .bvh, got '" + out_ext + "'",
+                             a.output));
   solve::SolveParams params;
   params.min_confidence = a.confidence;
   if (auto s = params.validate(); !s) return report(make_error(s.error().code, s.error().message, "--confidence"));
 
-  double metres_per_unit = 1.0;
-  if (a.units == "m") metres_per_unit = 1.0;
-  else if (a.units == "cm") metres_per_unit = 0.01;
-  else if (a.units == "mm") metres_per_unit = 0.001;
-  else {
-    char* end = nullptr;
-    metres_per_unit = std::strtod(a.units.c_str(), &end);
-    if (end == a.units.c_str() || *end != '\0' || !(metres_per_unit > 0.0))
-      return report(make_error(ErrorCode::InvalidArgument, "expected m, cm, mm or a positive number, got '" + a.units + "'", "--units"));
-  }
-  auto model = io::load_gltf(a.model);
-  if (!model) return report(model.error());
-  Result<keypoints::KeypointClip> clip = make_error(ErrorCode::Io, "not read", a.keypoints);
-  if (io::file_extension(a.keypoints) == ".npy") {
-    io::NpyKeypointOptions no;
-    no.layout = *keypoints::layout_from_id(a.layout);
-    no.metres_per_unit = metres_per_unit;
-    no.up = a.up;
-    no.fps = a.fps.value_or(30.0);
-    clip = io::read_npy_keypoints(a.keypoints, no);
+  // The model: a glTF rig, or a BVH clip whose skeleton is the rig.
+  std::optional<io::GltfModel> gltf;
+  std::optional<skeleton::Skeleton> bvh_rig;
+  if (io::file_extension(a.model) == ".bvh") {
+    if (out_ext != ".bvh")
+      return report(make_error(ErrorCode::InvalidArgument, "a BVH model can only be written as .bvh", a.output));
+    auto mpu = parse_units(a.units, 0.01);
+    if (!mpu) return report(mpu.error());
+    io::BvhReadOptions bo;
+    bo.metres_per_unit = *mpu;
+    auto b = io::read_bvh(a.model, bo);
+    if (!b) return report(b.error());
+    bvh_rig = std::move(b->skeleton);
   } else {
-    io::KeypointReadOptions ro;
-    ro.fps = a.fps;
-    ro.csv_metres_per_unit = metres_per_unit;
-    ro.csv_up = a.up;
-    clip = io::read_keypoints(a.keypoints, ro);
+    auto m = io::load_gltf(a.model);
+    if (!m) return report(m.error());
+    gltf = std::move(*m);
   }
+  const skeleton::Skeleton& rig = gltf ? gltf->skeleton : *bvh_rig;
+  auto clip = read_clip(a, rig);
   if (!clip) return report(clip.error());
 
   Progress progress("solving");
-  auto result = pipeline::pose_clip(model->skeleton, *clip, params, a.map,
-                                    [&](int done, int total) { progress(done, total); });
+  auto result = pipeline::pose_clip(rig, *clip, params, a.map, [&](int done, int total) { progress(done, total); });
   if (!result) return report(result.error());
   const auto& s = result->solved;
-  const io::NewAnimation anim = pipeline::to_new_animation(s, io::file_stem(a.keypoints));
-  if (auto w = io::export_gltf_with_animation(*model, anim, a.output); !w) return report(w.error(), true);
+  const std::string name = io::file_stem(a.keypoints);
+  if (out_ext == ".bvh") {
+    std::vector<skeleton::Pose> poses(s.times_s.size());
+    for (size_t f = 0; f < poses.size(); ++f) solve::pose_at(rig, s, static_cast<int>(f), poses[f]);
+    const double dt = clip->fps > 0 ? 1.0 / clip->fps : 1.0 / 30.0;
+    if (auto w = io::write_bvh(a.output, rig, dt, poses); !w) return report(w.error(), true);
+  } else {
+    const io::NewAnimation anim = pipeline::to_new_animation(s, name);
+    if (auto w = io::export_gltf_with_animation(*gltf, anim, a.output); !w) return report(w.error(), true);
+  }
+  const double frames = std::max(1.0, double(clip->frame_count()));
   std::printf("keyrig: posed %d frames of %s onto %s with the %s\n", clip->frame_count(), a.keypoints.c_str(),
               a.model.c_str(), result->map.description.c_str());
   std::printf("keyrig: %zu joints driven (per frame on average: %.1f full orientation, %.1f swing, %.1f fallback, "
               "%.1f held for low confidence); root '%s', scale %.4f\n",
-              s.rotation_joints.size(), s.totals.wahba / std::max(1.0, double(clip->frame_count())),
-              s.totals.swing / std::max(1.0, double(clip->frame_count())),
-              s.totals.fallback / std::max(1.0, double(clip->frame_count())),
-              s.totals.held / std::max(1.0, double(clip->frame_count())),
-              s.root_joint >= 0 ? model->skeleton.name(s.root_joint).c_str() : "-", s.root_scale);
-  std::printf("keyrig: wrote %s (animation '%s', appended last)\n", a.output.c_str(), anim.name.c_str());
+              s.rotation_joints.size(), s.totals.wahba / frames, s.totals.swing / frames, s.totals.fallback / frames,
+              s.totals.held / frames, s.root_joint >= 0 ? rig.name(s.root_joint).c_str() : "-", s.root_scale);
+  if (out_ext == ".bvh")
+    std::printf("keyrig: wrote %s\n", a.output.c_str());
+  else
+    std::printf("keyrig: wrote %s (animation '%s', appended last)\n", a.output.c_str(), name.c_str());
   return kExitOk;
 }
 

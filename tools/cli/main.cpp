@@ -11,17 +11,18 @@ int main(int argc, char** argv) {
 
   PoseArgs pose;
   auto* p = app.add_subcommand("pose", "Solve a keypoint clip onto a rig and write it as a new animation");
-  p->add_option("model", pose.model, "Rigged model (.glb/.gltf)")->required();
+  p->add_option("model", pose.model, "Rigged model (.glb/.gltf), or a .bvh whose skeleton is the rig")->required();
   p->add_option("keypoints", pose.keypoints,
-                "Keypoints: keyrig JSON, MediaPipe world landmarks (JSON/JSONL) or wide CSV")->required();
-  p->add_option("-o,--output", pose.output, "Output .glb or .gltf (written atomically)")->required();
+                "Keypoints: keyrig JSON, MediaPipe world landmarks (JSON/JSONL), wide CSV, .npy, or a .bvh clip")->required();
+  p->add_option("-o,--output", pose.output, "Output .glb, .gltf or .bvh (written atomically)")->required();
   p->add_option("--map", pose.map, "Map file (JSON); default: identity or the built-in humanoid map");
   p->add_option("--fps", pose.fps, "Override the clip's frame rate (frames per second)")->check(CLI::PositiveNumber);
   p->add_option("--confidence", pose.confidence, "Points below this confidence do not drive bones [0, 1]")
       ->capture_default_str();
   p->add_option("--layout", pose.layout, "Point layout of a .npy file")
       ->check(CLI::IsMember({"h36m17", "coco17", "mediapipe33"}))->capture_default_str();
-  p->add_option("--units", pose.units, "Units of a .npy or .csv file: m, cm, mm or metres per unit")->capture_default_str();
+  p->add_option("--units", pose.units,
+                "Units of a .npy/.csv (default m) or .bvh (default cm) file: m, cm, mm or metres per unit");
   p->add_option("--up", pose.up, "Up axis of a .npy or .csv file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
 
   std::string info_model;

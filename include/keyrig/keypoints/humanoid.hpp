@@ -41,8 +41,10 @@ struct HumanoidMatch {
   int operator[](HumanBone b) const { return joint[static_cast<size_t>(b)]; }
   // The spine rises at rest (hips → neck/head within 60° of +Y), unlike a quadruped's.
   bool upright = false;
-  // True when upright and hips, both upper legs, both upper arms and a head or neck were found.
-  bool is_humanoid() const;
+  // True when hips, both upper legs, both upper arms and a head or neck were found.
+  bool has_core_bones() const;
+  // has_core_bones() and upright: a rig the built-in maps can drive.
+  bool is_humanoid() const { return upright && has_core_bones(); }
   int found_count() const;
 };
 

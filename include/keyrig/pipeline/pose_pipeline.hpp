@@ -23,8 +23,12 @@ struct MapChoice {
   std::string description;                  // one line for users
 };
 
+// True when the keypoints look recorded from this rig: at least two joints, and at least half of
+// the rig's joints or half of the points, share names.
+bool names_match(const skeleton::Skeleton& skel, const std::vector<std::string>& point_names);
+
 // Chooses the map, in this order: `map_path` when given (read from file); the identity map when
-// at least two joints share names with the keypoints (a clip recorded from this rig); the
+// names_match (a clip recorded from this rig); the
 // built-in MediaPipe-33 humanoid map when the clip's layout is mediapipe33 and the rig is
 // recognised as a humanoid. Errors: those of the map reader; NotFound when nothing applies
 // (the message suggests `keyrig map` and --map).
