@@ -173,11 +173,12 @@ TEST(CliErrors, AFailedRunLeavesAnExistingOutputUntouched) {
 }
 
 TEST(CliProgress, ShownOnATerminalOnly) {
-  // `script` gives the command a pseudo-terminal; through a pipe no progress is printed.
+  // `script` gives the command a pseudo-terminal; through a pipe no progress is printed. Its
+  // stdin is /dev/null explicitly: CI runs with stdin closed, and `script` then exits early.
   ASSERT_EQ(std::system("command -v script >/dev/null 2>&1"), 0) << "util-linux `script` is needed for this test";
   const std::string dir = test::scratch_dir("cli_progress");
   const std::string cmd = std::string("script -qec \"'") + KEYRIG_CLI_PATH + "' demo -o '" + dir +
-                          "/out'\" /dev/null > '" + dir + "/tty.txt' 2>&1";
+                          "/out'\" /dev/null < /dev/null > '" + dir + "/tty.txt' 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_NE(read_text(dir + "/tty.txt").find("solving: 100% (121/121 frames)"), std::string::npos)
       << read_text(dir + "/tty.txt");
