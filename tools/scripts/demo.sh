@@ -6,4 +6,4 @@ cd "$(dirname "$0")/../.."
 tools/scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target keyrig
-./build/release/keyrig demo "$@"
+./build/release/tools/cli/keyrig demo "$@"
