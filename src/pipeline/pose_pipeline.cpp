@@ -6,9 +6,16 @@
 
 namespace keyrig::pipeline {
 
+namespace {
+
+bool names_match(const skeleton::Skeleton& skel, size_t point_count, size_t shared) {
+  return shared >= 2 && (2 * shared >= static_cast<size_t>(skel.joint_count()) || 2 * shared >= point_count);
+}
+
+}  // namespace
+
 bool names_match(const skeleton::Skeleton& skel, const std::vector<std::string>& point_names) {
-  const size_t shared = keypoints::identity_map(skel, point_names).joints.size();
-  return shared >= 2 && (2 * shared >= static_cast<size_t>(skel.joint_count()) || 2 * shared >= point_names.size());
+  return names_match(skel, point_names.size(), keypoints::identity_map(skel, point_names).joints.size());
 }
 
 Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
@@ -24,7 +31,7 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
     return c;
   }
   keypoints::JointMap identity = keypoints::identity_map(skel, clip.names);
-  if (names_match(skel, clip.names)) {
+  if (names_match(skel, clip.names.size(), identity.joints.size())) {
     c.description = "identity map: " + std::to_string(identity.joints.size()) + " of " +
                     std::to_string(skel.joint_count()) + " joints named like keypoints";
     c.map = std::move(identity);

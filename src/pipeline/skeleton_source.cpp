@@ -10,21 +10,6 @@ namespace keyrig::pipeline {
 using keypoints::HumanBone;
 using math::Vec3;
 
-keypoints::KeypointClip joints_as_keypoints(const skeleton::Skeleton& skel, std::span<const skeleton::Pose> poses,
-                                            double frame_time_s) {
-  keypoints::KeypointClip clip;
-  clip.names = skel.names();
-  clip.fps = 1.0 / frame_time_s;
-  for (size_t f = 0; f < poses.size(); ++f) {
-    clip.times_s.push_back(static_cast<double>(f) * frame_time_s);
-    for (const Vec3& p : skeleton::joint_positions(skel, poses[f])) {
-      clip.positions.push_back(p);
-      clip.confidence.push_back(1.0f);
-    }
-  }
-  return clip;
-}
-
 keypoints::KeypointClip humanoid_as_h36m(const skeleton::Skeleton& skel, const keypoints::HumanoidMatch& match,
                                          std::span<const skeleton::Pose> poses, double frame_time_s) {
   assert(match.has_core_bones());

@@ -458,7 +458,7 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
 
 double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip& clip, const SolveParams& params) {
   if (params.root_scale > 0.0) return params.root_scale;
-  std::vector<double> lengths, ratios;
+  std::vector<double> lengths;
   double rig = 0.0, subject = 0.0;
   const auto min_conf = static_cast<float>(params.min_confidence);
   for (const auto& lp : plan.length_pairs) {
@@ -481,11 +481,10 @@ double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip&
     std::nth_element(lengths.begin(), lengths.begin() + static_cast<long>(lengths.size() / 2), lengths.end());
     const double median = lengths[lengths.size() / 2];
     if (!(median > 1e-9) || !(lp.rig_length > 1e-9)) continue;
-    ratios.push_back(lp.rig_length / median);
     rig += lp.rig_length;
     subject += median;
   }
-  if (ratios.empty()) return 1.0;
+  if (!(subject > 0.0)) return 1.0;
   return rig / subject;
 }
 

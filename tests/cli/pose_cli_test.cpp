@@ -79,7 +79,6 @@ TEST(CliPose, FoxSelfRetargetWithinOneMillimetre) {
   ASSERT_TRUE(posed) << posed.error().to_string();
   ASSERT_EQ(posed->animations.size(), fox->animations.size() + 1);
   EXPECT_EQ(posed->animation_names.back(), "fox_walk");
-  const auto got = last_animation_positions(*posed, std::vector<double>(times.begin(), times.end()));
   // The exported times start at 0: shift back.
   const double t0 = times.front();
   std::vector<double> shifted;
@@ -90,7 +89,6 @@ TEST(CliPose, FoxSelfRetargetWithinOneMillimetre) {
     for (int j = 0; j < clip.point_count(); ++j)
       worst = std::max(worst, (got_shifted[f][static_cast<size_t>(j)] - clip.position(static_cast<int>(f), j)).norm());
   EXPECT_LT(worst, 1e-3) << "worst joint error " << worst << " m over " << times.size() << " frames";
-  (void)got;
   expect_valid_gltf(out);
 }
 
@@ -143,7 +141,7 @@ TEST_P(CliPoseHumanoid, RaisingTheLeftArmRaisesTheRigsLeftArm) {
   };
   using HB = keypoints::HumanBone;
   const Mat3 axes = *keypoints::humanoid_body_axes(model->skeleton, match);
-  const Vec3 left = axes.col(0), up = axes.col(1);
+  const Vec3 up = axes.col(1);
   // Proportions differ wildly (greenman's arms are a third of a human's): measure in arm lengths.
   const double arm_l = (arm_tip(0, true) - at(0, HB::LeftUpperArm)).norm();
   const double arm_r = (arm_tip(0, false) - at(0, HB::RightUpperArm)).norm();
@@ -154,7 +152,6 @@ TEST_P(CliPoseHumanoid, RaisingTheLeftArmRaisesTheRigsLeftArm) {
   // Last frame: the left arm points up, on the rig's left side; the right one still hangs. The
   // side is checked against glTF's fixed convention (a character facing +Z has its left at +X),
   // not against the matcher's own idea of left.
-  (void)left;
   const Vec3 hip_mid1 = 0.5 * (at(1, HB::LeftUpperLeg) + at(1, HB::RightUpperLeg));
   EXPECT_GT((arm_tip(1, true) - at(1, HB::LeftUpperArm)).dot(up), 0.7 * arm_l) << GetParam();
   EXPECT_GT(arm_tip(1, true).x() - hip_mid1.x(), 0.0) << GetParam();

@@ -25,7 +25,9 @@
 #include "keyrig/skeleton/fk.hpp"
 #include "keyrig/skeleton/skeleton.hpp"
 #include "keyrig/skin/lbs.hpp"
+#include "keyrig/io/file.hpp"
 #include "support/data_dir.hpp"
+#include "support/gltf_validator.hpp"
 
 using namespace keyrig;
 using math::Vec3;
@@ -259,49 +261,23 @@ TEST(Demo, HumanoidGlbParsesWithTinyGltf) {
 }
 
 TEST(Demo, HumanoidGlbPassesKhronosValidator) {
-  const std::string dir = test::scratch_dir("demo");
-  const std::string glb_path = dir + "/humanoid.glb";
-  const std::string script_path = dir + "/validate.cjs";
-  const std::string report_path = dir + "/humanoid_report.json";
+  const std::string glb_path = test::scratch_dir("demo") + "/humanoid.glb";
+  ASSERT_TRUE(io::write_file_atomic(glb_path, demo::build_humanoid_glb()));
+  const test::ValidatorReport r = test::run_gltf_validator(glb_path);
+  ASSERT_TRUE(r.ran) << r.messages;
+  EXPECT_EQ(r.errors, 0) << r.messages;
+  EXPECT_EQ(r.warnings, 0) << r.messages;
+  // What the validator's report info used to be checked for: no animation, a skin, one material.
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model model;
+  std::string err, warn;
   const std::vector<std::byte> glb = demo::build_humanoid_glb();
-  {
-    std::ofstream f(glb_path, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(glb.data()), static_cast<std::streamsize>(glb.size()));
-    ASSERT_TRUE(f.good());
-  }
-  {
-    // .cjs: the project's package.json declares ES modules; this helper is CommonJS.
-    std::ofstream f(script_path);
-    f << "const v = require(process.argv[2]);\n"
-         "const fs = require('fs');\n"
-         "const bytes = new Uint8Array(fs.readFileSync(process.argv[3]));\n"
-         "v.validateBytes(bytes).then((r) => {\n"
-         "  fs.writeFileSync(process.argv[4], JSON.stringify(r, null, 1));\n"
-         "  process.exit(0);\n"
-         "}).catch((e) => { console.error(e); process.exit(3); });\n";
-    ASSERT_TRUE(f.good());
-  }
-  std::filesystem::remove(report_path);
-  const std::string validator = std::string(KEYRIG_SOURCE_DIR) + "/node_modules/gltf-validator";
-  ASSERT_TRUE(std::filesystem::exists(validator + "/package.json"))
-      << "Khronos glTF-Validator missing: " << validator << " (run npm ci in the source tree)";
-  const std::string cmd = "node \"" + script_path + "\" \"" + validator + "\" \"" + glb_path +
-                          "\" \"" + report_path + "\"";
-  const int rc = std::system(cmd.c_str());
-  ASSERT_EQ(rc, 0) << "failed to run (is node installed?): " << cmd;
-  std::ifstream in(report_path);
-  ASSERT_TRUE(in.good()) << "no report from the validator: " << report_path;
-  const nlohmann::json report = nlohmann::json::parse(in, nullptr, false);
-  ASSERT_FALSE(report.is_discarded());
-  ASSERT_TRUE(report.contains("issues") && report["issues"].contains("numErrors"))
-      << report.dump(1);
-  const nlohmann::json& issues = report["issues"];
-  EXPECT_EQ(issues.value("numErrors", -1), 0) << issues["messages"].dump(1);
-  EXPECT_EQ(issues.value("numWarnings", -1), 0) << issues["messages"].dump(1);
-  ASSERT_TRUE(report.contains("info")) << report.dump(1);
-  EXPECT_EQ(report["info"].value("animationCount", -1), 0);
-  EXPECT_TRUE(report["info"].value("hasSkins", false));
-  EXPECT_EQ(report["info"].value("materialCount", -1), 1);
+  ASSERT_TRUE(loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(glb.data()),
+                                          static_cast<unsigned int>(glb.size())))
+      << err;
+  EXPECT_EQ(model.animations.size(), 0u);
+  EXPECT_FALSE(model.skins.empty());
+  EXPECT_EQ(model.materials.size(), 1u);
 }
 
 TEST(Demo, HumanoidGlbLoadsWithKeyrigReader) {

@@ -50,12 +50,12 @@ Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Ske
     bo.metres_per_unit = *mpu;
     auto bvh = io::read_bvh(a.keypoints, bo);
     if (!bvh) return bvh.error();
-    const auto poses = io::bvh_frame_poses(*bvh);
-    const double dt = a.fps ? 1.0 / *a.fps : bvh->frame_time_s;
-    keypoints::KeypointClip clip = pipeline::joints_as_keypoints(bvh->skeleton, poses, dt);
+    if (a.fps) bvh->frame_time_s = 1.0 / *a.fps;
+    keypoints::KeypointClip clip = io::bvh_to_keypoints(*bvh);
     if (!pipeline::names_match(rig, clip.names)) {
       const auto match = keypoints::match_humanoid(bvh->skeleton);
-      if (match.has_core_bones()) clip = pipeline::humanoid_as_h36m(bvh->skeleton, match, poses, dt);
+      if (match.has_core_bones())
+        clip = pipeline::humanoid_as_h36m(bvh->skeleton, match, io::bvh_frame_poses(*bvh), bvh->frame_time_s);
     }
     clip.source = a.keypoints;
     return clip;

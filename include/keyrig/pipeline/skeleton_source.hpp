@@ -13,10 +13,7 @@
 
 namespace keyrig::pipeline {
 
-// Joint origins of every frame, one point per joint named after it (layout "custom"), so that a
-// rig with the same joint names takes the identity map. times_s[f] = f · frame_time_s.
-keypoints::KeypointClip joints_as_keypoints(const skeleton::Skeleton& skel, std::span<const skeleton::Pose> poses,
-                                            double frame_time_s);
+// (Joints named after themselves, for the identity map: io::bvh_to_keypoints.)
 
 // A humanoid skeleton's motion as Human3.6M-17 keypoints, so that any recognised humanoid rig
 // takes it through the built-in h36m17 map: pelvis = the midpoint of the upper legs, hips, knees,

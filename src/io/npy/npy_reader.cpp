@@ -4,6 +4,7 @@
 
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/npy_io.hpp"
+#include "io/keypoints/keypoints_detail.hpp"
 
 namespace keyrig::io {
 
@@ -109,9 +110,8 @@ Result<keypoints::KeypointClip> read_npy_keypoints_from_memory(std::span<const s
                       "non-finite value at frame " + std::to_string(f) + ", point " + std::to_string(p) + " (" +
                           names[p] + ")");
       }
-      const double s = options.metres_per_unit;
-      clip.positions.push_back(options.up == "+z" ? math::Vec3(v[0] * s, v[2] * s, -v[1] * s)
-                                                  : math::Vec3(v[0] * s, v[1] * s, v[2] * s));
+      clip.positions.push_back(
+          keypoints_detail::to_keyrig_axes(v[0], v[1], v[2], options.metres_per_unit, options.up == "+z"));
     }
   }
   return clip;
