@@ -1,10 +1,10 @@
-# keyrig_core: math, skeleton, keypoints, solve, skin — no file formats, no third-party parsers.
+# keyrig_core: math, skeleton, keypoints, solve, skin, filter, eval — no file formats, no third-party parsers.
 # keyrig_io: readers and writers; the only place that includes third-party parsers.
 # keyrig_pipeline: end-to-end jobs behind the CLI sub-commands.
 # keyrig_demo: the built-in character and clip used by `keyrig demo` and by tests.
 # Sources are globbed per module folder so that the folder layout is the build description.
 file(GLOB_RECURSE KEYRIG_CORE_SOURCES CONFIGURE_DEPENDS
-  core/*.cpp math/*.cpp skeleton/*.cpp keypoints/*.cpp solve/*.cpp skin/*.cpp filter/*.cpp)
+  core/*.cpp math/*.cpp skeleton/*.cpp keypoints/*.cpp solve/*.cpp skin/*.cpp filter/*.cpp eval/*.cpp)
 file(GLOB_RECURSE KEYRIG_IO_SOURCES CONFIGURE_DEPENDS io/*.cpp)
 file(GLOB_RECURSE KEYRIG_PIPELINE_SOURCES CONFIGURE_DEPENDS pipeline/*.cpp)
 file(GLOB_RECURSE KEYRIG_DEMO_SOURCES CONFIGURE_DEPENDS demo/*.cpp)
