@@ -5,6 +5,7 @@ option(KEYRIG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KEYRIG_BUILD_CLI "Build the keyrig command-line tool" ON)
 option(KEYRIG_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(KEYRIG_WERROR "Treat warnings as errors" OFF)
+option(KEYRIG_BUILD_RENDER "Build keyrig_render and `keyrig render` (needs OSMesa: libosmesa6-dev)" ON)
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 

@@ -35,3 +35,15 @@ if(KEYRIG_DEMO_SOURCES)
   target_link_libraries(keyrig_demo PUBLIC keyrig_core keyrig_io
     PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json keyrig_warnings)
 endif()
+
+# keyrig_render: offscreen pictures through Mesa's OSMesa (software OpenGL) and stb_image_write,
+# kept out of keyrig_core so that the library does not depend on GL.
+if(KEYRIG_BUILD_RENDER)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+  file(GLOB_RECURSE KEYRIG_RENDER_SOURCES CONFIGURE_DEPENDS render/*.cpp)
+  add_library(keyrig_render ${KEYRIG_RENDER_SOURCES})
+  add_library(keyrig::render ALIAS keyrig_render)
+  target_link_libraries(keyrig_render PUBLIC keyrig_core PRIVATE keyrig_io PkgConfig::OSMESA PkgConfig::STB keyrig_warnings)
+endif()

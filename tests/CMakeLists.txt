@@ -14,6 +14,9 @@ target_link_libraries(keyrig_tests PRIVATE keyrig_core keyrig_io keyrig_pipeline
 if(TARGET keyrig_demo)
   target_link_libraries(keyrig_tests PRIVATE keyrig_demo)
 endif()
+if(TARGET keyrig_render)
+  target_link_libraries(keyrig_tests PRIVATE keyrig_render)
+endif()
 target_compile_definitions(keyrig_tests PRIVATE
   KEYRIG_DATA_DIR_DEFAULT="${KEYRIG_DATA_DIR}"
   KEYRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -47,6 +47,7 @@ struct PoseArgs {
   std::string layout = "h36m17";
   std::string units;
   std::string up = "+y";
+  std::string model_up = "+y";  // up axis of a .bvh MODEL
 };
 int run_pose(const PoseArgs& a);
 
@@ -61,5 +62,23 @@ int run_explain(const ExplainArgs& a);
 int run_demo(const std::string& out_dir);
 
 int run_map(const std::string& model, const std::string& layout);
+
+struct EvalArgs {
+  std::string model, animated, keypoints, json, plot, map;
+  std::optional<double> fps;
+  double confidence = 0.5;
+  std::string layout = "h36m17", units, up = "+y";  // the keypoint file, as for `keyrig pose`
+  std::string model_units, model_up = "+y";         // MODEL/ANIMATED when .bvh (default cm, +y)
+};
+int run_eval(const EvalArgs& a);
+
+struct RenderArgs {
+  std::string model, animated, keypoints, output, frames;
+  int width = 640, height = 640, columns = 0;
+  double confidence = 0.5;
+  std::string layout = "h36m17", units, up = "+y", map;
+  std::string model_units, model_up = "+y";
+};
+int run_render(const RenderArgs& a);
 
 }  // namespace keyrig::cli

@@ -90,6 +90,7 @@ int run_pose(const PoseArgs& a) {
     if (!mpu) return report(mpu.error());
     io::BvhReadOptions bo;
     bo.metres_per_unit = *mpu;
+    bo.up = a.model_up;
     auto b = io::read_bvh(a.model, bo);
     if (!b) return report(b.error());
     bvh_rig = std::move(b->skeleton);

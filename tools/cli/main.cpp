@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   p->add_option("--units", pose.units,
                 "Units of a .npy/.csv (default m) or .bvh (default cm) file: m, cm, mm or metres per unit");
   p->add_option("--up", pose.up, "Up axis of a .npy or .csv file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  p->add_option("--model-up", pose.model_up, "Up axis of a .bvh MODEL")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");
@@ -45,6 +46,42 @@ int main(int argc, char** argv) {
   m->add_option("model", map_model, "Rigged model (.glb/.gltf)")->required();
   m->add_option("--layout", map_layout, "Keypoint layout")->check(CLI::IsMember({"mediapipe33", "h36m17", "coco17"}))->capture_default_str();
 
+  EvalArgs ev;
+  auto* v = app.add_subcommand("eval", "Measure how closely an animation follows its keypoints (table, JSON, SVG plot)");
+  v->add_option("model", ev.model, "Rigged model (.glb/.gltf) or a .bvh whose skeleton is the rig")->required();
+  v->add_option("animated", ev.animated, "File with the animation to measure (its last one): MODEL, or `keyrig pose`'s output")->required();
+  v->add_option("keypoints", ev.keypoints, "Keypoints, as for `keyrig pose`")->required();
+  v->add_option("--json", ev.json, "Write the full report (per frame and summary) as JSON");
+  v->add_option("--plot", ev.plot, "Write a chart of direction error and jitter over time (.svg)");
+  v->add_option("--map", ev.map, "Map file (JSON), as given to `keyrig pose`");
+  v->add_option("--fps", ev.fps, "Override the keypoints' frame rate")->check(CLI::PositiveNumber);
+  v->add_option("--confidence", ev.confidence, "Points below this confidence are not measured [0, 1]")->capture_default_str();
+  v->add_option("--layout", ev.layout, "Point layout of a .npy file")
+      ->check(CLI::IsMember({"h36m17", "coco17", "mediapipe33"}))->capture_default_str();
+  v->add_option("--units", ev.units, "Units of the keypoint file (.npy/.csv default m, .bvh default cm)");
+  v->add_option("--up", ev.up, "Up axis of a .npy, .csv or .bvh keypoint file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  v->add_option("--model-units", ev.model_units, "Units of a .bvh MODEL/ANIMATED (default cm)");
+  v->add_option("--model-up", ev.model_up, "Up axis of a .bvh MODEL/ANIMATED")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+
+  RenderArgs rd;
+  auto* r = app.add_subcommand("render", "Offscreen picture of the skinned rig, its skeleton and keypoints (PNG, OSMesa)");
+  r->add_option("model", rd.model, "Rigged model (.glb/.gltf; a .bvh draws the skeleton only)")->required();
+  r->add_option("animated", rd.animated, "File whose last animation poses the model (default: rest pose)");
+  r->add_option("-o,--output", rd.output, "Output .png: one frame, or a contact sheet of several")->required();
+  r->add_option("--frames", rd.frames, "Frames: 5, 0,10,20 or 0-99:10 (default: 12 spread over the clip)");
+  r->add_option("--keypoints", rd.keypoints, "Keypoints to overlay (and whose frame times to use), as for `keyrig pose`");
+  r->add_option("--width", rd.width, "Width of one frame in pixels")->check(CLI::Range(16, 4096))->capture_default_str();
+  r->add_option("--height", rd.height, "Height of one frame in pixels")->check(CLI::Range(16, 4096))->capture_default_str();
+  r->add_option("--columns", rd.columns, "Contact sheet columns (default: about a square)")->check(CLI::NonNegativeNumber);
+  r->add_option("--map", rd.map, "Map file (JSON), as given to `keyrig pose` (scales the keypoints)");
+  r->add_option("--confidence", rd.confidence, "Keypoints below this confidence are drawn grey")->capture_default_str();
+  r->add_option("--layout", rd.layout, "Point layout of a .npy file")
+      ->check(CLI::IsMember({"h36m17", "coco17", "mediapipe33"}))->capture_default_str();
+  r->add_option("--units", rd.units, "Units of the keypoint file (.npy/.csv default m, .bvh default cm)");
+  r->add_option("--up", rd.up, "Up axis of a .npy, .csv or .bvh keypoint file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  r->add_option("--model-units", rd.model_units, "Units of a .bvh MODEL/ANIMATED (default cm)");
+  r->add_option("--model-up", rd.model_up, "Up axis of a .bvh MODEL/ANIMATED")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& err) {
@@ -60,5 +97,7 @@ int main(int argc, char** argv) {
   if (*e) return run_explain(ex);
   if (*d) return run_demo(demo_dir);
   if (*m) return run_map(map_model, map_layout);
+  if (*v) return run_eval(ev);
+  if (*r) return run_render(rd);
   return kExitUsage;
 }

@@ -11,6 +11,7 @@ PACKAGES=(
   build-essential cmake ninja-build g++ clang libclang-rt-14-dev
   libeigen3-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libosmesa6-dev pkg-config
 )
 # Node.js may come from the base image rather than from Debian: only ask apt when it is absent.
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then

@@ -55,9 +55,13 @@ struct BvhClip {
 struct BvhReadOptions {
   // Metres per file length unit. Default 0.01 (centimetres). Must be finite and > 0.
   double metres_per_unit = 0.01;
+  // The file's up axis: "+y" (default, the BVH norm) or "+z" (e.g. video2bvh's output). A z-up
+  // file keeps its joint data as read; the root gets world_from_root_parent = the rotation
+  // (x, y, z) → (x, z, −y), so FK world positions are in keyrig's +Y-up frame.
+  std::string up = "+y";
   Limits limits{};  // max_file_bytes, max_joints (ROOT/JOINT entries), max_frames
 
-  // InvalidArgument when metres_per_unit is not finite and positive.
+  // InvalidArgument when metres_per_unit is not finite and positive or up is not "+y"/"+z".
   [[nodiscard]] Status validate() const;
 };
 

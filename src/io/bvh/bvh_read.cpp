@@ -438,6 +438,9 @@ class Reader {
       if (pj.has_end_site && pj.child_count == 0)
         jd.tail_local = math::Vec3(pj.end_site_units * unit);
       jd.source_index = static_cast<int>(desc.joints.size());
+      if (pj.parent < 0 && options_.up == "+z")
+        jd.world_from_root_parent = math::mat4_from_rows(math::Vec4(1, 0, 0, 0), math::Vec4(0, 0, 1, 0),
+                                                         math::Vec4(0, -1, 0, 0), math::Vec4(0, 0, 0, 1));
       desc.joints.push_back(std::move(jd));
     }
     Result<skeleton::Skeleton> skel = skeleton::build_skeleton(desc);
@@ -515,6 +518,8 @@ Status BvhReadOptions::validate() const {
         "metres_per_unit must be finite and > 0, got " + std::to_string(metres_per_unit),
         "BvhReadOptions.metres_per_unit");
   }
+  if (up != "+y" && up != "+z")
+    return make_error(ErrorCode::InvalidArgument, "up must be +y or +z, got '" + up + "'", "BvhReadOptions.up");
   return Ok{};
 }
 

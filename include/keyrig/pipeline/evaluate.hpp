@@ -1,0 +1,40 @@
+// keyrig/pipeline/evaluate.hpp — the job behind `keyrig eval`: compare an animated rig with the
+// keypoint clip it was (or should have been) posed from, to tell tracker problems (jitter, bone
+// length drift, low confidence in the input) from solver problems (direction error, output
+// jitter, foot skating in the output).
+// Frames and units: keyrig's internal frame (metres, +Y up); see eval/evaluation_report.hpp.
+#pragma once
+
+#include <span>
+#include <string>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/eval/evaluation_report.hpp"
+#include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/skeleton/pose.hpp"
+#include "keyrig/skeleton/skeleton.hpp"
+#include "keyrig/solve/solve.hpp"
+
+namespace keyrig::pipeline {
+
+struct EvaluateOptions {
+  solve::SolveParams params;  // min_confidence (samples below it are not counted) and root_scale
+  std::string map_path;       // as `keyrig pose --map`; empty: the map `keyrig pose` would choose
+};
+
+// `poses[f]` is the rig's pose at keypoint frame f (sample_last_animation). Chooses and compiles
+// the map as `keyrig pose` does, then measures everything in EvaluationReport. The root scale is
+// estimated from the clip as the solver does (or params.root_scale). Positions: the world
+// origin of every joint whose map entry has a `point`, against root_scale × that point.
+// Errors: those of choose_map / compile_plan / params.validate(); InvalidArgument when
+// poses.size() differs from the clip's frame count. Allocates.
+Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig, std::span<const skeleton::Pose> poses,
+                                        const keypoints::KeypointClip& clip, const EvaluateOptions& options);
+
+// The factor from keypoint metres to rig metres that the solver would use for this clip (the map
+// chosen as by `keyrig pose`; params.root_scale when > 0). Errors: those of choose_map and
+// compile_plan.
+Result<double> keypoint_root_scale(const skeleton::Skeleton& rig, const keypoints::KeypointClip& clip,
+                                   const solve::SolveParams& params, const std::string& map_path = {});
+
+}  // namespace keyrig::pipeline

@@ -1,0 +1,34 @@
+// keyrig/pipeline/keypoint_source.hpp — a keypoint clip from any file `keyrig pose` accepts:
+// keyrig JSON, MediaPipe world landmarks (JSON/JSONL), wide CSV, .npy (layout, units and up axis
+// given by the caller) or a .bvh clip (its joints by name when they match the rig, else a
+// humanoid's joints as Human3.6M-17 points: pipeline::humanoid_as_h36m).
+// Frames and units: converted by each reader to keyrig's frame (metres, +Y up).
+// (The same rules as tools/cli/cmd_pose.cpp's reader, shared here by `keyrig eval`/`render`.)
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/skeleton/skeleton.hpp"
+
+namespace keyrig::pipeline {
+
+struct KeypointSourceOptions {
+  std::string layout = "h36m17";  // .npy: h36m17, coco17 or mediapipe33
+  std::string units;              // m, cm, mm or metres per unit; empty: m (.npy/.csv), cm (.bvh)
+  std::string up = "+y";          // .npy, .csv and .bvh: "+y" or "+z"
+  std::optional<double> fps;      // overrides the file's frame rate
+};
+
+// Metres per unit from a --units string; `fallback` when empty. Errors: InvalidArgument
+// (`where` = "--units") for anything but m, cm, mm or a positive number.
+Result<double> parse_units(const std::string& units, double fallback);
+
+// Reads `path` (see above); `rig` decides between BVH joint names and Human3.6M-17 points.
+// Errors: those of the readers and parse_units.
+Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path, const KeypointSourceOptions& options,
+                                                     const skeleton::Skeleton& rig);
+
+}  // namespace keyrig::pipeline

@@ -1,0 +1,47 @@
+// keyrig/pipeline/rig_file.hpp — a rig read from a file, whatever its format: a skinned glTF
+// model (.glb/.gltf, with meshes and animations) or a BVH clip (skeleton + its one animation, no
+// mesh). Used by `keyrig eval` and `keyrig render`.
+// Frames and units: keyrig's internal frame (metres, +Y up); BVH lengths are scaled by
+// `bvh_metres_per_unit` and z-up BVH files are turned upright by `bvh_up` (io/bvh.hpp).
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/skeleton/animation.hpp"
+#include "keyrig/skeleton/pose.hpp"
+#include "keyrig/skeleton/skeleton.hpp"
+#include "keyrig/skin/lbs.hpp"
+
+namespace keyrig::pipeline {
+
+struct RigFile {
+  std::string path;
+  bool is_bvh = false;
+  skeleton::Skeleton skeleton;
+  std::vector<skin::SkinnedMesh> meshes;          // empty for BVH
+  std::vector<skeleton::Animation> animations;    // channels that target the skeleton's joints
+};
+
+struct RigFileOptions {
+  double bvh_metres_per_unit = 0.01;  // BVH length unit (default centimetres)
+  std::string bvh_up = "+y";          // "+y" or "+z"
+};
+
+// Reads by extension (.bvh, else glTF). Errors: those of io::read_bvh / io::load_gltf.
+Result<RigFile> read_rig_file(const std::string& path, const RigFileOptions& options = {});
+
+// The poses of `rig` at `times_s` taken from the last animation of `animated`, sampled at
+// times_s[f] − time_offset_s (pass times_s.front() for a keypoint clip: `keyrig pose` writes its
+// animations from time 0).
+// Joints are matched by name: every joint of `rig` must exist in `animated` (its local transforms
+// are copied), so ANIMATED may be MODEL itself or a file written from it by `keyrig pose`.
+// Errors: NotFound (`where` = animated.path) when `animated` has no animation or lacks a
+// joint of `rig`. Allocates.
+Result<std::vector<skeleton::Pose>> sample_last_animation(const skeleton::Skeleton& rig, const RigFile& animated,
+                                                          std::span<const double> times_s,
+                                                          double time_offset_s = 0.0);
+
+}  // namespace keyrig::pipeline

@@ -1,0 +1,71 @@
+#include "keyrig/pipeline/keypoint_source.hpp"
+
+#include <cstdlib>
+
+#include "keyrig/io/bvh.hpp"
+#include "keyrig/io/file.hpp"
+#include "keyrig/io/keypoints_io.hpp"
+#include "keyrig/io/npy_io.hpp"
+#include "keyrig/keypoints/humanoid.hpp"
+#include "keyrig/keypoints/layouts.hpp"
+#include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/pipeline/skeleton_source.hpp"
+
+namespace keyrig::pipeline {
+
+Result<double> parse_units(const std::string& units, double fallback) {
+  if (units.empty()) return fallback;
+  if (units == "m") return 1.0;
+  if (units == "cm") return 0.01;
+  if (units == "mm") return 0.001;
+  char* end = nullptr;
+  const double v = std::strtod(units.c_str(), &end);
+  if (end == units.c_str() || *end != '\0' || !(v > 0.0))
+    return make_error(ErrorCode::InvalidArgument, "expected m, cm, mm or a positive number, got '" + units + "'",
+                      "--units");
+  return v;
+}
+
+Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path, const KeypointSourceOptions& o,
+                                                     const skeleton::Skeleton& rig) {
+  const std::string ext = io::file_extension(path);
+  if (ext == ".npy") {
+    auto mpu = parse_units(o.units, 1.0);
+    if (!mpu) return mpu.error();
+    const auto layout = keypoints::layout_from_id(o.layout);
+    if (!layout) return make_error(ErrorCode::InvalidArgument, "unknown layout '" + o.layout + "'", "--layout");
+    io::NpyKeypointOptions no;
+    no.layout = *layout;
+    no.metres_per_unit = *mpu;
+    no.up = o.up;
+    no.fps = o.fps.value_or(30.0);
+    return io::read_npy_keypoints(path, no);
+  }
+  if (ext == ".bvh") {
+    auto mpu = parse_units(o.units, 0.01);
+    if (!mpu) return mpu.error();
+    io::BvhReadOptions bo;
+    bo.metres_per_unit = *mpu;
+    bo.up = o.up;
+    auto bvh = io::read_bvh(path, bo);
+    if (!bvh) return bvh.error();
+    if (o.fps) bvh->frame_time_s = 1.0 / *o.fps;
+    keypoints::KeypointClip clip = io::bvh_to_keypoints(*bvh);
+    if (!names_match(rig, clip.names)) {
+      const auto match = keypoints::match_humanoid(bvh->skeleton);
+      if (match.has_core_bones())
+        clip = humanoid_as_h36m(bvh->skeleton, match, io::bvh_frame_poses(*bvh), bvh->frame_time_s);
+    }
+    clip.source = path;
+    return clip;
+  }
+  auto mpu = parse_units(o.units, 1.0);
+  if (!mpu) return mpu.error();
+  io::KeypointReadOptions ro;
+  ro.fps = o.fps;
+  ro.csv_metres_per_unit = *mpu;
+  ro.csv_up = o.up;
+  return io::read_keypoints(path, ro);
+}
+
+}  // namespace keyrig::pipeline

@@ -1,0 +1,120 @@
+// `keyrig eval MODEL ANIMATED KEYPOINTS`: how closely an animation follows its keypoints.
+#include <cmath>
+#include <cstdio>
+
+#include "cli.hpp"
+#include "keyrig/io/eval_report_io.hpp"
+#include "keyrig/io/file.hpp"
+#include "keyrig/pipeline/evaluate.hpp"
+#include "keyrig/pipeline/keypoint_source.hpp"
+#include "keyrig/pipeline/rig_file.hpp"
+
+namespace keyrig::cli {
+
+namespace {
+
+std::string deg(double v) {
+  if (!std::isfinite(v)) return "     -";
+  char b[32];
+  std::snprintf(b, sizeof b, "%6.2f", v);
+  return b;
+}
+
+std::string mm(double metres) {
+  if (!std::isfinite(metres)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f mm", metres * 1000.0);
+  return b;
+}
+
+std::string num(double v, const char* f = "%.3f") {
+  if (!std::isfinite(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+void print_table(const eval::EvaluationReport& r) {
+  std::printf("keyrig eval: %s (animation '%s') against %s: %d frames at %.2f fps\n", r.animated.c_str(),
+              r.animation.c_str(), r.keypoints.c_str(), r.frame_count, r.fps);
+  std::printf("map: %s\n\n", r.map.c_str());
+  std::printf("Direction error per map reference (degrees; frames with confident points):\n");
+  std::printf("  %-40s %-18s %6s %6s %6s %6s %6s\n", "reference", "joint", "median", "mean", "p95", "max", "frames");
+  for (const auto& rr : r.references)
+    std::printf("  %-40s %-18s %s %s %s %s %6ld\n", rr.label.c_str(), rr.joint.c_str(), deg(rr.error_deg.median).c_str(),
+                deg(rr.error_deg.mean).c_str(), deg(rr.error_deg.p95).c_str(), deg(rr.error_deg.max).c_str(),
+                rr.error_deg.count);
+  const auto& a = r.direction_deg;
+  std::printf("  %-40s %-18s %s %s %s %s %6ld\n", "all references, all frames", "", deg(a.median).c_str(),
+              deg(a.mean).c_str(), deg(a.p95).c_str(), deg(a.max).c_str(), a.count);
+  std::printf("  median over references of their medians: %s deg\n\n", deg(r.per_reference_median_deg.median).c_str());
+  std::printf("Positions (%d joints with a keypoint, rig metres, root scale %.4f):\n", r.position_joints, r.root_scale);
+  std::printf("  MPJPE %s, Procrustes-aligned MPJPE %s; proportions differ by %.1f%%\n", mm(r.mpjpe_m.value).c_str(),
+              mm(r.pa_mpjpe_m.value).c_str(), 100.0 * r.proportion_mismatch);
+  std::printf("  note: %s\n\n", r.position_note.c_str());
+  std::printf("Input (tracker):  jitter %s m/s², bone-length drift %s%%, %d of %d frames with held joints (%ld "
+              "joint-frames of %d driven joints)\n",
+              num(r.input_jitter_mps2.value, "%.2f").c_str(), num(100.0 * r.input_bone_length_drift.value, "%.1f").c_str(),
+              r.frames_with_held_joints, r.frame_count, r.held_joint_frames, r.driven_joints);
+  std::printf("Output (solver):  jitter %s m/s²\n", num(r.output_jitter_mps2.value, "%.2f").c_str());
+  for (const auto& f : r.feet)
+    std::printf("Foot %-12s contact frames input %d, output %d; skating input %s (max %s), output %s (max %s)\n",
+                f.name.c_str(), f.input_contact_frames, f.output_contact_frames, mm(f.input.mean_drift.value).c_str(),
+                mm(f.input.max_drift).c_str(), mm(f.output.mean_drift.value).c_str(), mm(f.output.max_drift).c_str());
+}
+
+}  // namespace
+
+int run_eval(const EvalArgs& a) {
+  if (!a.plot.empty() && io::file_extension(a.plot) != ".svg")
+    return report(make_error(ErrorCode::Unsupported,
+                             "the plot is written as SVG; give a file ending in .svg, got '" + io::file_extension(a.plot) + "'",
+                             a.plot));
+  if (!a.json.empty() && io::file_extension(a.json) != ".json")
+    return report(make_error(ErrorCode::InvalidArgument, "the JSON report must end in .json", a.json));
+  pipeline::EvaluateOptions eo;
+  eo.params.min_confidence = a.confidence;
+  eo.map_path = a.map;
+  if (auto s = eo.params.validate(); !s) return report(make_error(s.error().code, s.error().message, "--confidence"));
+
+  pipeline::RigFileOptions ro;
+  auto mpu = pipeline::parse_units(a.model_units, 0.01);
+  if (!mpu) return report(make_error(mpu.error().code, mpu.error().message, "--model-units"));
+  ro.bvh_metres_per_unit = *mpu;
+  ro.bvh_up = a.model_up;
+  auto model = pipeline::read_rig_file(a.model, ro);
+  if (!model) return report(model.error());
+  auto animated = a.animated == a.model ? model : pipeline::read_rig_file(a.animated, ro);
+  if (!animated) return report(animated.error());
+
+  pipeline::KeypointSourceOptions ko;
+  ko.layout = a.layout;
+  ko.units = a.units;
+  ko.up = a.up;
+  ko.fps = a.fps;
+  auto clip = pipeline::read_keypoint_source(a.keypoints, ko, model->skeleton);
+  if (!clip) return report(clip.error());
+  if (clip->frame_count() == 0)
+    return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
+
+  auto poses = pipeline::sample_last_animation(model->skeleton, *animated, clip->times_s, clip->times_s.front());
+  if (!poses) return report(poses.error());
+  auto r = pipeline::evaluate(model->skeleton, *poses, *clip, eo);
+  if (!r) return report(r.error());
+  r->model = a.model;
+  r->animated = a.animated;
+  r->animation = animated->animations.back().name;
+
+  print_table(*r);
+  if (!a.json.empty()) {
+    if (auto w = io::write_eval_json(a.json, *r); !w) return report(w.error(), true);
+    std::printf("keyrig: wrote %s\n", a.json.c_str());
+  }
+  if (!a.plot.empty()) {
+    if (auto w = io::write_eval_svg(a.plot, *r); !w) return report(w.error(), true);
+    std::printf("keyrig: wrote %s\n", a.plot.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace keyrig::cli
