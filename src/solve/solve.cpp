@@ -202,9 +202,27 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
   std::vector<std::vector<SolvePlan::Ref>> auto_refs(static_cast<size_t>(n));
   std::vector<std::pair<int, SolvePlan::LengthPair>> length_pairs;
   std::vector<int> branches(static_cast<size_t>(n), 0);
+  // The map's root point stands for root_point_on_rig (a humanoid's hip centre), not for the root
+  // joint's origin, which often sits higher (CesiumMan's, RiggedFigure's): automatic references
+  // of that root start at root_point_on_rig, so that the subject's hip-centre → hip directions pair
+  // with the rig's hip-centre → hip directions rather than ones tilted by tens of degrees.
+  int named_root = -1;
+  Vec3 named_root_origin = Vec3::Zero();
+  if (!map.root.empty() && !map.root_point_on_rig.empty()) {
+    auto r = c.joint(map.root, "root");
+    if (!r) return r.error();
+    named_root = *r;
+    for (const auto& name : map.root_point_on_rig) {
+      auto j = c.joint(name, "root_point_on_rig");
+      if (!j) return j.error();
+      named_root_origin += c.rest_end(*j, false);
+    }
+    named_root_origin /= static_cast<double>(map.root_point_on_rig.size());
+  }
   for (int j = 0; j < n; ++j) {
     const auto uj = static_cast<size_t>(j);
     if (!point_of[uj]) continue;
+    const Vec3 origin = j == named_root ? named_root_origin : c.rest_end(j, false);
     const Quat rest_world_rot = math::rotation_of(skel.rest_world()[uj]);
     for (int child : skel.children(j)) {
       std::vector<int> stack{child};
@@ -214,7 +232,7 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
         stack.pop_back();
         const auto uk = static_cast<size_t>(k);
         if (point_of[uk]) {
-          const Vec3 d = c.rest_end(k, false) - c.rest_end(j, false);
+          const Vec3 d = c.rest_end(k, false) - origin;
           if (d.norm() > 1e-9) {
             SolvePlan::Ref r;
             r.rest_dir_local = rest_world_rot.conjugate() * d.normalized();

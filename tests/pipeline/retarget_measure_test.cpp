@@ -1,7 +1,7 @@
 // Issue 3: cross-rig retargeting, measured. CMU and Bandai Namco BVH clips become Human3.6M-17
 // keypoints (as `keyrig pose` reads a .bvh keypoint source), are posed onto each humanoid model,
 // and the median bone-direction error over the map's references (the median of each reference's
-// per-frame median) must be at most 2°.
+// per-frame median) must be at most 2°; no single reference's median may exceed 5°.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -59,6 +59,10 @@ TEST_P(RetargetMeasure, MedianBoneDirectionErrorAtMostTwoDegrees) {
                 GetParam().c_str(), c.path, median, rep->references.size(), rep->direction_deg.median,
                 rep->direction_deg.p95, worst.c_str(), worst_deg);
     EXPECT_LE(median, 2.0) << GetParam() << " on " << c.path;
+    // No reference is systematically off either: before the root's automatic references started
+    // at the rig's hip centre (root_point_on_rig), the hip references of rigs whose root joint
+    // sits above the legs were off by 18° to 60° on every frame.
+    EXPECT_LE(worst_deg, 5.0) << GetParam() << " on " << c.path << ": " << worst;
   }
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <filesystem>
 
 #include "keyrig/demo/humanoid_character.hpp"
@@ -109,10 +110,20 @@ TEST(Render, CesiumManSilhouetteCoversAPlausibleArea) {
   const double cov = coverage(im);
   EXPECT_GT(cov, 0.08) << "silhouette too small";
   EXPECT_LT(cov, 0.6) << "silhouette too large";
-  // The framing is tight: mesh pixels near the top and bottom rows, none in the corners.
-  bool top = false, bottom = false;
-  for (int x = 0; x < im.width; ++x) top |= !is_background(im, x, 12), bottom |= !is_background(im, x, im.height - 13);
-  EXPECT_TRUE(top && bottom);
+  // The silhouette's pixel box is where the camera puts the framing box (within the margin's
+  // few pixels), so the mesh is framed, centred and not cut off.
+  int x0 = im.width, x1 = -1, y0 = im.height, y1 = -1;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      if (!is_background(im, x, y)) x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  const math::Vec2 lo = render::pixel_of(framing, im.width, im.height, Vec3(framing.min.x(), framing.max.y(), 0));
+  const math::Vec2 hi = render::pixel_of(framing, im.width, im.height, Vec3(framing.max.x(), framing.min.y(), 0));
+  EXPECT_NEAR(x0, lo.x(), 3.0);
+  EXPECT_NEAR(x1, hi.x(), 3.0);
+  EXPECT_NEAR(y0, lo.y(), 3.0);
+  EXPECT_NEAR(y1, hi.y(), 3.0);
+  EXPECT_GT(x0, 0);
+  EXPECT_LT(x1, im.width - 1);
   EXPECT_TRUE(is_background(im, 0, 0) && is_background(im, im.width - 1, im.height - 1));
 }
 
