@@ -61,7 +61,7 @@ TEST_P(RetargetMeasure, MedianBoneDirectionErrorAtMostTwoDegrees) {
     EXPECT_LE(median, 2.0) << GetParam() << " on " << c.path;
     // No reference is systematically off either: before the root's automatic references started
     // at the rig's hip centre (root_point_on_rig), the hip references of rigs whose root joint
-    // sits above the legs were off by 18° to 60° on every frame.
+    // sits above the legs were off by 7° (girl) to 60° (greenman) on every frame.
     EXPECT_LE(worst_deg, 5.0) << GetParam() << " on " << c.path << ": " << worst;
   }
 }
