@@ -1,5 +1,7 @@
 #include "keyrig/pipeline/rig_file.hpp"
 
+#include <algorithm>
+
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
@@ -41,6 +43,24 @@ Result<std::vector<skeleton::Pose>> sample_last_animation(const skeleton::Skelet
       return make_error(ErrorCode::NotFound,
                         "the animated file has no joint '" + rig.name(j) +
                             "' of the model: ANIMATED must be the model or a file written from it",
+                        animated.path);
+  }
+  // Local transforms only mean the same thing on the same rest pose: a BVH that `keyrig pose`
+  // wrote from another rig has other rest rotations and offsets (and another up axis).
+  double size = 1e-9;
+  for (int j = 0; j < rig.joint_count(); ++j) size = std::max(size, rig.rest_local(j).translation.norm());
+  for (int j = 0; j < rig.joint_count(); ++j) {
+    const math::Transform& a = rig.rest_local(j);
+    const math::Transform& b = src.rest_local(from[static_cast<size_t>(j)]);
+    const bool root = rig.parent(j) < 0;
+    const bool differs =
+        a.rotation.angularDistance(b.rotation) > 1e-3 || (!root && (a.translation - b.translation).norm() > 1e-3 * size) ||
+        (root && !rig.world_from_root_parent(j).isApprox(src.world_from_root_parent(from[static_cast<size_t>(j)]), 1e-6));
+    if (differs)
+      return make_error(ErrorCode::Format,
+                        "joint '" + rig.name(j) +
+                            "' has another rest pose here than in the model (a file written from another rig, or "
+                            "other --model-units/--model-up?): give this file as MODEL too",
                         animated.path);
   }
   const skeleton::Animation& anim = animated.animations.back();

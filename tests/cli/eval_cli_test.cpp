@@ -165,3 +165,40 @@ TEST(CliEval, BadInputsFailWithClearErrors) {
     EXPECT_EQ(r.exit_code, 64) << r.output;
   }
 }
+
+// video2bvh's dance: its own BVH solve against keyrig's solve onto the same skeleton (the numbers
+// of docs/eval.md), and ANIMATED with another rest pose than MODEL is refused.
+TEST(CliEval, Video2bvhDanceKeyrigAgainstVideo2bvhsOwnSolve) {
+  const std::string bvh = test::require_data_file("keypoints/video2bvh_cxk/cxk.bvh");
+  const std::string npy = test::require_data_file("keypoints/video2bvh_cxk/3d_pose.npy");
+  const std::string dir = test::scratch_dir("eval_cxk");
+  const std::string ours = dir + "/keyrig_cxk.bvh", ours_json = dir + "/keyrig.json", theirs_json = dir + "/v2b.json";
+  const test::CliResult p =
+      test::run_cli({"pose", bvh, npy, "--units", "mm", "--up", "+z", "--model-up", "+z", "-o", ours});
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  const test::CliResult a = test::run_cli({"eval", bvh, bvh, npy, "--units", "mm", "--up", "+z", "--model-units", "mm",
+                                           "--model-up", "+z", "--json", theirs_json});
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const test::CliResult b = test::run_cli({"eval", ours, ours, npy, "--units", "mm", "--up", "+z", "--json", ours_json});
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  const nlohmann::json theirs = nlohmann::json::parse(slurp(theirs_json)), mine = nlohmann::json::parse(slurp(ours_json));
+  EXPECT_EQ(theirs["inputs"]["frames"], 900);
+  EXPECT_EQ(mine["inputs"]["frames"], 900);
+  // Both follow the limbs exactly; keyrig fits the multi-reference bones better on its own map.
+  for (const auto* j : {&theirs, &mine})
+    for (const auto& r : (*j)["references"])
+      if (r["label"] == "LeftUpLeg -> LeftLeg" || r["label"] == "RightArm -> RightForeArm") {
+        EXPECT_LT(r["error_deg"]["max"].get<double>(), 0.01) << r.dump();
+      }
+  EXPECT_LT(mine["summary"]["direction_error_deg"]["p95"].get<double>(), 10.0);
+  EXPECT_GT(theirs["summary"]["direction_error_deg"]["p95"].get<double>(), 20.0);
+  // Same skeleton, same proportions: positions are comparable, within 10 cm on average.
+  EXPECT_TRUE(theirs["positions"]["comparable"].get<bool>());
+  EXPECT_LT(theirs["summary"]["mpjpe_m"].get<double>(), 0.1);
+  EXPECT_LT(mine["summary"]["mpjpe_m"].get<double>(), 0.1);
+  // keyrig's BVH is Y-up with its own rest pose: measuring it on cxk.bvh's rest pose is refused.
+  const test::CliResult c = test::run_cli({"eval", bvh, ours, npy, "--units", "mm", "--up", "+z", "--model-units", "mm",
+                                           "--model-up", "+z"});
+  EXPECT_EQ(c.exit_code, 65) << c.output;
+  EXPECT_NE(c.output.find("another rest pose"), std::string::npos) << c.output;
+}

@@ -38,8 +38,10 @@ Result<RigFile> read_rig_file(const std::string& path, const RigFileOptions& opt
 // animations from time 0).
 // Joints are matched by name: every joint of `rig` must exist in `animated` (its local transforms
 // are copied), so ANIMATED may be MODEL itself or a file written from it by `keyrig pose`.
-// Errors: NotFound (`where` = animated.path) when `animated` has no animation or lacks a
-// joint of `rig`. Allocates.
+// Errors (`where` = animated.path): NotFound when `animated` has no animation or lacks a joint of
+// `rig`; Format when a joint's rest transform differs (rotation by > 1e-3 rad, offset by > 0.1 %
+// of the rig's longest, a root's scene transform), since its local transforms would then mean
+// something else. Allocates.
 Result<std::vector<skeleton::Pose>> sample_last_animation(const skeleton::Skeleton& rig, const RigFile& animated,
                                                           std::span<const double> times_s,
                                                           double time_offset_s = 0.0);
