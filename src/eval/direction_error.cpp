@@ -16,8 +16,9 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Mean of a plan point slot; false when a point is below the confidence threshold.
-bool slot_point(const solve::SolvePlan& plan, const solve::SolvePlan::PointSlot& s, const keypoints::KeypointClip& clip,
-                int frame, double min_confidence, math::Vec3& out) {
+bool slot_point(const solve::SolvePlan& plan, const solve::SolvePlan::PointSlot& s,
+                const keypoints::KeypointClip& clip, int frame, double min_confidence,
+                math::Vec3& out) {
   out = math::Vec3::Zero();
   for (int i = s.begin; i < s.begin + s.count; ++i) {
     const int p = plan.point_indices[static_cast<size_t>(i)];
@@ -31,11 +32,12 @@ bool slot_point(const solve::SolvePlan& plan, const solve::SolvePlan::PointSlot&
 }  // namespace
 
 DirectionErrors direction_errors(const skeleton::Skeleton& skel, const solve::SolvePlan& plan,
-                                 const keypoints::KeypointClip& clip, std::span<const skeleton::Pose> poses,
-                                 double min_confidence) {
+                                 const keypoints::KeypointClip& clip,
+                                 std::span<const skeleton::Pose> poses, double min_confidence) {
   assert((clip.point_count() == plan.point_count) && "clip and plan differ in point count");
   assert((static_cast<int>(poses.size()) == clip.frame_count()) && "one pose per keypoint frame");
-  assert((static_cast<int>(plan.joints.size()) == skel.joint_count()) && "plan compiled for another skeleton");
+  assert((static_cast<int>(plan.joints.size()) == skel.joint_count()) &&
+         "plan compiled for another skeleton");
   DirectionErrors out;
   for (int j = 0; j < skel.joint_count(); ++j) {
     const auto& pj = plan.joints[static_cast<size_t>(j)];
@@ -68,7 +70,8 @@ DirectionErrors direction_errors(const skeleton::Skeleton& skel, const solve::So
       const double c = std::clamp(rig.normalized().dot(target.normalized()), -1.0, 1.0);
       // atan2 of |cross| and dot is accurate near 0°, where acos is not.
       const double s = rig.normalized().cross(target.normalized()).norm();
-      out.error_deg[static_cast<size_t>(f) * out.refs.size() + k] = math::deg_from_rad(std::atan2(s, c));
+      out.error_deg[static_cast<size_t>(f) * out.refs.size() + k] =
+          math::deg_from_rad(std::atan2(s, c));
     }
   }
   return out;

@@ -17,7 +17,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using keypoints::KeypointClip;
 
 // Point indices of an expression, named points expanded; empty when something is unknown.
-std::vector<int> resolve(const keypoints::JointMap& map, const KeypointClip& clip, const keypoints::PointExpr& e) {
+std::vector<int> resolve(const keypoints::JointMap& map, const KeypointClip& clip,
+                         const keypoints::PointExpr& e) {
   std::vector<int> out;
   std::vector<std::string> stack(e.mean_of.rbegin(), e.mean_of.rend());
   for (int guard = 0; !stack.empty(); ++guard) {
@@ -27,7 +28,8 @@ std::vector<int> resolve(const keypoints::JointMap& map, const KeypointClip& cli
     if (const int p = clip.find(name); p >= 0) {
       out.push_back(p);
     } else if (auto np = map.named_points.find(name); np != map.named_points.end()) {
-      for (auto r = np->second.mean_of.rbegin(); r != np->second.mean_of.rend(); ++r) stack.push_back(*r);
+      for (auto r = np->second.mean_of.rbegin(); r != np->second.mean_of.rend(); ++r)
+        stack.push_back(*r);
     } else {
       return {};
     }
@@ -43,10 +45,12 @@ KeypointClip slice(const KeypointClip& c, int begin, int count) {
   s.source = c.source;
   const auto n = static_cast<size_t>(c.point_count());
   s.times_s.assign(c.times_s.begin() + begin, c.times_s.begin() + begin + count);
-  s.positions.assign(c.positions.begin() + static_cast<long>(static_cast<size_t>(begin) * n),
-                     c.positions.begin() + static_cast<long>(static_cast<size_t>(begin + count) * n));
-  s.confidence.assign(c.confidence.begin() + static_cast<long>(static_cast<size_t>(begin) * n),
-                      c.confidence.begin() + static_cast<long>(static_cast<size_t>(begin + count) * n));
+  s.positions.assign(
+      c.positions.begin() + static_cast<long>(static_cast<size_t>(begin) * n),
+      c.positions.begin() + static_cast<long>(static_cast<size_t>(begin + count) * n));
+  s.confidence.assign(
+      c.confidence.begin() + static_cast<long>(static_cast<size_t>(begin) * n),
+      c.confidence.begin() + static_cast<long>(static_cast<size_t>(begin + count) * n));
   return s;
 }
 
@@ -59,13 +63,15 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig, std::span<const skeleton::Pose> poses,
+Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig,
+                                        std::span<const skeleton::Pose> poses,
                                         const KeypointClip& clip, const EvaluateOptions& options) {
   const solve::SolveParams& params = options.params;
   KEYRIG_TRY_STATUS(params.validate());
   if (static_cast<int>(poses.size()) != clip.frame_count())
     return make_error(ErrorCode::InvalidArgument,
-                      "expected one pose per keypoint frame (" + std::to_string(clip.frame_count()) + "), got " +
+                      "expected one pose per keypoint frame (" +
+                          std::to_string(clip.frame_count()) + "), got " +
                           std::to_string(poses.size()),
                       clip.source);
   auto choice = choose_map(rig, clip, options.map_path);
@@ -120,7 +126,8 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig, std::span
   // Skeleton order, so that parents come first.
   std::vector<size_t> order(pos_joints.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return pos_joints[a] < pos_joints[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return pos_joints[a] < pos_joints[b]; });
   {
     std::vector<int> pj;
     std::vector<std::vector<int>> pp;
@@ -162,9 +169,12 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig, std::span
     r.frame_mpjpe_m.assign(frames, kNaN);
     r.frame_pa_mpjpe_m.assign(frames, kNaN);
     for (size_t f = 0; f < frames; ++f) {
-      const KeypointClip e1 = slice(est, static_cast<int>(f), 1), r1 = slice(ref, static_cast<int>(f), 1);
-      if (auto v = eval::mpjpe(e1, r1, {}, min_conf); v && v->count > 0) r.frame_mpjpe_m[f] = v->value;
-      if (auto v = eval::procrustes_mpjpe(e1, r1, {}, min_conf); v && v->count > 0) r.frame_pa_mpjpe_m[f] = v->value;
+      const KeypointClip e1 = slice(est, static_cast<int>(f), 1),
+                         r1 = slice(ref, static_cast<int>(f), 1);
+      if (auto v = eval::mpjpe(e1, r1, {}, min_conf); v && v->count > 0)
+        r.frame_mpjpe_m[f] = v->value;
+      if (auto v = eval::procrustes_mpjpe(e1, r1, {}, min_conf); v && v->count > 0)
+        r.frame_pa_mpjpe_m[f] = v->value;
     }
   }
 
@@ -181,9 +191,12 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig, std::span
   double mismatch = 0.0;
   int mismatch_count = 0;
   for (const auto& [a, b] : bones) {
-    const double rig_len = (math::translation_of(rig.rest_world()[static_cast<size_t>(pos_joints[static_cast<size_t>(a)])]) -
-                            math::translation_of(rig.rest_world()[static_cast<size_t>(pos_joints[static_cast<size_t>(b)])]))
-                               .norm();
+    const double rig_len =
+        (math::translation_of(
+             rig.rest_world()[static_cast<size_t>(pos_joints[static_cast<size_t>(a)])]) -
+         math::translation_of(
+             rig.rest_world()[static_cast<size_t>(pos_joints[static_cast<size_t>(b)])]))
+            .norm();
     std::vector<double> lengths;
     for (int f = 0; f < ref.frame_count(); ++f)
       if (ref.conf(f, a) >= min_conf && ref.conf(f, b) >= min_conf)
@@ -198,8 +211,10 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig, std::span
   if (r.position_joints < 3)
     r.position_note = "fewer than 3 joints have a keypoint: positions are not compared";
   else if (!r.positions_comparable)
-    r.position_note = "rig and subject bone lengths differ by " + std::to_string(int(std::lround(100 * r.proportion_mismatch))) +
-                      "% on average: MPJPE and PA-MPJPE mostly measure proportions; use the direction error";
+    r.position_note =
+        "rig and subject bone lengths differ by " +
+        std::to_string(int(std::lround(100 * r.proportion_mismatch))) +
+        "% on average: MPJPE and PA-MPJPE mostly measure proportions; use the direction error";
   else
     r.position_note = "rig and subject proportions agree within 10%: MPJPE is comparable";
 
@@ -210,12 +225,15 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig, std::span
   r.frame_output_jitter_mps2.assign(frames, kNaN);
   for (size_t f = 1; f + 1 < frames; ++f) {
     const auto b = static_cast<int>(f) - 1;
-    if (auto v = eval::jitter(slice(ref, b, 3), {}, min_conf); v.count > 0) r.frame_input_jitter_mps2[f] = v.value;
-    if (auto v = eval::jitter(slice(est, b, 3), {}, min_conf); v.count > 0) r.frame_output_jitter_mps2[f] = v.value;
+    if (auto v = eval::jitter(slice(ref, b, 3), {}, min_conf); v.count > 0)
+      r.frame_input_jitter_mps2[f] = v.value;
+    if (auto v = eval::jitter(slice(est, b, 3), {}, min_conf); v.count > 0)
+      r.frame_output_jitter_mps2[f] = v.value;
   }
 
   // Feet of a humanoid rig, when they have points.
-  for (keypoints::HumanBone hb : {keypoints::HumanBone::LeftFoot, keypoints::HumanBone::RightFoot}) {
+  for (keypoints::HumanBone hb :
+       {keypoints::HumanBone::LeftFoot, keypoints::HumanBone::RightFoot}) {
     const int j = choice->match[hb];
     const auto it = std::find(pos_joints.begin(), pos_joints.end(), j);
     if (j < 0 || it == pos_joints.end()) continue;
@@ -238,9 +256,10 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig, std::span
   r.frame_held_joints.assign(frames, 0);
   for (size_t f = 0; f < frames; ++f) {
     const auto n = static_cast<size_t>(clip.point_count());
-    const solve::FrameReport fr = solve::solve_frame(
-        rig, *plan, params, r.root_scale, std::span<const math::Vec3>(clip.positions).subspan(f * n, n),
-        std::span<const float>(clip.confidence).subspan(f * n, n), ws, scratch);
+    const solve::FrameReport fr =
+        solve::solve_frame(rig, *plan, params, r.root_scale,
+                           std::span<const math::Vec3>(clip.positions).subspan(f * n, n),
+                           std::span<const float>(clip.confidence).subspan(f * n, n), ws, scratch);
     r.frame_held_joints[f] = fr.held;
     r.held_joint_frames += fr.held;
     if (fr.held > 0) ++r.frames_with_held_joints;

@@ -21,19 +21,22 @@ Result<double> parse_units(const std::string& units, double fallback) {
   char* end = nullptr;
   const double v = std::strtod(units.c_str(), &end);
   if (end == units.c_str() || *end != '\0' || !(v > 0.0))
-    return make_error(ErrorCode::InvalidArgument, "expected m, cm, mm or a positive number, got '" + units + "'",
-                      "--units");
+    return make_error(ErrorCode::InvalidArgument,
+                      "expected m, cm, mm or a positive number, got '" + units + "'", "--units");
   return v;
 }
 
-Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path, const KeypointSourceOptions& o,
+Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,
+                                                     const KeypointSourceOptions& o,
                                                      const skeleton::Skeleton& rig) {
   const std::string ext = io::file_extension(path);
   if (ext == ".npy") {
     auto mpu = parse_units(o.units, 1.0);
     if (!mpu) return mpu.error();
     const auto layout = keypoints::layout_from_id(o.layout);
-    if (!layout) return make_error(ErrorCode::InvalidArgument, "unknown layout '" + o.layout + "'", "--layout");
+    if (!layout)
+      return make_error(ErrorCode::InvalidArgument, "unknown layout '" + o.layout + "'",
+                        "--layout");
     io::NpyKeypointOptions no;
     no.layout = *layout;
     no.metres_per_unit = *mpu;

@@ -30,7 +30,8 @@ Result<RigFile> read_rig_file(const std::string& path, const RigFileOptions& opt
   return out;
 }
 
-Result<std::vector<skeleton::Pose>> sample_last_animation(const skeleton::Skeleton& rig, const RigFile& animated,
+Result<std::vector<skeleton::Pose>> sample_last_animation(const skeleton::Skeleton& rig,
+                                                          const RigFile& animated,
                                                           std::span<const double> times_s,
                                                           double time_offset_s) {
   if (animated.animations.empty())
@@ -48,20 +49,24 @@ Result<std::vector<skeleton::Pose>> sample_last_animation(const skeleton::Skelet
   // Local transforms only mean the same thing on the same rest pose: a BVH that `keyrig pose`
   // wrote from another rig has other rest rotations and offsets (and another up axis).
   double size = 1e-9;
-  for (int j = 0; j < rig.joint_count(); ++j) size = std::max(size, rig.rest_local(j).translation.norm());
+  for (int j = 0; j < rig.joint_count(); ++j)
+    size = std::max(size, rig.rest_local(j).translation.norm());
   for (int j = 0; j < rig.joint_count(); ++j) {
     const math::Transform& a = rig.rest_local(j);
     const math::Transform& b = src.rest_local(from[static_cast<size_t>(j)]);
     const bool root = rig.parent(j) < 0;
     const bool differs =
-        a.rotation.angularDistance(b.rotation) > 1e-3 || (!root && (a.translation - b.translation).norm() > 1e-3 * size) ||
-        (root && !rig.world_from_root_parent(j).isApprox(src.world_from_root_parent(from[static_cast<size_t>(j)]), 1e-6));
+        a.rotation.angularDistance(b.rotation) > 1e-3 ||
+        (!root && (a.translation - b.translation).norm() > 1e-3 * size) ||
+        (root && !rig.world_from_root_parent(j).isApprox(
+                     src.world_from_root_parent(from[static_cast<size_t>(j)]), 1e-6));
     if (differs)
-      return make_error(ErrorCode::Format,
-                        "joint '" + rig.name(j) +
-                            "' has another rest pose here than in the model (a file written from another rig, or "
-                            "other --model-units/--model-up?): give this file as MODEL too",
-                        animated.path);
+      return make_error(
+          ErrorCode::Format,
+          "joint '" + rig.name(j) +
+              "' has another rest pose here than in the model (a file written from another rig, or "
+              "other --model-units/--model-up?): give this file as MODEL too",
+          animated.path);
   }
   const skeleton::Animation& anim = animated.animations.back();
   const skeleton::Pose base = skeleton::rest_pose(src);
@@ -70,7 +75,8 @@ Result<std::vector<skeleton::Pose>> sample_last_animation(const skeleton::Skelet
   for (size_t f = 0; f < times_s.size(); ++f) {
     skeleton::sample_animation(src, anim, times_s[f] - time_offset_s, base, sampled);
     for (int j = 0; j < rig.joint_count(); ++j)
-      out[f].local[static_cast<size_t>(j)] = sampled.local[static_cast<size_t>(from[static_cast<size_t>(j)])];
+      out[f].local[static_cast<size_t>(j)] =
+          sampled.local[static_cast<size_t>(from[static_cast<size_t>(j)])];
   }
   return out;
 }

@@ -2,6 +2,7 @@
 // JSON checked against the library's computation, its SVG, and its errors on bad input.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -78,7 +79,8 @@ TEST(CliEval, SelfRetargetHasNearZeroErrorAndTheJsonMatchesTheLibrary) {
   const std::string json_path = dir + "/eval.json", svg_path = dir + "/eval.svg";
   std::filesystem::remove(json_path);
   std::filesystem::remove(svg_path);
-  const test::CliResult r = test::run_cli({"eval", w.fox, w.posed, w.keypoints, "--json", json_path, "--plot", svg_path});
+  const test::CliResult r =
+      test::run_cli({"eval", w.fox, w.posed, w.keypoints, "--json", json_path, "--plot", svg_path});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("Direction error per map reference"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("all references, all frames"), std::string::npos) << r.output;
@@ -104,11 +106,13 @@ TEST(CliEval, SelfRetargetHasNearZeroErrorAndTheJsonMatchesTheLibrary) {
   auto posed = pipeline::read_rig_file(w.posed);
   auto clip = io::read_keypoints(w.keypoints);
   ASSERT_TRUE(model && posed && clip);
-  auto poses = pipeline::sample_last_animation(model->skeleton, *posed, clip->times_s, clip->times_s.front());
+  auto poses = pipeline::sample_last_animation(model->skeleton, *posed, clip->times_s,
+                                               clip->times_s.front());
   ASSERT_TRUE(poses) << poses.error().to_string();
   auto rep = pipeline::evaluate(model->skeleton, *poses, *clip, {});
   ASSERT_TRUE(rep) << rep.error().to_string();
-  EXPECT_NEAR(j["summary"]["direction_error_deg"]["mean"].get<double>(), rep->direction_deg.mean, 1e-9);
+  EXPECT_NEAR(j["summary"]["direction_error_deg"]["mean"].get<double>(), rep->direction_deg.mean,
+              1e-9);
   EXPECT_NEAR(j["summary"]["pa_mpjpe_m"].get<double>(), rep->pa_mpjpe_m.value, 1e-12);
   EXPECT_EQ(j["summary"]["direction_error_deg"]["count"].get<long>(), rep->direction_deg.count);
 
@@ -117,6 +121,24 @@ TEST(CliEval, SelfRetargetHasNearZeroErrorAndTheJsonMatchesTheLibrary) {
   EXPECT_NE(svg.find("<polyline"), std::string::npos);
   EXPECT_NE(svg.find("Direction error per frame"), std::string::npos);
   EXPECT_NE(svg.find("Jitter"), std::string::npos);
+
+  // The same chart as a PNG, through the renderer: 960 × 540, not blank.
+  const std::string png_path = dir + "/eval.png";
+  std::filesystem::remove(png_path);
+  const test::CliResult p =
+      test::run_cli({"eval", w.fox, w.posed, w.keypoints, "--plot", png_path});
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  const std::string png = slurp(png_path);
+  ASSERT_GT(png.size(), 24u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  auto be = [&](size_t o) {
+    return (std::uint32_t(std::uint8_t(png[o])) << 24) |
+           (std::uint32_t(std::uint8_t(png[o + 1])) << 16) |
+           (std::uint32_t(std::uint8_t(png[o + 2])) << 8) | std::uint32_t(std::uint8_t(png[o + 3]));
+  };
+  EXPECT_EQ(be(16), 960u);
+  EXPECT_EQ(be(20), 540u);
+  EXPECT_GT(png.size(), 5000u) << "a blank picture compresses to almost nothing";
 }
 
 // The Fox's own last animation (Run) against the Walk keypoints: clearly wrong, and the
@@ -141,7 +163,8 @@ TEST(CliEval, BadInputsFailWithClearErrors) {
     EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
   }
   {
-    const test::CliResult r = test::run_cli({"eval", w.fox, w.posed, w.keypoints, "--plot", dir + "/plot.png"});
+    const test::CliResult r =
+        test::run_cli({"eval", w.fox, w.posed, w.keypoints, "--plot", dir + "/plot.pdf"});
     EXPECT_EQ(r.exit_code, 69) << r.output;
     EXPECT_NE(r.output.find(".svg"), std::string::npos) << r.output;
   }
@@ -161,7 +184,8 @@ TEST(CliEval, BadInputsFailWithClearErrors) {
     EXPECT_NE(r.output.find("has no joint"), std::string::npos) << r.output;
   }
   {
-    const test::CliResult r = test::run_cli({"eval", w.fox, w.posed, w.keypoints, "--confidence", "2"});
+    const test::CliResult r =
+        test::run_cli({"eval", w.fox, w.posed, w.keypoints, "--confidence", "2"});
     EXPECT_EQ(r.exit_code, 64) << r.output;
   }
 }
@@ -172,16 +196,20 @@ TEST(CliEval, Video2bvhDanceKeyrigAgainstVideo2bvhsOwnSolve) {
   const std::string bvh = test::require_data_file("keypoints/video2bvh_cxk/cxk.bvh");
   const std::string npy = test::require_data_file("keypoints/video2bvh_cxk/3d_pose.npy");
   const std::string dir = test::scratch_dir("eval_cxk");
-  const std::string ours = dir + "/keyrig_cxk.bvh", ours_json = dir + "/keyrig.json", theirs_json = dir + "/v2b.json";
-  const test::CliResult p =
-      test::run_cli({"pose", bvh, npy, "--units", "mm", "--up", "+z", "--model-up", "+z", "-o", ours});
+  const std::string ours = dir + "/keyrig_cxk.bvh", ours_json = dir + "/keyrig.json",
+                    theirs_json = dir + "/v2b.json";
+  const test::CliResult p = test::run_cli(
+      {"pose", bvh, npy, "--units", "mm", "--up", "+z", "--model-up", "+z", "-o", ours});
   ASSERT_EQ(p.exit_code, 0) << p.output;
-  const test::CliResult a = test::run_cli({"eval", bvh, bvh, npy, "--units", "mm", "--up", "+z", "--model-units", "mm",
-                                           "--model-up", "+z", "--json", theirs_json});
+  const test::CliResult a =
+      test::run_cli({"eval", bvh, bvh, npy, "--units", "mm", "--up", "+z", "--model-units", "mm",
+                     "--model-up", "+z", "--json", theirs_json});
   ASSERT_EQ(a.exit_code, 0) << a.output;
-  const test::CliResult b = test::run_cli({"eval", ours, ours, npy, "--units", "mm", "--up", "+z", "--json", ours_json});
+  const test::CliResult b =
+      test::run_cli({"eval", ours, ours, npy, "--units", "mm", "--up", "+z", "--json", ours_json});
   ASSERT_EQ(b.exit_code, 0) << b.output;
-  const nlohmann::json theirs = nlohmann::json::parse(slurp(theirs_json)), mine = nlohmann::json::parse(slurp(ours_json));
+  const nlohmann::json theirs = nlohmann::json::parse(slurp(theirs_json)),
+                       mine = nlohmann::json::parse(slurp(ours_json));
   EXPECT_EQ(theirs["inputs"]["frames"], 900);
   EXPECT_EQ(mine["inputs"]["frames"], 900);
   // Both follow the limbs exactly; keyrig fits the multi-reference bones better on its own map.
@@ -197,8 +225,8 @@ TEST(CliEval, Video2bvhDanceKeyrigAgainstVideo2bvhsOwnSolve) {
   EXPECT_LT(theirs["summary"]["mpjpe_m"].get<double>(), 0.1);
   EXPECT_LT(mine["summary"]["mpjpe_m"].get<double>(), 0.1);
   // keyrig's BVH is Y-up with its own rest pose: measuring it on cxk.bvh's rest pose is refused.
-  const test::CliResult c = test::run_cli({"eval", bvh, ours, npy, "--units", "mm", "--up", "+z", "--model-units", "mm",
-                                           "--model-up", "+z"});
+  const test::CliResult c = test::run_cli({"eval", bvh, ours, npy, "--units", "mm", "--up", "+z",
+                                           "--model-units", "mm", "--model-up", "+z"});
   EXPECT_EQ(c.exit_code, 65) << c.output;
   EXPECT_NE(c.output.find("another rest pose"), std::string::npos) << c.output;
 }

@@ -20,7 +20,10 @@ std::pair<std::uint32_t, std::uint32_t> png_size(const std::string& path) {
   unsigned char h[24] = {};
   f.read(reinterpret_cast<char*>(h), sizeof h);
   if (!f || h[1] != 'P' || h[2] != 'N' || h[3] != 'G') return {0, 0};
-  auto be = [&](int o) { return std::uint32_t(h[o]) << 24 | std::uint32_t(h[o + 1]) << 16 | std::uint32_t(h[o + 2]) << 8 | h[o + 3]; };
+  auto be = [&](int o) {
+    return std::uint32_t(h[o]) << 24 | std::uint32_t(h[o + 1]) << 16 |
+           std::uint32_t(h[o + 2]) << 8 | h[o + 3];
+  };
   return {be(16), be(20)};
 }
 
@@ -33,14 +36,16 @@ TEST(CliRender, OneFrameAndAContactSheet) {
   std::filesystem::remove(one);
   std::filesystem::remove(sheet);
   {
-    const test::CliResult r = test::run_cli({"render", cesium, "-o", one, "--width", "120", "--height", "90"});
+    const test::CliResult r =
+        test::run_cli({"render", cesium, "-o", one, "--width", "120", "--height", "90"});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_EQ(png_size(one), (std::pair<std::uint32_t, std::uint32_t>{120, 90}));
   }
   {
     // Seven frames of its own walk in 3 columns: a 3 × 3 grid.
-    const test::CliResult r = test::run_cli(
-        {"render", cesium, cesium, "-o", sheet, "--frames", "0-12:2", "--width", "64", "--height", "80", "--columns", "3"});
+    const test::CliResult r =
+        test::run_cli({"render", cesium, cesium, "-o", sheet, "--frames", "0-12:2", "--width", "64",
+                       "--height", "80", "--columns", "3"});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("rendered 7 frames"), std::string::npos) << r.output;
     EXPECT_EQ(png_size(sheet), (std::pair<std::uint32_t, std::uint32_t>{192, 240}));
@@ -51,13 +56,15 @@ TEST(CliRender, BadOptionsFailWithClearErrors) {
   const std::string cesium = test::require_data_file("models/gltf/CesiumMan.glb");
   const std::string dir = test::scratch_dir("render_cli");
   {
-    const test::CliResult r = test::run_cli({"render", cesium, cesium, "-o", dir + "/x.png", "--frames", "0-100000"});
+    const test::CliResult r =
+        test::run_cli({"render", cesium, cesium, "-o", dir + "/x.png", "--frames", "0-100000"});
     EXPECT_EQ(r.exit_code, 64) << r.output;
     EXPECT_NE(r.output.find("out of range"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(dir + "/x.png"));
   }
   {
-    const test::CliResult r = test::run_cli({"render", cesium, cesium, "-o", dir + "/x.png", "--frames", "1,a"});
+    const test::CliResult r =
+        test::run_cli({"render", cesium, cesium, "-o", dir + "/x.png", "--frames", "1,a"});
     EXPECT_EQ(r.exit_code, 64) << r.output;
     EXPECT_NE(r.output.find("--frames"), std::string::npos) << r.output;
   }

@@ -36,7 +36,8 @@ keypoints::KeypointClip clip_with_b_swung(double angle_rad, float b_confidence =
   keypoints::KeypointClip c;
   c.names = {"root", "a", "b"};
   c.times_s = {0.0};
-  c.positions = {Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 1, 0) + Vec3(-std::sin(angle_rad), std::cos(angle_rad), 0)};
+  c.positions = {Vec3(0, 0, 0), Vec3(0, 1, 0),
+                 Vec3(0, 1, 0) + Vec3(-std::sin(angle_rad), std::cos(angle_rad), 0)};
   c.confidence = {1.0f, 1.0f, b_confidence};
   return c;
 }
@@ -70,12 +71,15 @@ TEST(DirectionError, PosingTheRigLikeTheKeypointsGivesZero) {
   ASSERT_TRUE(plan);
   // Rotate `a` by the same swing in the world: local = R_z(-50°) · rest (a's parent is unrotated).
   skeleton::Pose pose = skeleton::rest_pose(skel);
-  pose.local[1].rotation = math::Quat(Eigen::AngleAxisd(math::rad_from_deg(-50.0), Vec3::UnitZ())) * pose.local[1].rotation;
+  pose.local[1].rotation = math::Quat(Eigen::AngleAxisd(math::rad_from_deg(-50.0), Vec3::UnitZ())) *
+                           pose.local[1].rotation;
   const std::vector<skeleton::Pose> poses{pose};
   const eval::DirectionErrors e = eval::direction_errors(skel, *plan, clip, poses);
-  for (size_t k = 0; k < e.refs.size(); ++k) EXPECT_NEAR(e.at(0, static_cast<int>(k)), 0.0, 1e-6) << e.labels[k];
+  for (size_t k = 0; k < e.refs.size(); ++k)
+    EXPECT_NEAR(e.at(0, static_cast<int>(k)), 0.0, 1e-6) << e.labels[k];
   // The opposite swing doubles the error: the sign matters.
-  pose.local[1].rotation = math::Quat(Eigen::AngleAxisd(math::rad_from_deg(100.0), Vec3::UnitZ())) * pose.local[1].rotation;
+  pose.local[1].rotation = math::Quat(Eigen::AngleAxisd(math::rad_from_deg(100.0), Vec3::UnitZ())) *
+                           pose.local[1].rotation;
   const std::vector<skeleton::Pose> flipped{pose};
   const eval::DirectionErrors f = eval::direction_errors(skel, *plan, clip, flipped);
   for (size_t k = 0; k < f.refs.size(); ++k)

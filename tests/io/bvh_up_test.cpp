@@ -19,8 +19,10 @@ std::vector<std::byte> bytes(const char* text) {
 
 // Root at (1, 2, 3) cm in the file; a child 10 cm along the file's +Z (its "up").
 constexpr const char* kZUp =
-    "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-    " JOINT Head\n {\n  OFFSET 0 0 10\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 0 5\n  }\n }\n}\n"
+    "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation "
+    "Xrotation Yrotation\n"
+    " JOINT Head\n {\n  OFFSET 0 0 10\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  "
+    "{\n   OFFSET 0 0 5\n  }\n }\n}\n"
     "MOTION\nFrames: 1\nFrame Time: 0.0333333\n1 2 3 0 0 0 0 0 0\n";
 
 }  // namespace

@@ -45,7 +45,8 @@ TEST_P(RetargetMeasure, MedianBoneDirectionErrorAtMostTwoDegrees) {
     auto posed = pipeline::pose_clip(rig->skeleton, *clip, {});
     ASSERT_TRUE(posed) << posed.error().to_string();
     std::vector<skeleton::Pose> poses(static_cast<size_t>(clip->frame_count()));
-    for (size_t f = 0; f < poses.size(); ++f) solve::pose_at(rig->skeleton, posed->solved, static_cast<int>(f), poses[f]);
+    for (size_t f = 0; f < poses.size(); ++f)
+      solve::pose_at(rig->skeleton, posed->solved, static_cast<int>(f), poses[f]);
     auto rep = pipeline::evaluate(rig->skeleton, poses, *clip, {});
     ASSERT_TRUE(rep) << rep.error().to_string();
     ASSERT_GE(rep->references.size(), 8u);
@@ -54,10 +55,12 @@ TEST_P(RetargetMeasure, MedianBoneDirectionErrorAtMostTwoDegrees) {
     double worst_deg = 0.0;
     for (const auto& r : rep->references)
       if (r.error_deg.median > worst_deg) worst_deg = r.error_deg.median, worst = r.label;
-    std::printf("[retarget] %-28s %-48s median %.3f deg over %zu references (all samples: median %.3f, p95 %.2f); "
-                "worst reference %s %.2f deg\n",
-                GetParam().c_str(), c.path, median, rep->references.size(), rep->direction_deg.median,
-                rep->direction_deg.p95, worst.c_str(), worst_deg);
+    std::printf(
+        "[retarget] %-28s %-48s median %.3f deg over %zu references (all samples: median %.3f, p95 "
+        "%.2f); "
+        "worst reference %s %.2f deg\n",
+        GetParam().c_str(), c.path, median, rep->references.size(), rep->direction_deg.median,
+        rep->direction_deg.p95, worst.c_str(), worst_deg);
     EXPECT_LE(median, 2.0) << GetParam() << " on " << c.path;
     // No reference is systematically off either: before the root's automatic references started
     // at the rig's hip centre (root_point_on_rig), the hip references of rigs whose root joint
@@ -67,8 +70,9 @@ TEST_P(RetargetMeasure, MedianBoneDirectionErrorAtMostTwoDegrees) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Humanoids, RetargetMeasure,
-                         ::testing::Values("gltf/CesiumMan.glb", "gltf/RiggedFigure.glb", "gltf/robot_quaternius.glb",
-                                           "gltf/girl.glb", "gltf/greenman.glb"),
+                         ::testing::Values("gltf/CesiumMan.glb", "gltf/RiggedFigure.glb",
+                                           "gltf/robot_quaternius.glb", "gltf/girl.glb",
+                                           "gltf/greenman.glb"),
                          [](const auto& param_info) {
                            std::string n = param_info.param.substr(5);
                            return n.substr(0, n.find('.'));

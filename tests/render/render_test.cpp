@@ -18,13 +18,16 @@ using math::Vec3;
 
 namespace {
 
-bool is_background(const render::Image& im, int x, int y) { return im.pixel(x, y) == render::kBackground; }
+bool is_background(const render::Image& im, int x, int y) {
+  return im.pixel(x, y) == render::kBackground;
+}
 
 // Any non-background pixel within `r` pixels of (x, y).
 bool covered_near(const render::Image& im, const math::Vec2& p, int r = 2) {
   for (int y = int(p.y()) - r; y <= int(p.y()) + r; ++y)
     for (int x = int(p.x()) - r; x <= int(p.x()) + r; ++x)
-      if (x >= 0 && y >= 0 && x < im.width && y < im.height && !is_background(im, x, y)) return true;
+      if (x >= 0 && y >= 0 && x < im.width && y < im.height && !is_background(im, x, y))
+        return true;
   return false;
 }
 
@@ -45,12 +48,15 @@ TEST(Render, DemoCharacterWithTheLeftArmRaisedShowsItOnTheImagesRightAboveTheHea
   const int arm = skel->find("LeftUpperArm");
   ASSERT_GE(arm, 0);
   // World rotation +90° about Z (the T-pose arm along +X turns to +Y), written as a local one.
-  const math::Quat parent_world = math::rotation_of(skel->rest_world()[static_cast<size_t>(skel->parent(arm))]);
+  const math::Quat parent_world =
+      math::rotation_of(skel->rest_world()[static_cast<size_t>(skel->parent(arm))]);
   const math::Quat raise(Eigen::AngleAxisd(math::kPi / 2, Vec3::UnitZ()));
-  pose.local[static_cast<size_t>(arm)].rotation =
-      parent_world.conjugate() * raise * parent_world * pose.local[static_cast<size_t>(arm)].rotation;
+  pose.local[static_cast<size_t>(arm)].rotation = parent_world.conjugate() * raise * parent_world *
+                                                  pose.local[static_cast<size_t>(arm)].rotation;
   const auto world = skeleton::compute_world(*skel, pose);
-  auto at = [&](const char* name) { return math::translation_of(world[static_cast<size_t>(skel->find(name))]); };
+  auto at = [&](const char* name) {
+    return math::translation_of(world[static_cast<size_t>(skel->find(name))]);
+  };
   const Vec3 left_hand = at("LeftHand"), right_hand = at("RightHand"), head = at("Head");
   ASSERT_GT(left_hand.y(), head.y());  // the pose is what the test means
 
@@ -84,7 +90,8 @@ TEST(Render, DemoCharacterWithTheLeftArmRaisedShowsItOnTheImagesRightAboveTheHea
   const math::Vec2 kp = render::pixel_of(framing, 320, 320, keypoints[0]);
   EXPECT_EQ(im.pixel(int(kp.x()), int(kp.y())), render::kKeypointColour);
   // The torso is lit mesh: neither background nor black.
-  const math::Vec2 chest = render::pixel_of(framing, 320, 320, 0.5 * (at("Chest") + at("Spine")) + Vec3(0.04, 0, 0));
+  const math::Vec2 chest =
+      render::pixel_of(framing, 320, 320, 0.5 * (at("Chest") + at("Spine")) + Vec3(0.04, 0, 0));
   const auto c = im.pixel(int(chest.x()), int(chest.y()));
   EXPECT_NE(c, render::kBackground);
   EXPECT_GT(int(c[0]) + int(c[1]) + int(c[2]), 150);
@@ -115,9 +122,12 @@ TEST(Render, CesiumManSilhouetteCoversAPlausibleArea) {
   int x0 = im.width, x1 = -1, y0 = im.height, y1 = -1;
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x)
-      if (!is_background(im, x, y)) x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-  const math::Vec2 lo = render::pixel_of(framing, im.width, im.height, Vec3(framing.min.x(), framing.max.y(), 0));
-  const math::Vec2 hi = render::pixel_of(framing, im.width, im.height, Vec3(framing.max.x(), framing.min.y(), 0));
+      if (!is_background(im, x, y))
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  const math::Vec2 lo =
+      render::pixel_of(framing, im.width, im.height, Vec3(framing.min.x(), framing.max.y(), 0));
+  const math::Vec2 hi =
+      render::pixel_of(framing, im.width, im.height, Vec3(framing.max.x(), framing.min.y(), 0));
   EXPECT_NEAR(x0, lo.x(), 3.0);
   EXPECT_NEAR(x1, hi.x(), 3.0);
   EXPECT_NEAR(y0, lo.y(), 3.0);

@@ -8,6 +8,9 @@
 #include "keyrig/pipeline/evaluate.hpp"
 #include "keyrig/pipeline/keypoint_source.hpp"
 #include "keyrig/pipeline/rig_file.hpp"
+#ifdef KEYRIG_HAVE_RENDER
+#include "keyrig/render/render.hpp"
+#endif
 
 namespace keyrig::cli {
 
@@ -35,47 +38,69 @@ std::string num(double v, const char* f = "%.3f") {
 }
 
 void print_table(const eval::EvaluationReport& r) {
-  std::printf("keyrig eval: %s (animation '%s') against %s: %d frames at %.2f fps\n", r.animated.c_str(),
-              r.animation.c_str(), r.keypoints.c_str(), r.frame_count, r.fps);
+  std::printf("keyrig eval: %s (animation '%s') against %s: %d frames at %.2f fps\n",
+              r.animated.c_str(), r.animation.c_str(), r.keypoints.c_str(), r.frame_count, r.fps);
   std::printf("map: %s\n\n", r.map.c_str());
   std::printf("Direction error per map reference (degrees; frames with confident points):\n");
-  std::printf("  %-40s %-18s %6s %6s %6s %6s %6s\n", "reference", "joint", "median", "mean", "p95", "max", "frames");
+  std::printf("  %-40s %-18s %6s %6s %6s %6s %6s\n", "reference", "joint", "median", "mean", "p95",
+              "max", "frames");
   for (const auto& rr : r.references)
-    std::printf("  %-40s %-18s %s %s %s %s %6ld\n", rr.label.c_str(), rr.joint.c_str(), deg(rr.error_deg.median).c_str(),
-                deg(rr.error_deg.mean).c_str(), deg(rr.error_deg.p95).c_str(), deg(rr.error_deg.max).c_str(),
-                rr.error_deg.count);
+    std::printf("  %-40s %-18s %s %s %s %s %6ld\n", rr.label.c_str(), rr.joint.c_str(),
+                deg(rr.error_deg.median).c_str(), deg(rr.error_deg.mean).c_str(),
+                deg(rr.error_deg.p95).c_str(), deg(rr.error_deg.max).c_str(), rr.error_deg.count);
   const auto& a = r.direction_deg;
-  std::printf("  %-40s %-18s %s %s %s %s %6ld\n", "all references, all frames", "", deg(a.median).c_str(),
-              deg(a.mean).c_str(), deg(a.p95).c_str(), deg(a.max).c_str(), a.count);
-  std::printf("  median over references of their medians: %s deg\n\n", deg(r.per_reference_median_deg.median).c_str());
-  std::printf("Positions (%d joints with a keypoint, rig metres, root scale %.4f):\n", r.position_joints, r.root_scale);
-  std::printf("  MPJPE %s, Procrustes-aligned MPJPE %s; proportions differ by %.1f%%\n", mm(r.mpjpe_m.value).c_str(),
-              mm(r.pa_mpjpe_m.value).c_str(), 100.0 * r.proportion_mismatch);
+  std::printf("  %-40s %-18s %s %s %s %s %6ld\n", "all references, all frames", "",
+              deg(a.median).c_str(), deg(a.mean).c_str(), deg(a.p95).c_str(), deg(a.max).c_str(),
+              a.count);
+  std::printf("  median over references of their medians: %s deg\n\n",
+              deg(r.per_reference_median_deg.median).c_str());
+  std::printf("Positions (%d joints with a keypoint, rig metres, root scale %.4f):\n",
+              r.position_joints, r.root_scale);
+  std::printf("  MPJPE %s, Procrustes-aligned MPJPE %s; proportions differ by %.1f%%\n",
+              mm(r.mpjpe_m.value).c_str(), mm(r.pa_mpjpe_m.value).c_str(),
+              100.0 * r.proportion_mismatch);
   std::printf("  note: %s\n\n", r.position_note.c_str());
-  std::printf("Input (tracker):  jitter %s m/s², bone-length drift %s%%, %d of %d frames with held joints (%ld "
-              "joint-frames of %d driven joints)\n",
-              num(r.input_jitter_mps2.value, "%.2f").c_str(), num(100.0 * r.input_bone_length_drift.value, "%.1f").c_str(),
-              r.frames_with_held_joints, r.frame_count, r.held_joint_frames, r.driven_joints);
-  std::printf("Output (solver):  jitter %s m/s²\n", num(r.output_jitter_mps2.value, "%.2f").c_str());
+  std::printf(
+      "Input (tracker):  jitter %s m/s², bone-length drift %s%%, %d of %d frames with held joints "
+      "(%ld "
+      "joint-frames of %d driven joints)\n",
+      num(r.input_jitter_mps2.value, "%.2f").c_str(),
+      num(100.0 * r.input_bone_length_drift.value, "%.1f").c_str(), r.frames_with_held_joints,
+      r.frame_count, r.held_joint_frames, r.driven_joints);
+  std::printf("Output (solver):  jitter %s m/s²\n",
+              num(r.output_jitter_mps2.value, "%.2f").c_str());
   for (const auto& f : r.feet)
-    std::printf("Foot %-12s contact frames input %d, output %d; skating input %s (max %s), output %s (max %s)\n",
-                f.name.c_str(), f.input_contact_frames, f.output_contact_frames, mm(f.input.mean_drift.value).c_str(),
-                mm(f.input.max_drift).c_str(), mm(f.output.mean_drift.value).c_str(), mm(f.output.max_drift).c_str());
+    std::printf(
+        "Foot %-12s contact frames input %d, output %d; skating input %s (max %s), output %s (max "
+        "%s)\n",
+        f.name.c_str(), f.input_contact_frames, f.output_contact_frames,
+        mm(f.input.mean_drift.value).c_str(), mm(f.input.max_drift).c_str(),
+        mm(f.output.mean_drift.value).c_str(), mm(f.output.max_drift).c_str());
 }
 
 }  // namespace
 
 int run_eval(const EvalArgs& a) {
-  if (!a.plot.empty() && io::file_extension(a.plot) != ".svg")
+#ifdef KEYRIG_HAVE_RENDER
+  const bool png_ok = true;
+#else
+  const bool png_ok = false;
+#endif
+  const std::string plot_ext = io::file_extension(a.plot);
+  if (!a.plot.empty() && plot_ext != ".svg" && !(plot_ext == ".png" && png_ok))
     return report(make_error(ErrorCode::Unsupported,
-                             "the plot is written as SVG; give a file ending in .svg, got '" + io::file_extension(a.plot) + "'",
+                             std::string("the plot is written as ") +
+                                 (png_ok ? ".svg or .png" : ".svg (this build has no renderer)") +
+                                 ", got '" + plot_ext + "'",
                              a.plot));
   if (!a.json.empty() && io::file_extension(a.json) != ".json")
-    return report(make_error(ErrorCode::InvalidArgument, "the JSON report must end in .json", a.json));
+    return report(
+        make_error(ErrorCode::InvalidArgument, "the JSON report must end in .json", a.json));
   pipeline::EvaluateOptions eo;
   eo.params.min_confidence = a.confidence;
   eo.map_path = a.map;
-  if (auto s = eo.params.validate(); !s) return report(make_error(s.error().code, s.error().message, "--confidence"));
+  if (auto s = eo.params.validate(); !s)
+    return report(make_error(s.error().code, s.error().message, "--confidence"));
 
   pipeline::RigFileOptions ro;
   auto mpu = pipeline::parse_units(a.model_units, 0.01);
@@ -97,7 +122,8 @@ int run_eval(const EvalArgs& a) {
   if (clip->frame_count() == 0)
     return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
 
-  auto poses = pipeline::sample_last_animation(model->skeleton, *animated, clip->times_s, clip->times_s.front());
+  auto poses = pipeline::sample_last_animation(model->skeleton, *animated, clip->times_s,
+                                               clip->times_s.front());
   if (!poses) return report(poses.error());
   auto r = pipeline::evaluate(model->skeleton, *poses, *clip, eo);
   if (!r) return report(r.error());
@@ -110,7 +136,26 @@ int run_eval(const EvalArgs& a) {
     if (auto w = io::write_eval_json(a.json, *r); !w) return report(w.error(), true);
     std::printf("keyrig: wrote %s\n", a.json.c_str());
   }
-  if (!a.plot.empty()) {
+  if (!a.plot.empty() && plot_ext == ".png") {
+#ifdef KEYRIG_HAVE_RENDER
+    auto renderer = render::OffscreenRenderer::create(960, 540);
+    if (!renderer) return report(renderer.error());
+    std::vector<double> t;
+    for (double x : r->times_s) t.push_back(x - r->times_s.front());
+    const std::vector<render::OffscreenRenderer::ChartPanel> panels{
+        {"Direction error per frame (degrees)",
+         "deg",
+         {{&r->frame_direction_mean_deg, {31, 119, 180}, "mean over references"},
+          {&r->frame_direction_max_deg, {255, 127, 14}, "max"}}},
+        {"Jitter (acceleration) per frame (m/s2)",
+         "m/s2",
+         {{&r->frame_input_jitter_mps2, {44, 160, 44}, "input (keypoints)"},
+          {&r->frame_output_jitter_mps2, {214, 39, 40}, "output (rig joints)"}}}};
+    if (auto w = render::write_png(a.plot, renderer->chart(t, panels)); !w)
+      return report(w.error(), true);
+    std::printf("keyrig: wrote %s\n", a.plot.c_str());
+#endif
+  } else if (!a.plot.empty()) {
     if (auto w = io::write_eval_svg(a.plot, *r); !w) return report(w.error(), true);
     std::printf("keyrig: wrote %s\n", a.plot.c_str());
   }

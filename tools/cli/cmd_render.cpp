@@ -22,8 +22,8 @@ Result<std::vector<int>> parse_frames(const std::string& text, int frame_count) 
   std::vector<int> out;
   size_t pos = 0;
   auto bad = [&](const std::string& why) {
-    return make_error(ErrorCode::InvalidArgument, why + " in '" + text + "' (expected e.g. 0,10,20 or 0-99:10)",
-                      "--frames");
+    return make_error(ErrorCode::InvalidArgument,
+                      why + " in '" + text + "' (expected e.g. 0,10,20 or 0-99:10)", "--frames");
   };
   while (pos <= text.size()) {
     const size_t comma = std::min(text.find(',', pos), text.size());
@@ -46,7 +46,8 @@ Result<std::vector<int>> parse_frames(const std::string& text, int frame_count) 
     if (*end != '\0') return bad("unexpected '" + std::string(end) + "'");
     if (a < 0 || b < a || b >= frame_count)
       return make_error(ErrorCode::InvalidArgument,
-                        "frames " + item + " out of range: there are " + std::to_string(frame_count) + " frames (0.." +
+                        "frames " + item + " out of range: there are " +
+                            std::to_string(frame_count) + " frames (0.." +
                             std::to_string(frame_count - 1) + ")",
                         "--frames");
     for (long f = a; f <= b; f += step) out.push_back(static_cast<int>(f));
@@ -59,7 +60,8 @@ Result<std::vector<int>> parse_frames(const std::string& text, int frame_count) 
 
 int run_render(const RenderArgs& a) {
 #ifndef KEYRIG_HAVE_RENDER
-  return report(make_error(ErrorCode::Unsupported, "this keyrig was built without OSMesa (KEYRIG_BUILD_RENDER=OFF)",
+  return report(make_error(ErrorCode::Unsupported,
+                           "this keyrig was built without OSMesa (KEYRIG_BUILD_RENDER=OFF)",
                            "render"));
 #else
   if (io::file_extension(a.output) != ".png")
@@ -77,7 +79,8 @@ int run_render(const RenderArgs& a) {
     auto an = a.animated == a.model ? model : pipeline::read_rig_file(a.animated, ro);
     if (!an) return report(an.error());
     if (an->animations.empty())
-      return report(make_error(ErrorCode::InvalidArgument, "the file has no animation to render", a.animated));
+      return report(make_error(ErrorCode::InvalidArgument, "the file has no animation to render",
+                               a.animated));
     animated = std::move(*an);
   }
 
@@ -91,7 +94,8 @@ int run_render(const RenderArgs& a) {
     ko.up = a.up;
     auto c = pipeline::read_keypoint_source(a.keypoints, ko, rig);
     if (!c) return report(c.error());
-    if (c->frame_count() == 0) return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
+    if (c->frame_count() == 0)
+      return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
     solve::SolveParams sp;
     sp.min_confidence = a.confidence;
     auto s = pipeline::keypoint_root_scale(rig, *c, sp, a.map);
@@ -116,7 +120,9 @@ int run_render(const RenderArgs& a) {
     frames = std::move(*f);
   } else {
     const int n = std::min(frame_count, 12);
-    for (int i = 0; i < n; ++i) frames.push_back(n == 1 ? 0 : static_cast<int>(std::lround(double(i) * (frame_count - 1) / (n - 1))));
+    for (int i = 0; i < n; ++i)
+      frames.push_back(
+          n == 1 ? 0 : static_cast<int>(std::lround(double(i) * (frame_count - 1) / (n - 1))));
   }
   std::vector<double> frame_times;
   for (int f : frames) frame_times.push_back(times[static_cast<size_t>(f)]);
@@ -154,11 +160,13 @@ int run_render(const RenderArgs& a) {
     if (animated || clip) scene.label = label;
     images.push_back(renderer->render(scene, framing));
   }
-  const render::Image out = images.size() == 1 ? images.front() : render::contact_sheet(images, a.columns);
+  const render::Image out =
+      images.size() == 1 ? images.front() : render::contact_sheet(images, a.columns);
   if (auto w = render::write_png(a.output, out); !w) return report(w.error(), true);
   std::printf("keyrig: rendered %zu frame%s of %s (%dx%d each) to %s (%dx%d)\n", images.size(),
-              images.size() == 1 ? "" : "s", a.animated.empty() ? a.model.c_str() : a.animated.c_str(), a.width,
-              a.height, a.output.c_str(), out.width, out.height);
+              images.size() == 1 ? "" : "s",
+              a.animated.empty() ? a.model.c_str() : a.animated.c_str(), a.width, a.height,
+              a.output.c_str(), out.width, out.height);
   return kExitOk;
 #endif
 }

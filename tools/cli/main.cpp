@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   v->add_option("animated", ev.animated, "File with the animation to measure (its last one): MODEL, or `keyrig pose`'s output")->required();
   v->add_option("keypoints", ev.keypoints, "Keypoints, as for `keyrig pose`")->required();
   v->add_option("--json", ev.json, "Write the full report (per frame and summary) as JSON");
-  v->add_option("--plot", ev.plot, "Write a chart of direction error and jitter over time (.svg)");
+  v->add_option("--plot", ev.plot, "Write a chart of direction error and jitter over time (.svg, or .png through the renderer)");
   v->add_option("--map", ev.map, "Map file (JSON), as given to `keyrig pose`");
   v->add_option("--fps", ev.fps, "Override the keypoints' frame rate")->check(CLI::PositiveNumber);
   v->add_option("--confidence", ev.confidence, "Points below this confidence are not measured [0, 1]")->capture_default_str();

@@ -23,19 +23,22 @@
 namespace keyrig::eval {
 
 struct DirectionErrors {
-  std::vector<int> refs;             // indices into plan.refs (the Points references), in plan order
-  std::vector<int> joints;           // the joint each reference orients
-  std::vector<std::string> labels;   // plan.refs[...].label
+  std::vector<int> refs;            // indices into plan.refs (the Points references), in plan order
+  std::vector<int> joints;          // the joint each reference orients
+  std::vector<std::string> labels;  // plan.refs[...].label
   int frame_count = 0;
-  std::vector<double> error_deg;     // [frame * refs.size() + k]; NaN when not measurable
-  double at(int frame, int k) const { return error_deg[static_cast<size_t>(frame) * refs.size() + static_cast<size_t>(k)]; }
+  std::vector<double> error_deg;  // [frame * refs.size() + k]; NaN when not measurable
+  double at(int frame, int k) const {
+    return error_deg[static_cast<size_t>(frame) * refs.size() + static_cast<size_t>(k)];
+  }
 };
 
 // Preconditions (asserted): clip.point_count() == plan.point_count, poses.size() ==
 // clip.frame_count(), every pose has skel.joint_count() transforms, plan compiled for `skel`.
 // Allocates the result only.
 DirectionErrors direction_errors(const skeleton::Skeleton& skel, const solve::SolvePlan& plan,
-                                 const keypoints::KeypointClip& clip, std::span<const skeleton::Pose> poses,
+                                 const keypoints::KeypointClip& clip,
+                                 std::span<const skeleton::Pose> poses,
                                  double min_confidence = 0.5);
 
 // Order statistics of the finite values (NaNs are ignored); all NaN with count 0 when none.

@@ -23,9 +23,9 @@ struct ReferenceReport {
 };
 
 struct FootReport {
-  std::string name;           // rig joint name
+  std::string name;  // rig joint name
   int input_contact_frames = 0, output_contact_frames = 0;
-  Skating input, output;      // metres (rig scale)
+  Skating input, output;  // metres (rig scale)
 };
 
 struct EvaluationReport {
@@ -37,26 +37,26 @@ struct EvaluationReport {
 
   // Direction error of every Points reference of the map (DirectionErrors).
   std::vector<ReferenceReport> references;
-  Summary direction_deg;                  // over all references and frames
-  Summary per_reference_median_deg;       // over the references' medians ("mapped bones")
+  Summary direction_deg;             // over all references and frames
+  Summary per_reference_median_deg;  // over the references' medians ("mapped bones")
   std::vector<double> frame_direction_mean_deg, frame_direction_max_deg;
 
   // Joint positions against the points of the map's joints (JointMapping::point).
   double root_scale = 1.0;
   int position_joints = 0;
-  Measure mpjpe_m, pa_mpjpe_m;            // PA: per-frame similarity alignment (Umeyama)
+  Measure mpjpe_m, pa_mpjpe_m;  // PA: per-frame similarity alignment (Umeyama)
   std::vector<double> frame_mpjpe_m, frame_pa_mpjpe_m;
   // Mean relative difference between the rig's bone lengths and the scaled subject's (median over
   // frames) on the same joint pairs; large values mean MPJPE mostly measures proportions.
   double proportion_mismatch = 0.0;
-  bool positions_comparable = true;       // proportion_mismatch ≤ 10 %
+  bool positions_comparable = true;  // proportion_mismatch ≤ 10 %
   std::string position_note;
 
   // Motion quality.
-  Measure input_bone_length_drift;        // dimensionless (std / mean of point distances)
+  Measure input_bone_length_drift;  // dimensionless (std / mean of point distances)
   Measure input_jitter_mps2, output_jitter_mps2;
   std::vector<double> frame_input_jitter_mps2, frame_output_jitter_mps2;
-  std::vector<FootReport> feet;           // humanoid rigs: left and right foot
+  std::vector<FootReport> feet;  // humanoid rigs: left and right foot
 
   // Frames held: driven joints the solver would hold for lack of confident references.
   int driven_joints = 0;

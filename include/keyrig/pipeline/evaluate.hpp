@@ -28,13 +28,17 @@ struct EvaluateOptions {
 // origin of every joint whose map entry has a `point`, against root_scale × that point.
 // Errors: those of choose_map / compile_plan / params.validate(); InvalidArgument when
 // poses.size() differs from the clip's frame count. Allocates.
-Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig, std::span<const skeleton::Pose> poses,
-                                        const keypoints::KeypointClip& clip, const EvaluateOptions& options);
+Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig,
+                                        std::span<const skeleton::Pose> poses,
+                                        const keypoints::KeypointClip& clip,
+                                        const EvaluateOptions& options);
 
 // The factor from keypoint metres to rig metres that the solver would use for this clip (the map
 // chosen as by `keyrig pose`; params.root_scale when > 0). Errors: those of choose_map and
 // compile_plan.
-Result<double> keypoint_root_scale(const skeleton::Skeleton& rig, const keypoints::KeypointClip& clip,
-                                   const solve::SolveParams& params, const std::string& map_path = {});
+Result<double> keypoint_root_scale(const skeleton::Skeleton& rig,
+                                   const keypoints::KeypointClip& clip,
+                                   const solve::SolveParams& params,
+                                   const std::string& map_path = {});
 
 }  // namespace keyrig::pipeline

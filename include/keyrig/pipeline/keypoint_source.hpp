@@ -28,7 +28,8 @@ Result<double> parse_units(const std::string& units, double fallback);
 
 // Reads `path` (see above); `rig` decides between BVH joint names and Human3.6M-17 points.
 // Errors: those of the readers and parse_units.
-Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path, const KeypointSourceOptions& options,
+Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,
+                                                     const KeypointSourceOptions& options,
                                                      const skeleton::Skeleton& rig);
 
 }  // namespace keyrig::pipeline

@@ -21,8 +21,8 @@ struct RigFile {
   std::string path;
   bool is_bvh = false;
   skeleton::Skeleton skeleton;
-  std::vector<skin::SkinnedMesh> meshes;          // empty for BVH
-  std::vector<skeleton::Animation> animations;    // channels that target the skeleton's joints
+  std::vector<skin::SkinnedMesh> meshes;        // empty for BVH
+  std::vector<skeleton::Animation> animations;  // channels that target the skeleton's joints
 };
 
 struct RigFileOptions {
@@ -42,7 +42,8 @@ Result<RigFile> read_rig_file(const std::string& path, const RigFileOptions& opt
 // `rig`; Format when a joint's rest transform differs (rotation by > 1e-3 rad, offset by > 0.1 %
 // of the rig's longest, a root's scene transform), since its local transforms would then mean
 // something else. Allocates.
-Result<std::vector<skeleton::Pose>> sample_last_animation(const skeleton::Skeleton& rig, const RigFile& animated,
+Result<std::vector<skeleton::Pose>> sample_last_animation(const skeleton::Skeleton& rig,
+                                                          const RigFile& animated,
                                                           std::span<const double> times_s,
                                                           double time_offset_s = 0.0);
 

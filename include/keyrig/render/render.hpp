@@ -31,7 +31,8 @@ struct Image {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgb;  // width * height * 3, row 0 at the top
   std::array<std::uint8_t, 3> pixel(int x, int y) const {
-    const size_t i = (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 3;
+    const size_t i =
+        (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 3;
     return {rgb[i], rgb[i + 1], rgb[i + 2]};
   }
 };
@@ -49,21 +50,22 @@ struct Framing {
 // The box around the skinned mesh (or, without meshes, the joints and bone tails) in every pose
 // given, and the keypoints. Allocates.
 Framing frame_bounds(const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes,
-                     std::span<const skeleton::Pose> poses, std::span<const math::Vec3> keypoints = {});
+                     std::span<const skeleton::Pose> poses,
+                     std::span<const math::Vec3> keypoints = {});
 
 // Where the camera puts world point `p` in a width × height picture framing `framing`: pixel
 // coordinates (x right, y down, (0, 0) the top-left corner of the top-left pixel).
 math::Vec2 pixel_of(const Framing& framing, int width, int height, const math::Vec3& p);
 
 struct Scene {
-  const skeleton::Skeleton* skeleton = nullptr;     // required
-  std::span<const skin::SkinnedMesh> meshes;        // may be empty (a BVH rig): skeleton only
-  const skeleton::Pose* pose = nullptr;             // required, joint_count transforms
-  std::span<const math::Vec3> keypoints;            // world metres (already scaled to the rig)
-  std::span<const float> keypoint_confidence;       // empty or one per keypoint
+  const skeleton::Skeleton* skeleton = nullptr;  // required
+  std::span<const skin::SkinnedMesh> meshes;     // may be empty (a BVH rig): skeleton only
+  const skeleton::Pose* pose = nullptr;          // required, joint_count transforms
+  std::span<const math::Vec3> keypoints;         // world metres (already scaled to the rig)
+  std::span<const float> keypoint_confidence;    // empty or one per keypoint
   double min_confidence = 0.5;
   bool draw_skeleton = true;
-  std::string label;                                // drawn at the top left when not empty
+  std::string label;  // drawn at the top left when not empty
 };
 
 // An OSMesa context with its colour and depth buffers; one per thread. Not copyable.
@@ -79,6 +81,21 @@ class OffscreenRenderer {
   // Renders one picture. Preconditions (asserted): scene.skeleton and scene.pose set, pose size
   // equals joint_count, confidence empty or matching keypoints. Allocates the image.
   Image render(const Scene& scene, const Framing& framing);
+
+  // A line chart: panels stacked top to bottom, each with a title, a value axis from 0 to its
+  // series' 99th percentile (larger values drawn at the top edge), grid lines with labels, a
+  // legend, and one polyline per series against `times_s` (NaN leaves a gap). The picture is the
+  // renderer's size. Allocates the image.
+  struct ChartSeries {
+    const std::vector<double>* values = nullptr;  // one per time
+    std::array<std::uint8_t, 3> colour{0, 0, 0};
+    std::string label;
+  };
+  struct ChartPanel {
+    std::string title, unit;
+    std::vector<ChartSeries> series;
+  };
+  Image chart(const std::vector<double>& times_s, std::span<const ChartPanel> panels);
 
  private:
   struct Impl;

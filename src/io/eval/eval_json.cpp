@@ -19,13 +19,19 @@ json series(const std::vector<double>& v) {
 }
 
 json summary(const eval::Summary& s) {
-  return {{"mean", num(s.mean)}, {"median", num(s.median)}, {"p95", num(s.p95)}, {"max", num(s.max)}, {"count", s.count}};
+  return {{"mean", num(s.mean)},
+          {"median", num(s.median)},
+          {"p95", num(s.p95)},
+          {"max", num(s.max)},
+          {"count", s.count}};
 }
 
 json measure(const eval::Measure& m) { return {{"value", num(m.value)}, {"count", m.count}}; }
 
 json skating(const eval::Skating& s) {
-  return {{"mean_drift_m", num(s.mean_drift.value)}, {"segments", s.mean_drift.count}, {"max_drift_m", num(s.max_drift)}};
+  return {{"mean_drift_m", num(s.mean_drift.value)},
+          {"segments", s.mean_drift.count},
+          {"max_drift_m", num(s.max_drift)}};
 }
 
 }  // namespace
@@ -34,9 +40,14 @@ std::string format_eval_json(const eval::EvaluationReport& r) {
   json j;
   j["format"] = "keyrig.eval";
   j["version"] = 1;
-  j["inputs"] = {{"model", r.model},           {"animated", r.animated},   {"keypoints", r.keypoints},
-                 {"animation", r.animation},   {"map", r.map},             {"frames", r.frame_count},
-                 {"fps", num(r.fps)},          {"min_confidence", r.min_confidence}};
+  j["inputs"] = {{"model", r.model},
+                 {"animated", r.animated},
+                 {"keypoints", r.keypoints},
+                 {"animation", r.animation},
+                 {"map", r.map},
+                 {"frames", r.frame_count},
+                 {"fps", num(r.fps)},
+                 {"min_confidence", r.min_confidence}};
   j["summary"] = {{"direction_error_deg", summary(r.direction_deg)},
                   {"reference_median_deg", summary(r.per_reference_median_deg)},
                   {"mpjpe_m", num(r.mpjpe_m.value)},
@@ -48,7 +59,8 @@ std::string format_eval_json(const eval::EvaluationReport& r) {
                   {"frames_with_held_joints", r.frames_with_held_joints}};
   json refs = json::array();
   for (const auto& rr : r.references)
-    refs.push_back({{"label", rr.label}, {"joint", rr.joint}, {"error_deg", summary(rr.error_deg)}});
+    refs.push_back(
+        {{"label", rr.label}, {"joint", rr.joint}, {"error_deg", summary(rr.error_deg)}});
   j["references"] = refs;
   j["positions"] = {{"root_scale", num(r.root_scale)},
                     {"joints", r.position_joints},
