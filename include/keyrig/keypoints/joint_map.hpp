@@ -8,6 +8,8 @@
 //  * Automatic references: a joint with a `point` gets one reference to each nearest
 //    descendant joint with a `point` (one per branch; the search stops at joints that have
 //    references of their own), so chains and branching bones (hips, chest) need no extra text.
+//    The `root` joint's automatic references start at `root_point_on_rig` when it is given (the
+//    rig's place for the root's point, e.g. the hip centre), not at the root joint's origin.
 //  * Explicit references add what automatic ones cannot see: the hip line, the shoulder line, a
 //    bend plane, a head's facing direction.
 //  * Joints the map does not drive keep their rest-relative local rotation (they follow their
