@@ -271,12 +271,21 @@ JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match
   if (layout == Layout::Custom) return map;
   map.source = "built-in " + std::string(layout_id(layout)) + " humanoid map";
   // What each layout offers: MediaPipe has everything; COCO lacks hand and toe points; H36M has
-  // a pelvis, thorax and head top but no ears, nose, hand or toe points.
+  // a pelvis, thorax and head top but no ears, nose, hand or toe points; BODY_25 is COCO plus a
+  // mid hip, a neck and toe and heel points (no hand points).
+  // OpenPose BODY_25 has a mid_hip, a neck between the shoulders and big/small toe points.
   const bool h36m = layout == Layout::H36M17;
+  const bool body25 = layout == Layout::Body25;
   const bool hand_tips = layout == Layout::MediaPipe33;
-  const bool toes_points = layout == Layout::MediaPipe33;
-  map.named_points["hip_center"] = h36m ? pt({"pelvis"}) : pt({"left_hip", "right_hip"});
-  map.named_points["shoulder_center"] = h36m ? pt({"thorax"}) : pt({"left_shoulder", "right_shoulder"});
+  const bool toes_points = layout == Layout::MediaPipe33 || body25;
+  map.named_points["hip_center"] = h36m ? pt({"pelvis"}) : body25 ? pt({"mid_hip"}) : pt({"left_hip", "right_hip"});
+  map.named_points["shoulder_center"] =
+      h36m ? pt({"thorax"}) : body25 ? pt({"neck"}) : pt({"left_shoulder", "right_shoulder"});
+  if (body25) {
+    // The toe tip MediaPipe calls foot_index: between the big and the small toe.
+    map.named_points["left_foot_index"] = pt({"left_big_toe", "left_small_toe"});
+    map.named_points["right_foot_index"] = pt({"right_big_toe", "right_small_toe"});
+  }
   map.named_points["head_center"] = h36m ? pt({"neck"}) : pt({"left_ear", "right_ear"});
   if (hand_tips) {
     map.named_points["left_hand_tip"] = pt({"left_index", "left_pinky"});

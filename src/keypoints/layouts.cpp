@@ -28,6 +28,14 @@ constexpr std::array<std::string_view, 17> kCoco17 = {
     "right_shoulder", "left_elbow",    "right_elbow", "left_wrist", "right_wrist", "left_hip",
     "right_hip",     "left_knee",      "right_knee", "left_ankle",  "right_ankle"};
 
+// OpenPose BODY_25 order (openpose/src/openpose/pose/poseParameters.cpp, POSE_BODY_25_BODY_PARTS).
+constexpr std::array<std::string_view, 25> kBody25 = {
+    "nose",          "neck",           "right_shoulder", "right_elbow",   "right_wrist",
+    "left_shoulder", "left_elbow",     "left_wrist",     "mid_hip",       "right_hip",
+    "right_knee",    "right_ankle",    "left_hip",       "left_knee",     "left_ankle",
+    "right_eye",     "left_eye",       "right_ear",      "left_ear",      "left_big_toe",
+    "left_small_toe", "left_heel",     "right_big_toe",  "right_small_toe", "right_heel"};
+
 }  // namespace
 
 std::string_view layout_id(Layout layout) {
@@ -35,6 +43,7 @@ std::string_view layout_id(Layout layout) {
     case Layout::MediaPipe33: return "mediapipe33";
     case Layout::H36M17: return "h36m17";
     case Layout::Coco17: return "coco17";
+    case Layout::Body25: return "body25";
     case Layout::Custom: return "custom";
   }
   return "custom";
@@ -44,6 +53,7 @@ std::optional<Layout> layout_from_id(std::string_view id) {
   if (id == "mediapipe33") return Layout::MediaPipe33;
   if (id == "h36m17") return Layout::H36M17;
   if (id == "coco17") return Layout::Coco17;
+  if (id == "body25") return Layout::Body25;
   if (id == "custom") return Layout::Custom;
   return std::nullopt;
 }
@@ -53,6 +63,7 @@ std::span<const std::string_view> layout_names(Layout layout) {
     case Layout::MediaPipe33: return kMediaPipe33;
     case Layout::H36M17: return kH36M17;
     case Layout::Coco17: return kCoco17;
+    case Layout::Body25: return kBody25;
     case Layout::Custom: return {};
   }
   return {};

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "keyrig/io/joint_map_io.hpp"
+#include "keyrig/keypoints/marker_cluster.hpp"
 
 namespace keyrig::pipeline {
 
@@ -51,6 +52,13 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
                     std::to_string(keypoints::kHumanBoneCount) + " humanoid bones found)";
     return c;
   }
+  const std::string ext = clip.source.size() >= 4 ? clip.source.substr(clip.source.size() - 4) : "";
+  if (ext == ".c3d" || ext == ".C3D" || ext == ".trc" || ext == ".TRC")
+    return make_error(ErrorCode::NotFound,
+                      "mocap markers have no built-in humanoid map (marker sets vary from lab to lab): write a "
+                      "map that names your markers (points, clusters; see docs/formats.md, \"Marker maps\") and "
+                      "pass --map MAP.json",
+                      clip.source);
   return make_error(ErrorCode::NotFound,
                     "no map applies: keypoint layout '" + clip.layout +
                         "' has no built-in map and no keypoint is named like a joint; pass --map MAP.json",
@@ -63,6 +71,11 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   KEYRIG_TRY_STATUS(params.validate());
   auto choice = choose_map(skel, clip, map_path);
   if (!choice) return choice.error();
+  if (keypoints::has_marker_clusters(choice->map)) {
+    auto expanded = keypoints::expand_marker_clusters(choice->map, clip, params.min_confidence);
+    if (!expanded) return expanded.error();
+    choice->map = std::move(*expanded);
+  }
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
   auto plan = solve::compile_plan(skel, choice->map, clip.names, axes);
   if (!plan) return plan.error();

@@ -106,6 +106,7 @@ struct Compiler {
                           "(not recognised as a humanoid)", map.source);
     }
     if (rv.kind == K::BodyAxis) return axis(rv.axis);
+    if (rv.kind == K::Direction) return rv.direction;  // marker clusters: already a rest world direction
     auto a = joint(rv.from, what);
     if (!a) return a.error();
     auto b = joint(rv.to, what);

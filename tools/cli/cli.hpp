@@ -43,10 +43,10 @@ struct PoseArgs {
   std::optional<double> fps;
   double confidence = 0.5;
   // For files that do not say so themselves: layout (.npy), units (.npy, .csv: m; .bvh: cm),
-  // up axis (.npy, .csv). Empty units: the format's default.
+  // up axis (.npy, .csv: +y; .c3d: +z; .trc: +y). Empty units/up: the format's default.
   std::string layout = "h36m17";
   std::string units;
-  std::string up = "+y";
+  std::string up;
 };
 int run_pose(const PoseArgs& a);
 

@@ -28,7 +28,7 @@ int run_info(const std::string& path) {
   }
   const keypoints::HumanoidMatch m = keypoints::match_humanoid(skel);
   std::printf("\nhumanoid bones found: %d of %d (%s)\n", m.found_count(), keypoints::kHumanBoneCount,
-              m.is_humanoid() ? "recognised as a humanoid: the built-in mediapipe33, h36m17 and coco17 maps apply"
+              m.is_humanoid() ? "recognised as a humanoid: the built-in mediapipe33, h36m17, coco17 and body25 maps apply"
                               : "not a humanoid: keypoints named like its joints (identity) or --map are needed");
   for (int b = 0; b < keypoints::kHumanBoneCount; ++b) {
     const int j = m.joint[static_cast<size_t>(b)];

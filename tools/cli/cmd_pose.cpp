@@ -37,7 +37,7 @@ Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Ske
     io::NpyKeypointOptions no;
     no.layout = *keypoints::layout_from_id(a.layout);
     no.metres_per_unit = *mpu;
-    no.up = a.up;
+    no.up = a.up.empty() ? "+y" : a.up;
     no.fps = a.fps.value_or(30.0);
     return io::read_npy_keypoints(a.keypoints, no);
   }
@@ -65,7 +65,8 @@ Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Ske
   io::KeypointReadOptions ro;
   ro.fps = a.fps;
   ro.csv_metres_per_unit = *mpu;
-  ro.csv_up = a.up;
+  ro.csv_up = a.up.empty() ? "+y" : a.up;
+  ro.marker_up = a.up;  // .c3d/.trc: empty = the format's default
   return io::read_keypoints(a.keypoints, ro);
 }
 

@@ -13,17 +13,19 @@ int main(int argc, char** argv) {
   auto* p = app.add_subcommand("pose", "Solve a keypoint clip onto a rig and write it as a new animation");
   p->add_option("model", pose.model, "Rigged model (.glb/.gltf), or a .bvh whose skeleton is the rig")->required();
   p->add_option("keypoints", pose.keypoints,
-                "Keypoints: keyrig JSON, MediaPipe world landmarks (JSON/JSONL), wide CSV, .npy, or a .bvh clip")->required();
+                "Keypoints: keyrig JSON, MediaPipe world landmarks (JSON/JSONL), wide CSV, .npy, a .bvh clip, "
+                "or mocap markers (.c3d, .trc; these need --map)")->required();
   p->add_option("-o,--output", pose.output, "Output .glb, .gltf or .bvh (written atomically)")->required();
   p->add_option("--map", pose.map, "Map file (JSON); default: identity or the built-in humanoid map");
   p->add_option("--fps", pose.fps, "Override the clip's frame rate (frames per second)")->check(CLI::PositiveNumber);
   p->add_option("--confidence", pose.confidence, "Points below this confidence do not drive bones [0, 1]")
       ->capture_default_str();
   p->add_option("--layout", pose.layout, "Point layout of a .npy file")
-      ->check(CLI::IsMember({"h36m17", "coco17", "mediapipe33"}))->capture_default_str();
+      ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();
   p->add_option("--units", pose.units,
                 "Units of a .npy/.csv (default m) or .bvh (default cm) file: m, cm, mm or metres per unit");
-  p->add_option("--up", pose.up, "Up axis of a .npy or .csv file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  p->add_option("--up", pose.up, "Up axis of a .npy, .csv or .trc file (default +y) or a .c3d lab (default +z)")
+      ->check(CLI::IsMember({"+y", "+z"}));
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");
@@ -43,7 +45,7 @@ int main(int argc, char** argv) {
   std::string map_model, map_layout = "mediapipe33";
   auto* m = app.add_subcommand("map", "Print the map keyrig finds for a model, as editable JSON");
   m->add_option("model", map_model, "Rigged model (.glb/.gltf)")->required();
-  m->add_option("--layout", map_layout, "Keypoint layout")->check(CLI::IsMember({"mediapipe33", "h36m17", "coco17"}))->capture_default_str();
+  m->add_option("--layout", map_layout, "Keypoint layout")->check(CLI::IsMember({"mediapipe33", "h36m17", "coco17", "body25"}))->capture_default_str();
 
   try {
     app.parse(argc, argv);

@@ -13,7 +13,12 @@
 //                {"rig": {"bend": ["LeftUpperLeg", "LeftLowerLeg"], "toward": "backward"},
 //                 "points": {"bend": ["left_hip", "left_knee", "left_ankle"]}}]},
 //      {"joint": "LeftHand", "point": "left_wrist",
-//       "refs": [{"rig": ["LeftHand", "LeftHand@tail"], "points": ["left_wrist", ["left_index", "left_pinky"]]}]}]}
+//       "refs": [{"rig": ["LeftHand", "LeftHand@tail"], "points": ["left_wrist", ["left_index", "left_pinky"]]}]},
+//      {"joint": "Pelvis", "point": ["LASI", "RASI", "LPSI", "RPSI"],
+//       "cluster": ["LASI", "RASI", "LPSI", "RPSI"]}],  // ≥ 3 markers on the bone (marker_cluster.hpp)
+//    "calibration_frame": 0}                         // optional: where clusters take their rest positions
+// A reference's rig side may also be {"direction": [x, y, z]}: a fixed rest direction in the rig's
+// world frame (what clusters compile to).
 // A point is a name (keypoint or named point) or an array of names (their mean). A rig end is a
 // joint name, or "Name@tail" for the end of that joint's bone. Axes: left, right, up, down,
 // forward, backward (the rig's rest body frame). Semantics: keypoints/joint_map.hpp.

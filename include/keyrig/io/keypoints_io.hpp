@@ -2,7 +2,7 @@
 //
 // Formats (docs/formats.md has the full description):
 //  1. keyrig keypoints JSON: {"format": "keyrig.keypoints", "version": 1, "layout":
-//     "mediapipe33"|"h36m17"|"coco17"|"custom", "names": [...] (required for custom; optional for a
+//     "mediapipe33"|"h36m17"|"coco17"|"body25"|"custom", "names": [...] (required for custom; optional for a
 //     named layout, and then equal to its names), "fps": N, "units": "m"|"cm"|"mm"|<metres per
 //     unit>, "up": "+y"|"+z", "frames": [{"t": s, "points": [[x,y,z] | [x,y,z,c] | null, ...]}]}.
 //     "+z" up is converted to +Y up by the right-handed rotation (x, y, z) → (x, z, −y). Either
@@ -19,6 +19,11 @@
 //  3. Wide CSV: header `frame,time,<name>_x,<name>_y,<name>_z[,<name>_c]...`, metres, +Y up
 //     unless the caller overrides units/up. Empty cells mean a missing point. Names equal to a
 //     built-in layout's give that layout, else "custom". fps is estimated from the time column.
+//  4. C3D motion capture (.c3d, binary; io/c3d_io.hpp has the details): marker labels as names,
+//     POINT:UNITS to metres, the lab's +Z up (or options.marker_up) to +Y up.
+//  5. OpenSim/OpenCap TRC marker trajectories (.trc, tab-separated, "PathFileType" first): Units
+//     to metres, +Y up (OpenSim's) unless options.marker_up says "+z"; empty cells = missing.
+//  Marker clips (4, 5) have layout "custom": no built-in humanoid map applies (marker sets vary).
 // Output: metres, +Y up (keypoints/keypoint_clip.hpp). Every reader rejects NaN/Inf, wrong point
 // counts, non-increasing times, zero frames and oversized input (ErrorCode::Limit, io::Limits)
 // with one Error naming the file and location (`clip.json: /frames/12/points/4`, `clip.csv:14:7`,
@@ -38,7 +43,7 @@
 
 namespace keyrig::io {
 
-enum class KeypointFormat { Auto, KeyrigJson, MediaPipeJson, Csv };
+enum class KeypointFormat { Auto, KeyrigJson, MediaPipeJson, Csv, C3d, Trc };
 
 struct KeypointReadOptions {
   KeypointFormat format = KeypointFormat::Auto;  // Auto: by content/extension
@@ -46,6 +51,10 @@ struct KeypointReadOptions {
   // CSV only (other formats state their own): metres per unit and up axis ("+y" or "+z").
   double csv_metres_per_unit = 1.0;
   std::string csv_up = "+y";
+  // Marker files: the lab's up axis, "+y" or "+z"; empty = the format's default (C3D "+z", TRC "+y").
+  std::string marker_up;
+  // C3D: keep the complete frames of a file whose data ends early (else Parse).
+  bool c3d_allow_truncated = false;
   Limits limits{};
 };
 
@@ -53,9 +62,9 @@ struct KeypointReadOptions {
 // like read_keypoints_from_memory, naming it `path` in errors and in clip.source.
 Result<keypoints::KeypointClip> read_keypoints(const std::string& path,
                                                const KeypointReadOptions& options = {});
-// Parses `bytes` (not retained) in options.format, or detects it (content first: "frame," → CSV,
-// JSON object with "format" → keyrig JSON, other JSON or JSON Lines → MediaPipe; then the
-// extension of `name`). `name` is used in Error::where and clip.source ("<memory>" when empty).
+// Parses `bytes` (not retained) in options.format, or detects it (a ".c3d" extension → C3D; content
+// first: "PathFileType" → TRC, "frame," → CSV, JSON object with "format" → keyrig JSON, other JSON
+// or JSON Lines → MediaPipe; then the extension of `name`). `name` is used in Error::where and clip.source ("<memory>" when empty).
 // options.fps, when set, must be positive (InvalidArgument) and replaces rate and times.
 Result<keypoints::KeypointClip> read_keypoints_from_memory(std::span<const std::byte> bytes,
                                                            const std::string& name,

@@ -51,10 +51,12 @@ struct HumanoidMatch {
 // Finds the canonical bones on `skel`. Never fails; unmatched bones are -1.
 HumanoidMatch match_humanoid(const skeleton::Skeleton& skel);
 
-// The built-in map from a keypoint layout (MediaPipe-33, Human3.6M-17 or COCO-17) onto the
+// The built-in map from a keypoint layout (MediaPipe-33, Human3.6M-17, COCO-17 or OpenPose
+// BODY_25) onto the
 // humanoid, resolved to `skel`'s joint names through `match`. References whose joints are
 // missing are dropped (e.g. a rig without toes aims the foot at its bone tail); bones whose
-// points the layout lacks (COCO and H36M have no hand or toe points) follow their parent.
+// points the layout lacks (COCO, BODY_25 and H36M have no hand points; COCO and H36M no toe
+// points) follow their parent.
 // Point names are the layout's (keypoints/layouts.hpp). Custom: an empty map.
 JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match, Layout layout);
 

@@ -10,6 +10,9 @@
 //    references of their own), so chains and branching bones (hips, chest) need no extra text.
 //  * Explicit references add what automatic ones cannot see: the hip line, the shoulder line, a
 //    bend plane, a head's facing direction.
+//  * Marker clusters (`cluster`, ≥ 3 markers on one bone) orient a bone by the best-fit rotation
+//    of its markers from a calibration frame (keypoints/marker_cluster.hpp); they are compiled
+//    into Direction references before solving.
 //  * Joints the map does not drive keep their rest-relative local rotation (they follow their
 //    parent).
 // Names refer to the rig's joints and to the keypoint clip's point names or to `named_points`.
@@ -21,6 +24,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "keyrig/math/types.hpp"
 
 namespace keyrig::keypoints {
 
@@ -38,11 +43,13 @@ struct RigVector {
     Joints,    // from joint origin (or bone tail) to joint origin (or bone tail)
     BodyAxis,  // a rest body axis
     Bend,      // rest bend axis of a hinge: cross(direction from → to, axis)
+    Direction, // a fixed direction `direction` in the rig's rest world frame (marker clusters)
   };
   Kind kind = Kind::Joints;
   std::string from, to;
   bool from_tail = false, to_tail = false;
   BodyAxis axis = BodyAxis::Left;
+  math::Vec3 direction = math::Vec3::Zero();  // Direction: any length but non-zero
 };
 
 struct PointVector {
@@ -66,6 +73,10 @@ struct JointMapping {
   std::optional<PointExpr> point;
   double weight = 1.0;  // scales this joint's automatic references
   std::vector<Reference> refs;
+  // Markers rigidly attached to this joint's bone (≥ 3 names of points): the bone turns by the
+  // best-fit rotation of these markers from the calibration frame, where the subject is assumed
+  // to stand in the rig's rest pose. Compiled by keypoints::expand_marker_clusters.
+  std::vector<std::string> cluster;
 };
 
 struct JointMap {
@@ -84,6 +95,8 @@ struct JointMap {
   std::vector<ScaleChain> scale_chains;
   std::map<std::string, PointExpr> named_points;
   std::vector<JointMapping> joints;
+  // Frame of the clip whose marker positions are the clusters' rest positions (default 0).
+  int calibration_frame = 0;
   std::string source;  // where the map came from ("built-in humanoid", a file name, "identity")
   // Informational: canonical bones the matcher could not find (written as "unmatched").
   std::vector<std::string> unmatched;

@@ -16,7 +16,7 @@
 namespace keyrig::keypoints {
 
 struct KeypointClip {
-  std::string layout = "custom";   // "mediapipe33", "h36m17", "coco17" or "custom"
+  std::string layout = "custom";   // "mediapipe33", "h36m17", "coco17", "body25" or "custom"
   std::vector<std::string> names;  // one per point; layouts use keypoints/layouts.hpp names
   double fps = 30.0;
   std::vector<double> times_s;          // size frame_count()

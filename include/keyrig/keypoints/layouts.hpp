@@ -11,9 +11,10 @@
 
 namespace keyrig::keypoints {
 
-enum class Layout { MediaPipe33, H36M17, Coco17, Custom };
+// Body25: OpenPose BODY_25 (COCO-18 order plus mid_hip and six foot points).
+enum class Layout { MediaPipe33, H36M17, Coco17, Body25, Custom };
 
-// "mediapipe33", "h36m17", "coco17", "custom".
+// "mediapipe33", "h36m17", "coco17", "body25", "custom".
 std::string_view layout_id(Layout layout);
 std::optional<Layout> layout_from_id(std::string_view id);
 

@@ -41,7 +41,8 @@ struct PoseResult {
   solve::SolvedClip solved;
 };
 
-// Chooses the map, compiles it, and solves the clip. `progress(done, total)` as solve_clip.
+// Chooses the map, compiles its marker clusters against the clip (keypoints/marker_cluster.hpp)
+// and the map against the rig, and solves the clip. `progress(done, total)` as solve_clip.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const solve::SolveParams& params, const std::string& map_path = {},
                              const std::function<void(int, int)>& progress = {});

@@ -185,7 +185,8 @@ class CsvReader {
                         where(line_no));
     clip.layout = "custom";
     for (keypoints::Layout l :
-         {keypoints::Layout::MediaPipe33, keypoints::Layout::H36M17, keypoints::Layout::Coco17})
+         {keypoints::Layout::MediaPipe33, keypoints::Layout::H36M17, keypoints::Layout::Coco17,
+          keypoints::Layout::Body25})
       if (keypoints::layout_name_strings(l) == clip.names) clip.layout = std::string(keypoints::layout_id(l));
     return Ok{};
   }

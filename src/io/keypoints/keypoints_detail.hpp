@@ -61,6 +61,10 @@ Result<keypoints::KeypointClip> read_mediapipe_doc(const Json& doc, const std::s
                                                    const KeypointReadOptions& options);
 // True when `text` is JSON Lines: at least two non-blank lines and the first parses on its own.
 bool looks_like_json_lines(std::string_view text, int max_depth);
+// TRC marker trajectories (src/io/keypoints/trc.cpp); looks_like_trc: starts with "PathFileType".
+bool looks_like_trc(std::string_view text);
+Result<keypoints::KeypointClip> read_trc(std::string_view text, const std::string& name,
+                                         const KeypointReadOptions& options);
 Result<keypoints::KeypointClip> read_csv(std::string_view text, const std::string& name,
                                          const KeypointReadOptions& options);
 

@@ -6,6 +6,7 @@
 #include <new>
 
 #include "keypoints_detail.hpp"
+#include "keyrig/io/c3d_io.hpp"
 #include "keyrig/io/file.hpp"
 
 namespace keyrig::io {
@@ -33,6 +34,7 @@ Result<KeypointClip> read_json_doc(std::string_view text, const std::string& nam
 Result<KeypointClip> detect_and_read(std::string_view text, const std::string& name,
                                      const KeypointReadOptions& options) {
   const std::string_view head = skip_space(text);
+  if (kd::looks_like_trc(text)) return kd::read_trc(text, name, options);
   if (head.rfind("frame,", 0) == 0) return kd::read_csv(text, name, options);
   const std::string ext = file_extension(name);
   if (!head.empty() && (head.front() == '{' || head.front() == '[')) {
@@ -42,13 +44,25 @@ Result<KeypointClip> detect_and_read(std::string_view text, const std::string& n
   }
   // Content did not decide: let the extension pick the reader, which reports what it expected.
   if (ext == ".csv") return kd::read_csv(text, name, options);
+  if (ext == ".trc") return kd::read_trc(text, name, options);
   if (ext == ".json" || ext == ".jsonl") return read_json_doc(text, name, options);
   return make_error(ErrorCode::Unsupported,
-                    "cannot detect the keypoint format: expected JSON ('{' or '['), JSON Lines or "
-                    "CSV starting with \"frame,\", found " +
+                    "cannot detect the keypoint format: expected JSON ('{' or '['), JSON Lines, "
+                    "CSV starting with \"frame,\", TRC starting with \"PathFileType\" or a .c3d file, found " +
                         (head.empty() ? std::string("an empty file")
                                       : "'" + std::string(head.substr(0, 1)) + "'"),
                     name);
+}
+
+Result<KeypointClip> read_c3d_clip(std::span<const std::byte> bytes, const std::string& name,
+                                   const KeypointReadOptions& options) {
+  C3dReadOptions co;
+  if (!options.marker_up.empty()) co.up = options.marker_up;
+  co.allow_truncated = options.c3d_allow_truncated;
+  co.limits = options.limits;
+  auto r = read_c3d_from_memory(bytes, name, co);
+  if (!r) return r.error();
+  return std::move(r->clip);
 }
 
 Result<KeypointClip> read_impl(std::span<const std::byte> bytes, const std::string& name,
@@ -73,8 +87,12 @@ Result<KeypointClip> read_impl(std::span<const std::byte> bytes, const std::stri
       }
       case KeypointFormat::MediaPipeJson: return kd::read_mediapipe(text, name, options);
       case KeypointFormat::Csv: return kd::read_csv(text, name, options);
+      case KeypointFormat::Trc: return kd::read_trc(kd::strip_bom(text), name, options);
+      case KeypointFormat::C3d: return read_c3d_clip(bytes, name, options);
       case KeypointFormat::Auto: break;
     }
+    // C3D is binary with only a one-byte key: the extension decides.
+    if (file_extension(name) == ".c3d") return read_c3d_clip(bytes, name, options);
     return detect_and_read(kd::strip_bom(text), name, options);
   }();
   if (!clip) return clip;

@@ -22,7 +22,7 @@ std::optional<std::vector<std::string>> named_layout_names(const std::string& id
 }
 
 std::string known_layouts() {
-  return "\"mediapipe33\", \"h36m17\", \"coco17\" or \"custom\"";
+  return "\"mediapipe33\", \"h36m17\", \"coco17\", \"body25\" or \"custom\"";
 }
 
 }  // namespace

@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "keyrig/io/file.hpp"
@@ -9,6 +11,8 @@ namespace {
 
 using nlohmann::json;
 using keypoints::BodyAxis;
+
+constexpr size_t kMaxClusterMarkers = 64;  // 2016 marker pairs
 
 constexpr std::pair<BodyAxis, const char*> kAxes[] = {
     {BodyAxis::Left, "left"}, {BodyAxis::Right, "right"},     {BodyAxis::Up, "up"},
@@ -78,8 +82,17 @@ struct Reader {
       auto a = axis(rig["toward"], rptr + "/toward");
       if (!a) return a.error();
       r.rig.axis = *a;
+    } else if (rig.is_object() && rig.contains("direction")) {
+      r.rig.kind = keypoints::RigVector::Kind::Direction;
+      const json& d = rig["direction"];
+      if (!d.is_array() || d.size() != 3 || !d[0].is_number() || !d[1].is_number() || !d[2].is_number())
+        return fail(rptr + "/direction", "expected [x, y, z] (a rest world direction)");
+      r.rig.direction = math::Vec3(d[0].get<double>(), d[1].get<double>(), d[2].get<double>());
+      if (!r.rig.direction.allFinite() || r.rig.direction.norm() < 1e-12)
+        return fail(rptr + "/direction", "expected a finite, non-zero direction");
     } else {
-      return fail(rptr, "expected [\"From\", \"To\"], {\"axis\": ...} or {\"bend\": [...], \"toward\": ...}");
+      return fail(rptr, "expected [\"From\", \"To\"], {\"axis\": ...}, {\"bend\": [...], \"toward\": ...} or "
+                        "{\"direction\": [x, y, z]}");
     }
     const json& pts = j["points"];
     const std::string pptr = ptr + "/points";
@@ -154,6 +167,12 @@ struct Reader {
         map.scale_chains.push_back(std::move(sc));
       }
     }
+    if (doc.contains("calibration_frame")) {
+      const json& c = doc["calibration_frame"];
+      if (!c.is_number_integer() || c.get<long long>() < 0 || c.get<long long>() > 2147483647LL)
+        return fail("/calibration_frame", "expected a frame index (an integer >= 0)");
+      map.calibration_frame = static_cast<int>(c.get<long long>());
+    }
     if (doc.contains("points")) {
       if (!doc["points"].is_object()) return fail("/points", "expected an object of named points");
       for (const auto& [k, v] : doc["points"].items()) {
@@ -192,8 +211,21 @@ struct Reader {
           m.refs.push_back(*rr);
         }
       }
-      if (!m.point && m.refs.empty())
-        return fail(ptr, "joint '" + m.joint + "' has neither a \"point\" nor \"refs\"");
+      if (jj.contains("cluster")) {
+        const json& c = jj["cluster"];
+        if (!c.is_array() || c.size() < 3 || c.size() > kMaxClusterMarkers)
+          return fail(ptr + "/cluster", "expected an array of 3 to " + std::to_string(kMaxClusterMarkers) +
+                                            " marker names (points rigidly attached to the bone)");
+        for (size_t k = 0; k < c.size(); ++k) {
+          if (!c[k].is_string()) return fail(ptr + "/cluster/" + std::to_string(k), "expected a marker name (string)");
+          const std::string mk = c[k].get<std::string>();
+          if (std::find(m.cluster.begin(), m.cluster.end(), mk) != m.cluster.end())
+            return fail(ptr + "/cluster/" + std::to_string(k), "marker '" + mk + "' appears twice in the cluster");
+          m.cluster.push_back(mk);
+        }
+      }
+      if (!m.point && m.refs.empty() && m.cluster.empty())
+        return fail(ptr, "joint '" + m.joint + "' has neither a \"point\" nor \"refs\" nor a \"cluster\"");
       map.joints.push_back(std::move(m));
     }
     return map;
@@ -262,6 +294,7 @@ std::string joint_map_to_json(const keypoints::JointMap& map) {
     }
     doc["scale_chains"] = chains;
   }
+  if (map.calibration_frame != 0) doc["calibration_frame"] = map.calibration_frame;
   json points = json::object();
   for (const auto& [k, v] : map.named_points) points[k] = point_json(v);
   doc["points"] = points;
@@ -284,6 +317,9 @@ std::string joint_map_to_json(const keypoints::JointMap& map) {
         case keypoints::RigVector::Kind::Bend:
           jr["rig"] = {{"bend", {r.rig.from, r.rig.to}}, {"toward", axis_name(r.rig.axis)}};
           break;
+        case keypoints::RigVector::Kind::Direction:
+          jr["rig"] = {{"direction", {r.rig.direction.x(), r.rig.direction.y(), r.rig.direction.z()}}};
+          break;
       }
       if (r.points.kind == keypoints::PointVector::Kind::Points)
         jr["points"] = json::array({point_json(r.points.from), point_json(r.points.to)});
@@ -293,6 +329,7 @@ std::string joint_map_to_json(const keypoints::JointMap& map) {
       refs.push_back(jr);
     }
     if (!refs.empty()) jj["refs"] = refs;
+    if (!m.cluster.empty()) jj["cluster"] = m.cluster;
     joints.push_back(jj);
   }
   doc["joints"] = joints;

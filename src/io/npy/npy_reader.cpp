@@ -19,7 +19,7 @@ Result<keypoints::KeypointClip> read_npy_keypoints_from_memory(std::span<const s
   const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
   const size_t n = bytes.size();
   if (options.layout == keypoints::Layout::Custom)
-    return fail(ErrorCode::InvalidArgument, name, "a .npy file has no point names: choose a layout (h36m17, coco17, mediapipe33)");
+    return fail(ErrorCode::InvalidArgument, name, "a .npy file has no point names: choose a layout (h36m17, coco17, body25, mediapipe33)");
   if (!(options.metres_per_unit > 0.0) || !std::isfinite(options.metres_per_unit))
     return fail(ErrorCode::InvalidArgument, name, "units must be a positive number of metres per unit");
   if (options.up != "+y" && options.up != "+z")
