@@ -264,3 +264,83 @@ TEST(CliPose, BvhClipRetargetsOntoAGltfHumanoid) {
   }
   expect_valid_gltf(out);
 }
+
+// Mocap markers have no built-in map: without --map the error says to write one.
+TEST(CliPose, MarkerFilesWithoutAMapSayToWriteOne) {
+  const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
+  for (const std::string& markers :
+       {test::require_data_file("c3d/Vicon.c3d"), test::fixture("good/trc/walk_opensim.trc")}) {
+    const std::string out = test::scratch_dir("markers_nomap") + "/out.glb";
+    const test::CliResult r = test::run_cli({"pose", model, markers, "-o", out});
+    EXPECT_EQ(r.exit_code, 65) << r.output;
+    EXPECT_NE(r.output.find("write a map"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(markers), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+}
+
+// A real Vicon capture through marker clusters (tests/data/good/map/vicon_daphnee_cesiumman.map.json:
+// pelvis, thorax, right upper arm, forearm and hand clusters): the output validates, the rig is in
+// its rest pose at the calibration frame, and each cluster bone then turns by its markers'
+// best-fit rotation, checked against an independent Kabsch fit (Eigen SVD) of the same markers.
+TEST(CliPose, ViconC3dThroughMarkerClustersPosesCesiumMan) {
+  const std::string c3d = test::require_data_file("c3d/Vicon.c3d");
+  const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
+  const std::string map = test::fixture("good/map/vicon_daphnee_cesiumman.map.json");
+  const std::string out = test::scratch_dir("vicon") + "/vicon_cesium.glb";
+  const test::CliResult r = test::run_cli({"pose", model, c3d, "--map", map, "-o", out});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("posed 580 frames"), std::string::npos) << r.output;
+  expect_valid_gltf(out);
+  auto posed = io::load_gltf(out);
+  ASSERT_TRUE(posed) << posed.error().to_string();
+  auto clip = io::read_keypoints(c3d);
+  ASSERT_TRUE(clip);
+  const skeleton::Skeleton& skel = posed->skeleton;
+  const std::pair<const char*, std::vector<const char*>> bones[] = {
+      {"torso_joint_3", {"Daphnee:STER", "Daphnee:XIPH", "Daphnee:T1", "Daphnee:T10", "Daphnee:STERr", "Daphnee:STERl"}},
+      {"Skeleton_arm_joint_R", {"Daphnee:DELT", "Daphnee:ARMl", "Daphnee:ARMm", "Daphnee:ARMp_up", "Daphnee:ARMp_do"}},
+      {"Skeleton_arm_joint_R__3_", {"Daphnee:WRIST", "Daphnee:INDEX", "Daphnee:LASTC", "Daphnee:MEDH", "Daphnee:LATH"}},
+  };
+  const std::vector<int> frames = {0, 150, 300, 579};
+  skeleton::Pose pose;
+  int checked = 0;
+  for (int f : frames) {
+    skeleton::sample_animation(skel, posed->animations.back(), f / 100.0, skeleton::rest_pose(skel), pose);
+    const auto world = skeleton::compute_world(skel, pose);
+    for (const auto& [joint, markers] : bones) {
+      const int j = skel.find(joint);
+      ASSERT_GE(j, 0) << joint;
+      // Kabsch from frame 0 to frame f, skipping frames where a marker is unseen.
+      bool seen = true;
+      std::vector<Vec3> a, b;
+      for (const char* m : markers) {
+        const int p = clip->find(m);
+        ASSERT_GE(p, 0) << m;
+        seen = seen && clip->conf(0, p) > 0 && clip->conf(f, p) > 0;
+        a.push_back(clip->position(0, p));
+        b.push_back(clip->position(f, p));
+      }
+      if (!seen) continue;
+      Vec3 ca = Vec3::Zero(), cb = Vec3::Zero();
+      for (size_t i = 0; i < a.size(); ++i) ca += a[i], cb += b[i];
+      ca /= double(a.size());
+      cb /= double(b.size());
+      Mat3 h = Mat3::Zero();
+      for (size_t i = 0; i < a.size(); ++i) h += (b[i] - cb) * (a[i] - ca).transpose();
+      Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Mat3 d = Mat3::Identity();
+      d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+      const Mat3 kabsch = svd.matrixU() * d * svd.matrixV().transpose();
+      const Mat3 rest = skel.rest_world()[static_cast<size_t>(j)].topLeftCorner<3, 3>();
+      const Mat3 want = kabsch * rest;
+      const Mat3 got = world[static_cast<size_t>(j)].topLeftCorner<3, 3>();
+      const double angle = Eigen::AngleAxisd(Mat3(want.transpose() * got)).angle();
+      // Pair weights |d|² make the solver's fit close to, not identical with, Kabsch on real
+      // (non-rigid: skin motion) clusters; float32 storage adds ~1e-7.
+      EXPECT_LT(angle, f == 0 ? 1e-5 : 0.03) << joint << " frame " << f;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 9);
+}
