@@ -104,6 +104,19 @@ TEST(CliMap, PrintsAMapThatPoseAcceptsBack) {
   EXPECT_NE(p.output.find("map file"), std::string::npos) << p.output;
 }
 
+TEST(CliMap, Body25LayoutUsesOpenPosePointNames) {
+  const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
+  const test::CliResult r = test::run_cli({"map", model, "--layout", "body25"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto m = io::read_joint_map_from_memory(std::as_bytes(std::span(r.output.data(), r.output.size())), "stdout");
+  ASSERT_TRUE(m) << m.error().to_string();
+  EXPECT_EQ(m->named_points.at("hip_center").mean_of, std::vector<std::string>{"mid_hip"});
+  EXPECT_EQ(m->named_points.at("left_foot_index").mean_of,
+            (std::vector<std::string>{"left_big_toe", "left_small_toe"}));
+  const test::CliResult bad = test::run_cli({"map", model, "--layout", "body26"});
+  EXPECT_EQ(bad.exit_code, 64) << bad.output;
+}
+
 TEST(CliDemo, WritesAValidAnimatedGlbWithNoInputFiles) {
   const std::string dir = test::scratch_dir("cli_demo") + "/out";
   std::filesystem::remove_all(dir);

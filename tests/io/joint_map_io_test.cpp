@@ -71,3 +71,62 @@ TEST(JointMapIo, UnknownJointOrPointIsReportedWhenCompiledAgainstTheRig) {
     EXPECT_NE(plan.error().where.find(".map.json"), std::string::npos);
   }
 }
+
+namespace {
+Result<keypoints::JointMap> map_from(const std::string& text) {
+  return io::read_joint_map_from_memory(std::as_bytes(std::span(text.data(), text.size())), "m.json");
+}
+}  // namespace
+
+TEST(JointMapIo, ClustersCalibrationFrameAndDirectionsRoundTrip) {
+  auto m = io::read_joint_map(test::fixture("good/map/vicon_daphnee_cesiumman.map.json"));
+  ASSERT_TRUE(m) << m.error().to_string();
+  ASSERT_EQ(m->joints.size(), 5u);
+  EXPECT_EQ(m->joints[2].cluster.size(), 5u);
+  EXPECT_EQ(m->joints[2].cluster[1], "Daphnee:ARMl");
+  EXPECT_FALSE(m->joints[2].point);
+  keypoints::JointMap x = *m;
+  x.calibration_frame = 12;
+  keypoints::Reference r;
+  r.rig.kind = keypoints::RigVector::Kind::Direction;
+  r.rig.direction = math::Vec3(0.25, -1.5, 0.125);
+  r.points.from.mean_of = {"a"};
+  r.points.to.mean_of = {"b"};
+  x.joints[1].refs.push_back(r);
+  const std::string text = io::joint_map_to_json(x);
+  auto back = map_from(text);
+  ASSERT_TRUE(back) << back.error().to_string() << "\n" << text;
+  EXPECT_EQ(back->calibration_frame, 12);
+  EXPECT_EQ(back->joints[2].cluster, x.joints[2].cluster);
+  ASSERT_EQ(back->joints[1].refs.size(), 1u);
+  EXPECT_EQ(back->joints[1].refs[0].rig.kind, keypoints::RigVector::Kind::Direction);
+  EXPECT_EQ(back->joints[1].refs[0].rig.direction, math::Vec3(0.25, -1.5, 0.125));
+}
+
+TEST(JointMapIo, BadClustersAndCalibrationFrames) {
+  const std::string head = R"({"format": "keyrig.map", "version": 1, )";
+  struct Case {
+    std::string body, where;
+  };
+  const Case cases[] = {
+      {R"("joints": [{"joint": "A", "cluster": ["m1", "m2"]}]})", "m.json: /joints/0/cluster"},
+      {R"("joints": [{"joint": "A", "cluster": "m1"}]})", "m.json: /joints/0/cluster"},
+      {R"("joints": [{"joint": "A", "cluster": ["m1", "m2", 3]}]})", "m.json: /joints/0/cluster/2"},
+      {R"("joints": [{"joint": "A", "cluster": ["m1", "m2", "m1"]}]})", "m.json: /joints/0/cluster/2"},
+      {R"("calibration_frame": -1, "joints": [{"joint": "A", "point": "p"}]})", "m.json: /calibration_frame"},
+      {R"("calibration_frame": 1.5, "joints": [{"joint": "A", "point": "p"}]})", "m.json: /calibration_frame"},
+      {R"("joints": [{"joint": "A", "refs": [{"rig": {"direction": [0, 0, 0]}, "points": ["a", "b"]}]}]})",
+       "m.json: /joints/0/refs/0/rig/direction"},
+      {R"("joints": [{"joint": "A", "refs": [{"rig": {"direction": [1, 0]}, "points": ["a", "b"]}]}]})",
+       "m.json: /joints/0/refs/0/rig/direction"},
+  };
+  for (const Case& c : cases) {
+    auto m = map_from(head + c.body);
+    ASSERT_FALSE(m) << c.body;
+    EXPECT_EQ(m.error().code, ErrorCode::Format) << c.body;
+    EXPECT_EQ(m.error().where, c.where) << c.body << ": " << m.error().to_string();
+  }
+  // A joint with only a cluster is a valid entry.
+  auto ok = map_from(head + R"("joints": [{"joint": "A", "cluster": ["m1", "m2", "m3"]}]})");
+  EXPECT_TRUE(ok) << ok.error().to_string();
+}

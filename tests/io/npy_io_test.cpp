@@ -103,3 +103,20 @@ TEST(Npy, BadArraysGiveOneClearError) {
     EXPECT_EQ(r.error().where, "bad.npy");
   }
 }
+
+TEST(Npy, ReadsOpenPoseBody25Layout) {
+  std::vector<double> v;
+  for (int p = 0; p < 25; ++p) v.insert(v.end(), {0.5 * p, 1.0, -0.25 * p});
+  io::NpyKeypointOptions o;
+  o.layout = keypoints::Layout::Body25;
+  auto clip = io::read_npy_keypoints_from_memory(npy("<f8", "1, 25, 3", v), "b.npy", o);
+  ASSERT_TRUE(clip) << clip.error().to_string();
+  EXPECT_EQ(clip->layout, "body25");
+  EXPECT_EQ(clip->names[8], "mid_hip");
+  EXPECT_EQ(clip->position(0, 8), math::Vec3(4.0, 1.0, -2.0));
+  // A 17-point array is not BODY_25.
+  std::vector<double> w(17 * 3, 0.0);
+  auto bad = io::read_npy_keypoints_from_memory(npy("<f8", "1, 17, 3", w), "b.npy", o);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::Format);
+}
