@@ -117,6 +117,25 @@ TEST(CliMap, Body25LayoutUsesOpenPosePointNames) {
   EXPECT_EQ(bad.exit_code, 64) << bad.output;
 }
 
+TEST(CliMap, BvhModelInGuessedOrGivenUnits) {
+  const std::string bvh = test::require_data_file("bvh/cmu/02_01.bvh");
+  const test::CliResult r = test::run_cli({"map", bvh, "--layout", "h36m17"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("assuming CMU units"), std::string::npos) << r.output;
+  const std::size_t json = r.output.find('{');
+  ASSERT_NE(json, std::string::npos);
+  const std::string text = r.output.substr(json);
+  auto m = io::read_joint_map_from_memory(std::as_bytes(std::span(text.data(), text.size())), "stdout");
+  ASSERT_TRUE(m) << m.error().to_string();
+  ASSERT_FALSE(m->scale_chains.empty());
+  // The hip height of a CMU subject in metres (it would be ~17 if the units were not converted).
+  EXPECT_GT(m->scale_chains[0].rig_length, 0.7);
+  EXPECT_LT(m->scale_chains[0].rig_length, 1.2);
+  const test::CliResult cm = test::run_cli({"map", bvh, "--units", "cm"});
+  ASSERT_EQ(cm.exit_code, 0) << cm.output;
+  EXPECT_EQ(cm.output.find("assuming"), std::string::npos) << cm.output;
+}
+
 TEST(CliDemo, WritesAValidAnimatedGlbWithNoInputFiles) {
   const std::string dir = test::scratch_dir("cli_demo") + "/out";
   std::filesystem::remove_all(dir);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/io/bvh.hpp"
 
 namespace keyrig::cli {
 
@@ -38,6 +39,13 @@ class Progress {
   bool printed_ = false;
 };
 
+// Metres per unit from --units (m, cm, mm or a positive number); `fallback` when empty.
+Result<double> parse_units(const std::string& units, double fallback);
+
+// A BVH file in --units `units`; when empty, in the unit pipeline::guess_bvh_units picks from its
+// skeleton, printed on stderr ("keyrig: FILE: BVH units not given (--units): ...").
+Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units);
+
 struct PoseArgs {
   std::string model, keypoints, output, map;
   std::optional<double> fps;
@@ -60,6 +68,7 @@ int run_explain(const ExplainArgs& a);
 
 int run_demo(const std::string& out_dir);
 
-int run_map(const std::string& model, const std::string& layout);
+// MODEL: a glTF rig or a BVH skeleton (`units` as for pose).
+int run_map(const std::string& model, const std::string& layout, const std::string& units = {});
 
 }  // namespace keyrig::cli

@@ -15,20 +15,6 @@ namespace keyrig::cli {
 
 namespace {
 
-// Metres per unit from --units; `fallback` when the option was not given.
-Result<double> parse_units(const std::string& units, double fallback) {
-  if (units.empty()) return fallback;
-  if (units == "m") return 1.0;
-  if (units == "cm") return 0.01;
-  if (units == "mm") return 0.001;
-  char* end = nullptr;
-  const double v = std::strtod(units.c_str(), &end);
-  if (end == units.c_str() || *end != '\0' || !(v > 0.0))
-    return make_error(ErrorCode::InvalidArgument, "expected m, cm, mm or a positive number, got '" + units + "'",
-                      "--units");
-  return v;
-}
-
 Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Skeleton& rig) {
   const std::string ext = io::file_extension(a.keypoints);
   if (ext == ".npy") {
@@ -44,11 +30,7 @@ Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Ske
   if (ext == ".bvh") {
     // A BVH clip as a keypoint source: joint names when they match the rig, else (humanoid to
     // humanoid) its joints as Human3.6M-17 points.
-    auto mpu = parse_units(a.units, 0.01);
-    if (!mpu) return mpu.error();
-    io::BvhReadOptions bo;
-    bo.metres_per_unit = *mpu;
-    auto bvh = io::read_bvh(a.keypoints, bo);
+    auto bvh = read_bvh_in_units(a.keypoints, a.units);
     if (!bvh) return bvh.error();
     if (a.fps) bvh->frame_time_s = 1.0 / *a.fps;
     keypoints::KeypointClip clip = io::bvh_to_keypoints(*bvh);
@@ -87,11 +69,7 @@ int run_pose(const PoseArgs& a) {
   if (io::file_extension(a.model) == ".bvh") {
     if (out_ext != ".bvh")
       return report(make_error(ErrorCode::InvalidArgument, "a BVH model can only be written as .bvh", a.output));
-    auto mpu = parse_units(a.units, 0.01);
-    if (!mpu) return report(mpu.error());
-    io::BvhReadOptions bo;
-    bo.metres_per_unit = *mpu;
-    auto b = io::read_bvh(a.model, bo);
+    auto b = read_bvh_in_units(a.model, a.units);
     if (!b) return report(b.error());
     bvh_rig = std::move(b->skeleton);
   } else {

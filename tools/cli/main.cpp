@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
   p->add_option("--layout", pose.layout, "Point layout of a .npy file")
       ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();
   p->add_option("--units", pose.units,
-                "Units of a .npy/.csv (default m) or .bvh (default cm) file: m, cm, mm or metres per unit");
+                "Units of a .npy/.csv (default m) or .bvh file (default: guessed from its leg length, "
+                "printed): m, cm, mm or metres per unit");
   p->add_option("--up", pose.up, "Up axis of a .npy, .csv or .trc file (default +y) or a .c3d lab (default +z)")
       ->check(CLI::IsMember({"+y", "+z"}));
 
@@ -44,7 +45,9 @@ int main(int argc, char** argv) {
 
   std::string map_model, map_layout = "mediapipe33";
   auto* m = app.add_subcommand("map", "Print the map keyrig finds for a model, as editable JSON");
-  m->add_option("model", map_model, "Rigged model (.glb/.gltf)")->required();
+  std::string map_units;
+  m->add_option("model", map_model, "Rigged model (.glb/.gltf), or a .bvh whose skeleton is the rig")->required();
+  m->add_option("--units", map_units, "Units of a .bvh model: m, cm, mm or metres per unit (default: guessed, printed)");
   m->add_option("--layout", map_layout, "Keypoint layout")->check(CLI::IsMember({"mediapipe33", "h36m17", "coco17", "body25"}))->capture_default_str();
 
   try {
@@ -61,6 +64,6 @@ int main(int argc, char** argv) {
   if (*i) return run_info(info_model);
   if (*e) return run_explain(ex);
   if (*d) return run_demo(demo_dir);
-  if (*m) return run_map(map_model, map_layout);
+  if (*m) return run_map(map_model, map_layout, map_units);
   return kExitUsage;
 }
