@@ -10,6 +10,7 @@
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/io/keypoints_io.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
+#include "keyrig/math/rotation.hpp"
 #include "keyrig/skeleton/fk.hpp"
 #include "support/data_dir.hpp"
 #include "support/gltf_validator.hpp"
@@ -343,4 +344,41 @@ TEST(CliPose, ViconC3dThroughMarkerClustersPosesCesiumMan) {
     }
   }
   EXPECT_GE(checked, 9);
+}
+
+// The TRC fixture's pelvis translates without turning (X forward 12.5 mm per frame, Y up and down
+// 2 mm): through a pelvis cluster the hips keep their rest orientation and the root follows.
+TEST(CliPose, TrcPelvisClusterTranslatesTheRoot) {
+  const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
+  const std::string dir = test::scratch_dir("trc_pose");
+  const std::string map = dir + "/pelvis.map.json";
+  ASSERT_TRUE(io::write_file_atomic(map, R"({"format": "keyrig.map", "version": 1, "root": "Skeleton_torso_joint_1",
+    "joints": [{"joint": "Skeleton_torso_joint_1", "point": ["RASI", "LASI", "RPSI", "LPSI"],
+                "cluster": ["RASI", "LASI", "RPSI", "LPSI"]}]})"));
+  const std::string out = dir + "/walk.glb";
+  const test::CliResult r =
+      test::run_cli({"pose", model, test::fixture("good/trc/walk_opensim.trc"), "--map", map, "-o", out});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_valid_gltf(out);
+  auto posed = io::load_gltf(out);
+  ASSERT_TRUE(posed);
+  const int hips = posed->skeleton.find("Skeleton_torso_joint_1");
+  const auto& times = posed->animations.back().key_times();
+  ASSERT_EQ(times.size(), 5u);
+  std::vector<Vec3> root;
+  skeleton::Pose pose;
+  for (double t : times) {
+    skeleton::sample_animation(posed->skeleton, posed->animations.back(), t, skeleton::rest_pose(posed->skeleton), pose);
+    const auto world = skeleton::compute_world(posed->skeleton, pose);
+    const math::Quat q = math::rotation_of(world[static_cast<size_t>(hips)]);
+    const math::Quat q0 = math::rotation_of(posed->skeleton.rest_world()[static_cast<size_t>(hips)]);
+    EXPECT_LT(math::angle_of(q0.conjugate() * q), 1e-5);
+    root.push_back(math::translation_of(world[static_cast<size_t>(hips)]));
+  }
+  // Frame 3 has LHEE missing (not in the cluster): the root still moves 12.5 mm per frame in x.
+  for (size_t f = 1; f < root.size(); ++f) {
+    EXPECT_NEAR(root[f].x() - root[f - 1].x(), 0.0125, 1e-5) << f;
+    EXPECT_NEAR(std::abs(root[f].y() - root[f - 1].y()), 0.002, 1e-5) << f;
+    EXPECT_NEAR(root[f].z() - root[f - 1].z(), 0.0, 1e-5) << f;
+  }
 }
