@@ -337,9 +337,9 @@ TEST(CliPose, ViconC3dThroughMarkerClustersPosesCesiumMan) {
       const Mat3 want = kabsch * rest;
       const Mat3 got = world[static_cast<size_t>(j)].topLeftCorner<3, 3>();
       const double angle = Eigen::AngleAxisd(Mat3(want.transpose() * got)).angle();
-      // Measured: within 0.006 rad of Kabsch. Pair weights |d|² make the solver's fit close to, not
-      // identical with, Kabsch on real
-      // (non-rigid: skin motion) clusters; float32 storage adds ~1e-7.
+      // Measured: within 0.006 rad of Kabsch. Pair weights |d|² make the solver's fit close to,
+      // not identical with, Kabsch on real (non-rigid: skin motion) clusters; float32 storage
+      // adds ~1e-7.
       EXPECT_LT(angle, f == 0 ? 1e-5 : 0.015) << joint << " frame " << f;
       ++checked;
     }
