@@ -8,6 +8,7 @@
 #include "keyrig/io/npy_io.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
 #include "keyrig/keypoints/layouts.hpp"
+#include "keyrig/pipeline/bvh_units.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/pipeline/skeleton_source.hpp"
 
@@ -26,9 +27,28 @@ Result<double> parse_units(const std::string& units, double fallback) {
   return v;
 }
 
+Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units, const std::string& up,
+                                      std::string* note) {
+  io::BvhReadOptions bo;
+  bo.up = up;
+  if (!units.empty()) {
+    auto mpu = parse_units(units, 0.01);
+    if (!mpu) return mpu.error();
+    bo.metres_per_unit = *mpu;
+    return io::read_bvh(path, bo);
+  }
+  bo.metres_per_unit = 1.0;
+  auto raw = io::read_bvh(path, bo);
+  if (!raw) return raw.error();
+  const BvhUnitsGuess g = guess_bvh_units(raw->skeleton);
+  if (note) *note = path + ": BVH units not given: " + g.reason;
+  bo.metres_per_unit = g.metres_per_unit;
+  return io::read_bvh(path, bo);
+}
+
 Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,
                                                      const KeypointSourceOptions& o,
-                                                     const skeleton::Skeleton& rig) {
+                                                     const skeleton::Skeleton& rig, std::string* note) {
   const std::string ext = io::file_extension(path);
   if (ext == ".npy") {
     auto mpu = parse_units(o.units, 1.0);
@@ -40,17 +60,12 @@ Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,
     io::NpyKeypointOptions no;
     no.layout = *layout;
     no.metres_per_unit = *mpu;
-    no.up = o.up;
+    no.up = o.up.empty() ? "+y" : o.up;
     no.fps = o.fps.value_or(30.0);
     return io::read_npy_keypoints(path, no);
   }
   if (ext == ".bvh") {
-    auto mpu = parse_units(o.units, 0.01);
-    if (!mpu) return mpu.error();
-    io::BvhReadOptions bo;
-    bo.metres_per_unit = *mpu;
-    bo.up = o.up;
-    auto bvh = io::read_bvh(path, bo);
+    auto bvh = read_bvh_in_units(path, o.units, o.up.empty() ? "+y" : o.up, note);
     if (!bvh) return bvh.error();
     if (o.fps) bvh->frame_time_s = 1.0 / *o.fps;
     keypoints::KeypointClip clip = io::bvh_to_keypoints(*bvh);
@@ -67,7 +82,8 @@ Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,
   io::KeypointReadOptions ro;
   ro.fps = o.fps;
   ro.csv_metres_per_unit = *mpu;
-  ro.csv_up = o.up;
+  ro.csv_up = o.up.empty() ? "+y" : o.up;
+  ro.marker_up = o.up;  // .c3d/.trc: empty = the format's default
   return io::read_keypoints(path, ro);
 }
 

@@ -5,6 +5,7 @@
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
+#include "keyrig/pipeline/keypoint_source.hpp"
 
 namespace keyrig::pipeline {
 
@@ -12,10 +13,7 @@ Result<RigFile> read_rig_file(const std::string& path, const RigFileOptions& opt
   RigFile out;
   out.path = path;
   if (io::file_extension(path) == ".bvh") {
-    io::BvhReadOptions bo;
-    bo.metres_per_unit = options.bvh_metres_per_unit;
-    bo.up = options.bvh_up;
-    auto b = io::read_bvh(path, bo);
+    auto b = read_bvh_in_units(path, options.bvh_units, options.bvh_up, &out.note);
     if (!b) return b.error();
     out.is_bvh = true;
     out.skeleton = std::move(b->skeleton);

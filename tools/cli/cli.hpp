@@ -5,6 +5,7 @@
 #include <string>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/io/bvh.hpp"
 
 namespace keyrig::cli {
 
@@ -38,15 +39,24 @@ class Progress {
   bool printed_ = false;
 };
 
+// Metres per unit from --units (m, cm, mm or a positive number); `fallback` when empty.
+Result<double> parse_units(const std::string& units, double fallback);
+
+// A BVH file in --units `units`; when empty, in the unit pipeline::guess_bvh_units picks from its
+// skeleton, printed on stderr ("keyrig: FILE: BVH units not given (--units): ..."). `up`: the
+// file's up axis, "+y" or "+z" (io::BvhReadOptions::up).
+Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units,
+                                      const std::string& up = "+y");
+
 struct PoseArgs {
   std::string model, keypoints, output, map;
   std::optional<double> fps;
   double confidence = 0.5;
   // For files that do not say so themselves: layout (.npy), units (.npy, .csv: m; .bvh: cm),
-  // up axis (.npy, .csv). Empty units: the format's default.
+  // up axis (.npy, .csv: +y; .c3d: +z; .trc: +y). Empty units/up: the format's default.
   std::string layout = "h36m17";
   std::string units;
-  std::string up = "+y";
+  std::string up;
   std::string model_up = "+y";  // up axis of a .bvh MODEL
 };
 int run_pose(const PoseArgs& a);
@@ -61,14 +71,15 @@ int run_explain(const ExplainArgs& a);
 
 int run_demo(const std::string& out_dir);
 
-int run_map(const std::string& model, const std::string& layout);
+// MODEL: a glTF rig or a BVH skeleton (`units` as for pose).
+int run_map(const std::string& model, const std::string& layout, const std::string& units = {});
 
 struct EvalArgs {
   std::string model, animated, keypoints, json, plot, map;
   std::optional<double> fps;
   double confidence = 0.5;
-  std::string layout = "h36m17", units, up = "+y";  // the keypoint file, as for `keyrig pose`
-  std::string model_units, model_up = "+y";         // MODEL/ANIMATED when .bvh (default cm, +y)
+  std::string layout = "h36m17", units, up;  // the keypoint file, as for `keyrig pose`
+  std::string model_units, model_up = "+y";  // MODEL/ANIMATED when .bvh (default: guessed units, +y)
 };
 int run_eval(const EvalArgs& a);
 
@@ -76,7 +87,7 @@ struct RenderArgs {
   std::string model, animated, keypoints, output, frames;
   int width = 640, height = 640, columns = 0;
   double confidence = 0.5;
-  std::string layout = "h36m17", units, up = "+y", map;
+  std::string layout = "h36m17", units, up, map;
   std::string model_units, model_up = "+y";
 };
 int run_render(const RenderArgs& a);

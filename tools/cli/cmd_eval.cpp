@@ -103,12 +103,13 @@ int run_eval(const EvalArgs& a) {
     return report(make_error(s.error().code, s.error().message, "--confidence"));
 
   pipeline::RigFileOptions ro;
-  auto mpu = pipeline::parse_units(a.model_units, 0.01);
-  if (!mpu) return report(make_error(mpu.error().code, mpu.error().message, "--model-units"));
-  ro.bvh_metres_per_unit = *mpu;
+  if (auto mpu = pipeline::parse_units(a.model_units, 0.01); !mpu)
+    return report(make_error(mpu.error().code, mpu.error().message, "--model-units"));
+  ro.bvh_units = a.model_units;
   ro.bvh_up = a.model_up;
   auto model = pipeline::read_rig_file(a.model, ro);
   if (!model) return report(model.error());
+  if (!model->note.empty()) std::fprintf(stderr, "keyrig: %s\n", model->note.c_str());
   auto animated = a.animated == a.model ? model : pipeline::read_rig_file(a.animated, ro);
   if (!animated) return report(animated.error());
 
@@ -117,8 +118,10 @@ int run_eval(const EvalArgs& a) {
   ko.units = a.units;
   ko.up = a.up;
   ko.fps = a.fps;
-  auto clip = pipeline::read_keypoint_source(a.keypoints, ko, model->skeleton);
+  std::string kp_note;
+  auto clip = pipeline::read_keypoint_source(a.keypoints, ko, model->skeleton, &kp_note);
   if (!clip) return report(clip.error());
+  if (!kp_note.empty()) std::fprintf(stderr, "keyrig: %s\n", kp_note.c_str());
   if (clip->frame_count() == 0)
     return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
 

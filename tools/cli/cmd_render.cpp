@@ -67,12 +67,13 @@ int run_render(const RenderArgs& a) {
   if (io::file_extension(a.output) != ".png")
     return report(make_error(ErrorCode::InvalidArgument, "the output must end in .png", a.output));
   pipeline::RigFileOptions ro;
-  auto mpu = pipeline::parse_units(a.model_units, 0.01);
-  if (!mpu) return report(make_error(mpu.error().code, mpu.error().message, "--model-units"));
-  ro.bvh_metres_per_unit = *mpu;
+  if (auto mpu = pipeline::parse_units(a.model_units, 0.01); !mpu)
+    return report(make_error(mpu.error().code, mpu.error().message, "--model-units"));
+  ro.bvh_units = a.model_units;
   ro.bvh_up = a.model_up;
   auto model = pipeline::read_rig_file(a.model, ro);
   if (!model) return report(model.error());
+  if (!model->note.empty()) std::fprintf(stderr, "keyrig: %s\n", model->note.c_str());
   const skeleton::Skeleton& rig = model->skeleton;
   std::optional<pipeline::RigFile> animated;
   if (!a.animated.empty()) {
@@ -92,8 +93,10 @@ int run_render(const RenderArgs& a) {
     ko.layout = a.layout;
     ko.units = a.units;
     ko.up = a.up;
-    auto c = pipeline::read_keypoint_source(a.keypoints, ko, rig);
+    std::string kp_note;
+    auto c = pipeline::read_keypoint_source(a.keypoints, ko, rig, &kp_note);
     if (!c) return report(c.error());
+    if (!kp_note.empty()) std::fprintf(stderr, "keyrig: %s\n", kp_note.c_str());
     if (c->frame_count() == 0)
       return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
     solve::SolveParams sp;

@@ -13,17 +13,20 @@ int main(int argc, char** argv) {
   auto* p = app.add_subcommand("pose", "Solve a keypoint clip onto a rig and write it as a new animation");
   p->add_option("model", pose.model, "Rigged model (.glb/.gltf), or a .bvh whose skeleton is the rig")->required();
   p->add_option("keypoints", pose.keypoints,
-                "Keypoints: keyrig JSON, MediaPipe world landmarks (JSON/JSONL), wide CSV, .npy, or a .bvh clip")->required();
+                "Keypoints: keyrig JSON, MediaPipe world landmarks (JSON/JSONL), wide CSV, .npy, a .bvh clip, "
+                "or mocap markers (.c3d, .trc; these need --map)")->required();
   p->add_option("-o,--output", pose.output, "Output .glb, .gltf or .bvh (written atomically)")->required();
   p->add_option("--map", pose.map, "Map file (JSON); default: identity or the built-in humanoid map");
   p->add_option("--fps", pose.fps, "Override the clip's frame rate (frames per second)")->check(CLI::PositiveNumber);
   p->add_option("--confidence", pose.confidence, "Points below this confidence do not drive bones [0, 1]")
       ->capture_default_str();
   p->add_option("--layout", pose.layout, "Point layout of a .npy file")
-      ->check(CLI::IsMember({"h36m17", "coco17", "mediapipe33"}))->capture_default_str();
+      ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();
   p->add_option("--units", pose.units,
-                "Units of a .npy/.csv (default m) or .bvh (default cm) file: m, cm, mm or metres per unit");
-  p->add_option("--up", pose.up, "Up axis of a .npy or .csv file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+                "Units of a .npy/.csv (default m) or .bvh file (default: guessed from its leg length, "
+                "printed): m, cm, mm or metres per unit");
+  p->add_option("--up", pose.up, "Up axis of a .npy, .csv or .trc file (default +y) or a .c3d lab (default +z)")
+      ->check(CLI::IsMember({"+y", "+z"}));
   p->add_option("--model-up", pose.model_up, "Up axis of a .bvh MODEL")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
 
   std::string info_model;
@@ -43,8 +46,10 @@ int main(int argc, char** argv) {
 
   std::string map_model, map_layout = "mediapipe33";
   auto* m = app.add_subcommand("map", "Print the map keyrig finds for a model, as editable JSON");
-  m->add_option("model", map_model, "Rigged model (.glb/.gltf)")->required();
-  m->add_option("--layout", map_layout, "Keypoint layout")->check(CLI::IsMember({"mediapipe33", "h36m17", "coco17"}))->capture_default_str();
+  std::string map_units;
+  m->add_option("model", map_model, "Rigged model (.glb/.gltf), or a .bvh whose skeleton is the rig")->required();
+  m->add_option("--units", map_units, "Units of a .bvh model: m, cm, mm or metres per unit (default: guessed, printed)");
+  m->add_option("--layout", map_layout, "Keypoint layout")->check(CLI::IsMember({"mediapipe33", "h36m17", "coco17", "body25"}))->capture_default_str();
 
   EvalArgs ev;
   auto* v = app.add_subcommand("eval", "Measure how closely an animation follows its keypoints (table, JSON, SVG plot)");
@@ -57,10 +62,11 @@ int main(int argc, char** argv) {
   v->add_option("--fps", ev.fps, "Override the keypoints' frame rate")->check(CLI::PositiveNumber);
   v->add_option("--confidence", ev.confidence, "Points below this confidence are not measured [0, 1]")->capture_default_str();
   v->add_option("--layout", ev.layout, "Point layout of a .npy file")
-      ->check(CLI::IsMember({"h36m17", "coco17", "mediapipe33"}))->capture_default_str();
-  v->add_option("--units", ev.units, "Units of the keypoint file (.npy/.csv default m, .bvh default cm)");
-  v->add_option("--up", ev.up, "Up axis of a .npy, .csv or .bvh keypoint file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
-  v->add_option("--model-units", ev.model_units, "Units of a .bvh MODEL/ANIMATED (default cm)");
+      ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();
+  v->add_option("--units", ev.units, "Units of the keypoint file, as for `keyrig pose`");
+  v->add_option("--up", ev.up, "Up axis of the keypoint file, as for `keyrig pose` (also a .bvh keypoint file)")
+      ->check(CLI::IsMember({"+y", "+z"}));
+  v->add_option("--model-units", ev.model_units, "Units of a .bvh MODEL/ANIMATED (default: guessed, printed)");
   v->add_option("--model-up", ev.model_up, "Up axis of a .bvh MODEL/ANIMATED")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
 
   RenderArgs rd;
@@ -76,10 +82,11 @@ int main(int argc, char** argv) {
   r->add_option("--map", rd.map, "Map file (JSON), as given to `keyrig pose` (scales the keypoints)");
   r->add_option("--confidence", rd.confidence, "Keypoints below this confidence are drawn grey")->capture_default_str();
   r->add_option("--layout", rd.layout, "Point layout of a .npy file")
-      ->check(CLI::IsMember({"h36m17", "coco17", "mediapipe33"}))->capture_default_str();
-  r->add_option("--units", rd.units, "Units of the keypoint file (.npy/.csv default m, .bvh default cm)");
-  r->add_option("--up", rd.up, "Up axis of a .npy, .csv or .bvh keypoint file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
-  r->add_option("--model-units", rd.model_units, "Units of a .bvh MODEL/ANIMATED (default cm)");
+      ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();
+  r->add_option("--units", rd.units, "Units of the keypoint file, as for `keyrig pose`");
+  r->add_option("--up", rd.up, "Up axis of the keypoint file, as for `keyrig pose` (also a .bvh keypoint file)")
+      ->check(CLI::IsMember({"+y", "+z"}));
+  r->add_option("--model-units", rd.model_units, "Units of a .bvh MODEL/ANIMATED (default: guessed, printed)");
   r->add_option("--model-up", rd.model_up, "Up axis of a .bvh MODEL/ANIMATED")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
 
   try {
@@ -96,7 +103,7 @@ int main(int argc, char** argv) {
   if (*i) return run_info(info_model);
   if (*e) return run_explain(ex);
   if (*d) return run_demo(demo_dir);
-  if (*m) return run_map(map_model, map_layout);
+  if (*m) return run_map(map_model, map_layout, map_units);
   if (*v) return run_eval(ev);
   if (*r) return run_render(rd);
   return kExitUsage;

@@ -23,10 +23,11 @@ struct RigFile {
   skeleton::Skeleton skeleton;
   std::vector<skin::SkinnedMesh> meshes;        // empty for BVH
   std::vector<skeleton::Animation> animations;  // channels that target the skeleton's joints
+  std::string note;  // BVH: how the unit was guessed (empty when given)
 };
 
 struct RigFileOptions {
-  double bvh_metres_per_unit = 0.01;  // BVH length unit (default centimetres)
+  std::string bvh_units;              // as pipeline::parse_units; empty: guessed (pipeline/bvh_units.hpp)
   std::string bvh_up = "+y";          // "+y" or "+z"
 };
 
