@@ -43,8 +43,10 @@ class Progress {
 Result<double> parse_units(const std::string& units, double fallback);
 
 // A BVH file in --units `units`; when empty, in the unit pipeline::guess_bvh_units picks from its
-// skeleton, printed on stderr ("keyrig: FILE: BVH units not given (--units): ...").
-Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units);
+// skeleton, printed on stderr ("keyrig: FILE: BVH units not given (--units): ..."). `up`: the
+// file's up axis, "+y" or "+z" (io::BvhReadOptions::up).
+Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units,
+                                      const std::string& up = "+y");
 
 struct PoseArgs {
   std::string model, keypoints, output, map;
@@ -55,6 +57,7 @@ struct PoseArgs {
   std::string layout = "h36m17";
   std::string units;
   std::string up;
+  std::string model_up = "+y";  // up axis of a .bvh MODEL
 };
 int run_pose(const PoseArgs& a);
 
@@ -70,5 +73,23 @@ int run_demo(const std::string& out_dir);
 
 // MODEL: a glTF rig or a BVH skeleton (`units` as for pose).
 int run_map(const std::string& model, const std::string& layout, const std::string& units = {});
+
+struct EvalArgs {
+  std::string model, animated, keypoints, json, plot, map;
+  std::optional<double> fps;
+  double confidence = 0.5;
+  std::string layout = "h36m17", units, up;  // the keypoint file, as for `keyrig pose`
+  std::string model_units, model_up = "+y";  // MODEL/ANIMATED when .bvh (default: guessed units, +y)
+};
+int run_eval(const EvalArgs& a);
+
+struct RenderArgs {
+  std::string model, animated, keypoints, output, frames;
+  int width = 640, height = 640, columns = 0;
+  double confidence = 0.5;
+  std::string layout = "h36m17", units, up, map;
+  std::string model_units, model_up = "+y";
+};
+int run_render(const RenderArgs& a);
 
 }  // namespace keyrig::cli

@@ -51,8 +51,9 @@ Result<double> parse_units(const std::string& units, double fallback) {
   return v;
 }
 
-Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units) {
+Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units, const std::string& up) {
   io::BvhReadOptions bo;
+  bo.up = up;
   if (!units.empty()) {
     auto mpu = parse_units(units, 0.01);
     if (!mpu) return mpu.error();

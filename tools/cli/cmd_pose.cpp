@@ -69,7 +69,7 @@ int run_pose(const PoseArgs& a) {
   if (io::file_extension(a.model) == ".bvh") {
     if (out_ext != ".bvh")
       return report(make_error(ErrorCode::InvalidArgument, "a BVH model can only be written as .bvh", a.output));
-    auto b = read_bvh_in_units(a.model, a.units);
+    auto b = read_bvh_in_units(a.model, a.units, a.model_up);
     if (!b) return report(b.error());
     bvh_rig = std::move(b->skeleton);
   } else {
