@@ -1,8 +1,14 @@
 #include "keyrig/pipeline/pose_pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 
+#include "keyrig/filter/depth_repair.hpp"
+#include "keyrig/filter/foot_lock.hpp"
+#include "keyrig/filter/ground.hpp"
+#include "keyrig/filter/joint_limits.hpp"
 #include "keyrig/io/joint_map_io.hpp"
+#include "keyrig/keypoints/point_tree.hpp"
 
 namespace keyrig::pipeline {
 
@@ -47,6 +53,7 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
                             " map cannot be applied; write a map (start from `keyrig map MODEL`) and pass --map",
                         clip.source);
     c.map = keypoints::humanoid_map(skel, c.match, *layout);
+    c.builtin_humanoid = true;
     c.description = "built-in " + clip.layout + " humanoid map (" + std::to_string(c.match.found_count()) + " of " +
                     std::to_string(keypoints::kHumanBoneCount) + " humanoid bones found)";
     return c;
@@ -57,10 +64,92 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
                     clip.source);
 }
 
+Status PoseOptions::validate() const {
+  if (depth == DepthMode::Scale && (!(depth_scale > 0.0) || !std::isfinite(depth_scale)))
+    return make_error(ErrorCode::InvalidArgument,
+                      "depth scale must be a positive number, got " + std::to_string(depth_scale), "--depth");
+  return Ok{};
+}
+
+namespace {
+
+// Depth handling before the solve (filter/depth_repair.hpp, filter/ground.hpp).
+Result<keypoints::KeypointClip> prepare_depth(const keypoints::KeypointClip& clip, DepthMode mode, double scale,
+                                              double min_confidence) {
+  const auto layout = keypoints::layout_from_id(clip.layout);
+  const std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
+  if (mode == DepthMode::Scale) return filter::scale_depth(clip, parents, scale);
+  if (mode != DepthMode::Auto || parents.size() != static_cast<size_t>(clip.point_count())) return clip;
+  auto repaired = filter::repair_depth(clip, parents, {.min_confidence = min_confidence},
+                                       {.min_confidence = min_confidence, .quantile = 0.9});
+  if (!repaired) return repaired.error();
+  const filter::Ground ground =
+      filter::estimate_ground(*repaired, filter::layout_foot_points(*repaired), {.min_confidence = min_confidence});
+  if (!ground.tilt_fitted) return repaired;
+  return filter::level_ground(*repaired, ground);
+}
+
+// Foot lock and joint limits on the solved poses; rotations written back (joints they move that
+// the solve did not drive, e.g. a foot without toe points, are added to the channels).
+Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, bool lock, bool limits,
+                    solve::SolvedClip& solved, std::vector<std::vector<bool>>& out_contact) {
+  const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, choice.match);
+  if (legs.empty()) lock = false;
+  if (!choice.body_axes) limits = false;
+  if (!lock && !limits) return Ok{};
+  const size_t frames = solved.times_s.size();
+  std::vector<skeleton::Pose> poses(frames);
+  for (size_t f = 0; f < frames; ++f) solve::pose_at(skel, solved, static_cast<int>(f), poses[f]);
+  std::vector<int> joints = solved.rotation_joints;
+  auto add = [&](int j) {
+    if (std::find(joints.begin(), joints.end(), j) == joints.end()) joints.push_back(j);
+  };
+  if (lock) {
+    auto report = filter::lock_feet(skel, legs, solved.times_s, poses);
+    if (!report) return report.error();
+    out_contact = std::move(report->contact);
+    for (const filter::LegChain& l : legs) {
+      add(l.upper);
+      add(l.lower);
+      add(l.foot);
+    }
+  }
+  if (limits) {
+    const filter::JointLimits jl = filter::humanoid_joint_limits(skel, choice.match, *choice.body_axes);
+    for (skeleton::Pose& p : poses) filter::apply_joint_limits(jl, p);
+    for (const filter::JointLimit& l : jl.limits) add(l.joint);
+  }
+  std::sort(joints.begin(), joints.end());
+  solved.rotation_joints = joints;
+  solved.rotations.resize(frames * joints.size());
+  for (size_t f = 0; f < frames; ++f)
+    for (size_t k = 0; k < joints.size(); ++k)
+      solved.rotations[f * joints.size() + k] = poses[f].local[static_cast<size_t>(joints[k])].rotation;
+  return Ok{};
+}
+
+bool monocular_layout(const std::string& layout) {
+  return layout == "mediapipe33" || layout == "h36m17" || layout == "coco17";
+}
+
+}  // namespace
+
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const solve::SolveParams& params, const std::string& map_path,
                              const std::function<void(int, int)>& progress) {
+  return pose_clip(skel, clip, params, PoseOptions{}, map_path, progress);
+}
+
+Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& input_clip,
+                             const solve::SolveParams& params, const PoseOptions& options,
+                             const std::string& map_path, const std::function<void(int, int)>& progress) {
   KEYRIG_TRY_STATUS(params.validate());
+  KEYRIG_TRY_STATUS(options.validate());
+  DepthMode depth = options.depth;
+  if (depth == DepthMode::Default) depth = monocular_layout(input_clip.layout) ? DepthMode::Auto : DepthMode::None;
+  auto prepared = prepare_depth(input_clip, depth, options.depth_scale, params.min_confidence);
+  if (!prepared) return prepared.error();
+  const keypoints::KeypointClip& clip = *prepared;
   auto choice = choose_map(skel, clip, map_path);
   if (!choice) return choice.error();
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
@@ -85,7 +174,17 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
                         "frame " + std::to_string(f) +
                             ": the root would move beyond 32-bit float range (are the keypoint units right?)",
                         clip.source);
-  return PoseResult{std::move(*choice), std::move(*plan), std::move(*solved)};
+  PoseResult result{std::move(*choice), std::move(*plan), std::move(*solved)};
+  result.depth = depth;
+  const bool has_legs = !filter::humanoid_legs(skel, result.map.match).empty();
+  const bool builtin = result.map.builtin_humanoid;
+  result.feet = options.feet == FeetMode::Default ? (builtin ? FeetMode::Lock : FeetMode::Free) : options.feet;
+  if (!has_legs) result.feet = FeetMode::Free;
+  result.joint_limits = options.joint_limits.value_or(builtin) && result.map.body_axes.has_value();
+  KEYRIG_TRY_STATUS(post_process(skel, result.map, result.feet == FeetMode::Lock, result.joint_limits,
+                                 result.solved, result.contact));
+  result.prepared = std::move(*prepared);
+  return result;
 }
 
 io::NewAnimation to_new_animation(const solve::SolvedClip& solved, const std::string& name) {

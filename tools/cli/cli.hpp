@@ -47,6 +47,10 @@ struct PoseArgs {
   std::string layout = "h36m17";
   std::string units;
   std::string up = "+y";
+  // Empty: the default for the input (docs/feet-and-depth.md).
+  std::string depth;  // auto | none | SCALE
+  std::string feet;   // lock | free
+  bool joint_limits = true;
 };
 int run_pose(const PoseArgs& a);
 

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -69,6 +70,38 @@ Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Ske
   return io::read_keypoints(a.keypoints, ro);
 }
 
+Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
+  pipeline::PoseOptions o;
+  if (!a.joint_limits) o.joint_limits = false;
+  if (a.depth.empty()) {
+    // Mocap clips are not monocular: no depth repair unless asked for.
+    if (io::file_extension(a.keypoints) == ".bvh") o.depth = pipeline::DepthMode::None;
+  } else if (a.depth == "auto") {
+    o.depth = pipeline::DepthMode::Auto;
+  } else if (a.depth == "none") {
+    o.depth = pipeline::DepthMode::None;
+  } else {
+    char* end = nullptr;
+    const double v = std::strtod(a.depth.c_str(), &end);
+    if (end == a.depth.c_str() || *end != '\0' || !(v > 0.0) || !std::isfinite(v))
+      return make_error(ErrorCode::InvalidArgument, "expected auto, none or a positive number, got '" + a.depth + "'",
+                        "--depth");
+    o.depth = pipeline::DepthMode::Scale;
+    o.depth_scale = v;
+  }
+  if (a.feet == "lock") o.feet = pipeline::FeetMode::Lock;
+  if (a.feet == "free") o.feet = pipeline::FeetMode::Free;
+  return o;
+}
+
+const char* depth_name(pipeline::DepthMode m) {
+  switch (m) {
+    case pipeline::DepthMode::Auto: return "auto";
+    case pipeline::DepthMode::Scale: return "scaled";
+    default: return "none";
+  }
+}
+
 }  // namespace
 
 int run_pose(const PoseArgs& a) {
@@ -78,6 +111,8 @@ int run_pose(const PoseArgs& a) {
                              a.output));
   solve::SolveParams params;
   params.min_confidence = a.confidence;
+  auto options = parse_pose_options(a);
+  if (!options) return report(options.error());
   if (auto s = params.validate(); !s) return report(make_error(s.error().code, s.error().message, "--confidence"));
 
   // The model: a glTF rig, or a BVH clip whose skeleton is the rig.
@@ -103,7 +138,7 @@ int run_pose(const PoseArgs& a) {
   if (!clip) return report(clip.error());
 
   Progress progress("solving");
-  auto result = pipeline::pose_clip(rig, *clip, params, a.map, [&](int done, int total) { progress(done, total); });
+  auto result = pipeline::pose_clip(rig, *clip, params, *options, a.map, [&](int done, int total) { progress(done, total); });
   if (!result) return report(result.error());
   const auto& s = result->solved;
   const std::string name = io::file_stem(a.keypoints);
@@ -123,6 +158,14 @@ int run_pose(const PoseArgs& a) {
               "%.1f held for low confidence); root '%s', scale %.4f\n",
               s.rotation_joints.size(), s.totals.wahba / frames, s.totals.swing / frames, s.totals.fallback / frames,
               s.totals.held / frames, s.root_joint >= 0 ? rig.name(s.root_joint).c_str() : "-", s.root_scale);
+  long contact_frames = 0;
+  for (const auto& leg : result->contact)
+    for (bool c : leg) contact_frames += c ? 1 : 0;
+  std::printf("keyrig: depth %s; feet %s", depth_name(result->depth),
+              result->feet == pipeline::FeetMode::Lock ? "locked" : "free");
+  if (result->feet == pipeline::FeetMode::Lock)
+    std::printf(" (%ld foot-frames in contact)", contact_frames);
+  std::printf("; joint limits %s\n", result->joint_limits ? "on" : "off");
   if (out_ext == ".bvh")
     std::printf("keyrig: wrote %s\n", a.output.c_str());
   else

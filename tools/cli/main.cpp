@@ -24,6 +24,12 @@ int main(int argc, char** argv) {
   p->add_option("--units", pose.units,
                 "Units of a .npy/.csv (default m) or .bvh (default cm) file: m, cm, mm or metres per unit");
   p->add_option("--up", pose.up, "Up axis of a .npy or .csv file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  p->add_option("--depth", pose.depth,
+                "Monocular depth: auto (restore bone lengths, level the floor), none, or a factor for camera depth "
+                "(default: auto for MediaPipe/H36M/COCO keypoints, none for BVH and other clips)");
+  p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock on humanoids)")
+      ->check(CLI::IsMember({"lock", "free"}));
+  p->add_flag("!--no-joint-limits", pose.joint_limits, "Do not apply the humanoid joint limits (on by default)");
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");

@@ -21,6 +21,7 @@ struct MapChoice {
   keypoints::HumanoidMatch match;           // always computed
   std::optional<math::Mat3> body_axes;      // when the rig is recognised as a humanoid
   std::string description;                  // one line for users
+  bool builtin_humanoid = false;            // the built-in humanoid map for the clip's layout
 };
 
 // True when the keypoints look recorded from this rig: at least two joints, and at least half of
@@ -35,13 +36,50 @@ bool names_match(const skeleton::Skeleton& skel, const std::vector<std::string>&
 Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const std::string& map_path = {});
 
+// How pose_clip treats monocular depth, feet and joint limits (docs/feet-and-depth.md).
+enum class DepthMode {
+  Default,  // Auto for the monocular layouts (mediapipe33, h36m17, coco17), None otherwise
+  None,     // keypoints used as read
+  Scale,    // camera depth (keyrig Z, filter/depth_repair.hpp) multiplied by depth_scale
+  Auto,     // calibrated bone lengths restored per frame, then the floor levelled (gravity prior)
+};
+enum class FeetMode {
+  Default,  // Lock with the built-in humanoid maps (tracker or mocap keypoints retargeted onto a
+            // humanoid rig with both legs: upper leg, lower leg, foot); Free with the identity map
+            // (the rig's own motion) and map files
+  Free,     // feet as solved
+  Lock,     // foot contact detected on the rig's feet and held by two-bone leg IK
+};
+struct PoseOptions {
+  DepthMode depth = DepthMode::Default;  // default: by layout (see DepthMode::Default)
+  double depth_scale = 1.0;              // Scale mode only; > 0
+  FeetMode feet = FeetMode::Default;     // default: see FeetMode::Default
+  // Humanoid presets (filter/joint_limits.hpp); needs a recognised humanoid rig. Default (empty):
+  // on with the built-in humanoid maps, off otherwise.
+  std::optional<bool> joint_limits;
+  // Errors (InvalidArgument, where "--depth"): depth_scale not a positive finite number.
+  [[nodiscard]] Status validate() const;
+};
+
 struct PoseResult {
   MapChoice map;
   solve::SolvePlan plan;
   solve::SolvedClip solved;
+  // What pose_clip did beyond the solve (options resolved from their defaults).
+  DepthMode depth = DepthMode::None;
+  FeetMode feet = FeetMode::Free;
+  bool joint_limits = false;
+  keypoints::KeypointClip prepared;         // the clip the solver saw (after depth repair)
+  std::vector<std::vector<bool>> contact;   // Lock: per leg (left, right), per frame
 };
 
 // Chooses the map, compiles it, and solves the clip. `progress(done, total)` as solve_clip.
+// In order: depth (options.depth) → solve → foot lock (options.feet) → joint limits. The solver's
+// root scale comes from the prepared clip's bone lengths, which depth repair calibrates.
+Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
+                             const solve::SolveParams& params, const PoseOptions& options,
+                             const std::string& map_path = {}, const std::function<void(int, int)>& progress = {});
+// The same with default PoseOptions.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const solve::SolveParams& params, const std::string& map_path = {},
                              const std::function<void(int, int)>& progress = {});

@@ -1,0 +1,59 @@
+// keyrig/filter/foot_contact.hpp — when a foot stands on the floor: height and speed with
+// hysteresis, per foot, offline (centred speed window) or causal (trailing window, frame by frame).
+//
+// A foot enters contact when it is within `enter_height_m` of the floor and slower than
+// `enter_speed_mps`; it leaves when it rises above `exit_height_m` or moves faster than
+// `exit_speed_mps` (exit thresholds ≥ enter thresholds, so the state does not flicker). A jump
+// leaves the ground by itself: both feet rise above the exit height. Speed is the 3D distance
+// travelled over `speed_window_s` divided by that time, which averages tracker jitter out.
+// Positions in metres, keyrig frame (+Y up); heights measured along +Y from `floor_height_m`.
+#pragma once
+
+#include <array>
+#include <span>
+#include <vector>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/math/types.hpp"
+
+namespace keyrig::filter {
+
+struct FootContactParams {
+  double enter_height_m = 0.05;   // default 5 cm above the floor
+  double exit_height_m = 0.09;    // default 9 cm
+  double enter_speed_mps = 0.35;  // default 0.35 m/s
+  double exit_speed_mps = 0.7;    // default 0.7 m/s
+  double speed_window_s = 0.1;    // default 0.1 s
+  // Errors (InvalidArgument): non-positive values, exit thresholds below enter thresholds.
+  [[nodiscard]] Status validate() const;
+};
+
+// The floor under one foot track: the 5th percentile of its heights (y), robust to a few
+// glitches below the floor. 0 for an empty track.
+double floor_height_of(std::span<const math::Vec3> track);
+
+// Offline: contact flags for one foot track (`times_s` strictly increasing, same size), with
+// the speed taken over a window centred on each frame.
+std::vector<bool> detect_contacts(std::span<const math::Vec3> track, std::span<const double> times_s,
+                                  const FootContactParams& params, double floor_height_m);
+
+// Causal: one foot, frame by frame, speed over the trailing window. Does not allocate after
+// construction (the history is a fixed ring of kHistory samples).
+class FootContactDetector {
+ public:
+  FootContactDetector(const FootContactParams& params, double floor_height_m);
+  // Feeds the foot position at `time_s` (increasing) and returns whether it is in contact.
+  bool update(double time_s, const math::Vec3& position);
+  bool in_contact() const { return contact_; }
+
+ private:
+  static constexpr int kHistory = 64;
+  FootContactParams params_;
+  double floor_ = 0.0;
+  std::array<double, kHistory> times_{};
+  std::array<math::Vec3, kHistory> positions_{};
+  int count_ = 0, head_ = 0;
+  bool contact_ = false;
+};
+
+}  // namespace keyrig::filter

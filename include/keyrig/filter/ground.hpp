@@ -1,0 +1,51 @@
+// keyrig/filter/ground.hpp — the floor under a keypoint clip, and the gravity prior that levels it.
+//
+// A camera that is tilted (or a lifter that guesses the camera pitch wrong) makes the whole body
+// lean: the floor the feet stand on is not horizontal. estimate_ground fits a plane to the foot
+// points of the frames where a foot stands still (horizontal-ish speed below
+// `max_speed_mps`, lowest foot of the frame), rejecting points off the plane, and
+// level_ground rotates the clip about the vertical axis' complement so that the plane's normal
+// becomes +Y and moves it so the floor is at y = 0. Metres, keyrig frame (+Y up).
+#pragma once
+
+#include <vector>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/math/types.hpp"
+
+namespace keyrig::filter {
+
+struct GroundParams {
+  // A foot point counts as standing when it moves slower than this (m/s, over ±2 frames).
+  double max_speed_mps = 0.4;
+  // Plane fit inliers: within this distance of the plane (metres) on the second pass.
+  double inlier_m = 0.03;
+  // Tilts larger than this are not believed (the clip is only moved to the floor). Radians.
+  double max_tilt_rad = 0.6;
+  // Points below this confidence do not count.
+  double min_confidence = 0.5;
+  [[nodiscard]] Status validate() const;
+};
+
+struct Ground {
+  math::Vec3 normal = math::Vec3::UnitY();  // unit, pointing up (keyrig frame)
+  double height_m = 0.0;                    // plane: normal · x = height_m
+  int samples = 0;                          // foot points the fit used
+  bool tilt_fitted = false;                 // false: too few or collinear samples; normal = +Y
+};
+
+// Fits the floor under the given foot points (indices into the clip, e.g. ankles, heels, toes).
+Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<int>& foot_points,
+                       const GroundParams& params = {});
+
+// The rotation (about the horizontal axis normal × Y) and shift that put `ground` at y = 0, +Y up.
+math::Transform level_transform(const Ground& ground);
+
+// Applies level_transform(ground) to every point of every frame (a copy).
+keypoints::KeypointClip level_ground(const keypoints::KeypointClip& clip, const Ground& ground);
+
+// The foot points of a built-in layout: ankles, heels and toes where it has them.
+std::vector<int> layout_foot_points(const keypoints::KeypointClip& clip);
+
+}  // namespace keyrig::filter

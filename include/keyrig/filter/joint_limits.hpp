@@ -1,0 +1,58 @@
+// keyrig/filter/joint_limits.hpp — per-bone joint limits: a swing cone and a twist range, applied
+// softly to a pose, with presets for the humanoid canonical bones (keypoints/humanoid.hpp).
+//
+// For a joint j with bone axis a (unit, j's frame: towards its tail), the posed bone direction in
+// the parent's frame is d = q_j·a (q_j = local rotation). The swing limit keeps d inside a cone
+// (axis `cone_axis`, half angle `cone_half_angle_rad`, parent frame). The cone axis need not be the
+// rest direction: a knee's cone is tilted towards flexion so that the straight leg sits at its
+// edge, which lets the knee bend forwards and never backwards. The twist is the rotation about
+// the rest bone axis r = q_rest·a left after removing the swing from q_j·q_rest⁻¹ (radians,
+// right-handed about r), kept in [twist_min_rad, twist_max_rad].
+// Soft clamp: angles up to (limit − softness) pass unchanged; beyond, they are compressed with
+// tanh so that they approach but never pass the limit.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "keyrig/keypoints/humanoid.hpp"
+#include "keyrig/math/types.hpp"
+#include "keyrig/skeleton/pose.hpp"
+#include "keyrig/skeleton/skeleton.hpp"
+
+namespace keyrig::filter {
+
+struct JointLimit {
+  int joint = -1;
+  math::Vec3 bone_axis_local = math::Vec3::UnitY();  // a, unit, joint frame
+  math::Quat rest_rotation = math::Quat::Identity();  // q_rest (parent_from_joint at rest)
+  math::Vec3 cone_axis = math::Vec3::UnitY();         // unit, parent frame
+  double cone_half_angle_rad = 3.14159265358979;
+  double twist_min_rad = -3.14159265358979, twist_max_rad = 3.14159265358979;
+};
+
+struct JointLimits {
+  std::vector<JointLimit> limits;
+  double softness_rad = 0.05;  // width of the soft zone below each limit; default ≈ 2.9°
+};
+
+// Presets for the canonical bones found on `skel`, built from the rig's rest pose and its body
+// axes (columns left, up, forward; world; keypoints::humanoid_body_axes). Knees bend towards the
+// back, elbows towards the front, each from −3° (hyper-extension) to about 150°; hips, shoulders,
+// spine, neck, head, hands, feet and toes get wide anatomical cones and twist ranges (see the
+// table in joint_limits.cpp and docs/feet-and-depth.md). The hips (root) are not limited.
+JointLimits humanoid_joint_limits(const skeleton::Skeleton& skel, const keypoints::HumanoidMatch& match,
+                                  const math::Mat3& body_axes);
+
+// Applies the limits to `pose` in place (parents first, as listed). Does not allocate.
+void apply_joint_limits(const JointLimits& limits, skeleton::Pose& pose);
+
+// The angle (radians) between the posed bone direction of `limit.joint` and its cone axis, and
+// its twist, for tests and reports.
+struct LimitAngles {
+  double swing_from_axis_rad = 0.0;
+  double twist_rad = 0.0;
+};
+LimitAngles limit_angles(const JointLimit& limit, const math::Quat& local_rotation);
+
+}  // namespace keyrig::filter

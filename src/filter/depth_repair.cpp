@@ -1,0 +1,119 @@
+#include "keyrig/filter/depth_repair.hpp"
+
+#include <cassert>
+#include <cmath>
+
+#include "keyrig/keypoints/point_tree.hpp"
+
+namespace keyrig::filter {
+
+Status DepthRepairParams::validate() const {
+  if (!depth_axis.allFinite() || std::abs(depth_axis.norm() - 1.0) > 1e-6)
+    return make_error(ErrorCode::InvalidArgument, "depth axis must be a unit vector", "DepthRepairParams");
+  if (!(min_confidence >= 0.0 && min_confidence <= 1.0))
+    return make_error(ErrorCode::InvalidArgument, "min_confidence must be in [0, 1]", "DepthRepairParams");
+  return Ok{};
+}
+
+DepthModel make_depth_model(const std::vector<int>& parents, const BoneLengths& lengths) {
+  DepthModel m;
+  m.parents = parents;
+  m.order = keypoints::point_tree_order(parents);
+  m.length_m.assign(parents.size(), std::nan(""));
+  for (size_t i = 0; i < lengths.bones.size(); ++i) {
+    const auto [a, b] = lengths.bones[i];
+    if (b >= 0 && static_cast<size_t>(b) < parents.size() && parents[static_cast<size_t>(b)] == a)
+      m.length_m[static_cast<size_t>(b)] = lengths.length_m[i];
+  }
+  return m;
+}
+
+void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params,
+                        std::span<const float> confidence, std::span<math::Vec3> points) {
+  assert(points.size() == model.parents.size() && confidence.size() == points.size());
+  const math::Vec3& axis = params.depth_axis;
+  // Two passes keep the per-frame path allocation-free: first turn every non-root position into
+  // its offset from its parent (children before parents, i.e. reverse order), then rebuild.
+  for (auto it = model.order.rbegin(); it != model.order.rend(); ++it) {
+    const int i = *it;
+    const int p = model.parents[static_cast<size_t>(i)];
+    if (p >= 0) points[static_cast<size_t>(i)] -= points[static_cast<size_t>(p)];
+  }
+  for (int i : model.order) {
+    const size_t si = static_cast<size_t>(i);
+    const int p = model.parents[si];
+    if (p < 0) continue;
+    math::Vec3& offset = points[si];
+    const double length = model.length_m[si];
+    const bool confident = confidence[si] >= params.min_confidence &&
+                           confidence[static_cast<size_t>(p)] >= params.min_confidence;
+    if (confident && std::isfinite(length) && offset.allFinite()) {
+      const double depth = offset.dot(axis);
+      const math::Vec3 across = offset - depth * axis;
+      const double across2 = across.squaredNorm();
+      const double measured2 = offset.squaredNorm();
+      if (measured2 < length * length) {
+        const double new_depth = std::sqrt(std::max(0.0, length * length - across2));
+        offset = across + (depth < 0.0 ? -new_depth : new_depth) * axis;
+      }
+    }
+    offset += points[static_cast<size_t>(p)];
+  }
+}
+
+void scale_depth_frame(int root, double scale, const math::Vec3& depth_axis, std::span<math::Vec3> points) {
+  assert(root >= 0 && static_cast<size_t>(root) < points.size());
+  const double root_depth = points[static_cast<size_t>(root)].dot(depth_axis);
+  for (math::Vec3& q : points) {
+    const double d = q.dot(depth_axis) - root_depth;
+    q += (scale - 1.0) * d * depth_axis;
+  }
+}
+
+namespace {
+
+Status check_tree(const keypoints::KeypointClip& clip, const std::vector<int>& parents) {
+  if (parents.size() != static_cast<size_t>(clip.point_count()) || parents.empty())
+    return make_error(ErrorCode::InvalidArgument,
+                      "point tree has " + std::to_string(parents.size()) + " points, clip has " +
+                          std::to_string(clip.point_count()),
+                      clip.source);
+  return Ok{};
+}
+
+}  // namespace
+
+Result<keypoints::KeypointClip> repair_depth(const keypoints::KeypointClip& clip, const std::vector<int>& parents,
+                                             const DepthRepairParams& params,
+                                             const BoneLengthParams& length_params) {
+  KEYRIG_TRY_STATUS(params.validate());
+  KEYRIG_TRY_STATUS(length_params.validate());
+  KEYRIG_TRY_STATUS(check_tree(clip, parents));
+  const DepthModel model =
+      make_depth_model(parents, calibrate_bone_lengths(clip, keypoints::point_tree_bones(parents), length_params));
+  keypoints::KeypointClip out = clip;
+  const size_t n = static_cast<size_t>(clip.point_count());
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    const size_t base = static_cast<size_t>(f) * n;
+    repair_depth_frame(model, params, std::span<const float>(out.confidence).subspan(base, n),
+                       std::span<math::Vec3>(out.positions).subspan(base, n));
+  }
+  return out;
+}
+
+Result<keypoints::KeypointClip> scale_depth(const keypoints::KeypointClip& clip, const std::vector<int>& parents,
+                                            double scale, const math::Vec3& depth_axis) {
+  if (!(scale > 0.0) || !std::isfinite(scale))
+    return make_error(ErrorCode::InvalidArgument, "depth scale must be a positive number", "--depth");
+  if (!parents.empty()) KEYRIG_TRY_STATUS(check_tree(clip, parents));
+  if (clip.point_count() == 0) return clip;
+  const int root = parents.empty() ? 0 : keypoints::point_tree_order(parents).front();
+  keypoints::KeypointClip out = clip;
+  const size_t n = static_cast<size_t>(clip.point_count());
+  for (int f = 0; f < clip.frame_count(); ++f)
+    scale_depth_frame(root, scale, depth_axis,
+                      std::span<math::Vec3>(out.positions).subspan(static_cast<size_t>(f) * n, n));
+  return out;
+}
+
+}  // namespace keyrig::filter

@@ -1,0 +1,124 @@
+#include "keyrig/filter/foot_lock.hpp"
+
+#include <algorithm>
+#include <array>
+
+#include "keyrig/skeleton/fk.hpp"
+#include "keyrig/solve/two_bone_ik.hpp"
+
+namespace keyrig::filter {
+
+namespace {
+
+math::Quat rotation_of(const math::Mat4& m) {
+  const math::Mat3 r = m.block<3, 3>(0, 0);
+  math::Mat3 n;
+  for (int c = 0; c < 3; ++c) n.col(c) = r.col(c).normalized();
+  return math::Quat(n).normalized();
+}
+
+math::Vec3 origin_of(const math::Mat4& m) { return m.block<3, 1>(0, 3); }
+
+}  // namespace
+
+std::vector<LegChain> humanoid_legs(const skeleton::Skeleton& skel, const keypoints::HumanoidMatch& match) {
+  using keypoints::HumanBone;
+  std::vector<LegChain> legs;
+  for (const auto& [u, l, f] : {std::array{HumanBone::LeftUpperLeg, HumanBone::LeftLowerLeg, HumanBone::LeftFoot},
+                                std::array{HumanBone::RightUpperLeg, HumanBone::RightLowerLeg, HumanBone::RightFoot}}) {
+    const LegChain c{match[u], match[l], match[f]};
+    if (c.upper < 0 || c.lower < 0 || c.foot < 0 || skel.parent(c.lower) != c.upper || skel.parent(c.foot) != c.lower)
+      return {};
+    legs.push_back(c);
+  }
+  return legs;
+}
+
+Status FootLockParams::validate() const {
+  KEYRIG_TRY_STATUS(contact.validate());
+  if (release_frames < 0)
+    return make_error(ErrorCode::InvalidArgument, "release_frames must be >= 0", "FootLockParams");
+  return Ok{};
+}
+
+FootLocker::FootLocker(const skeleton::Skeleton& skel, std::vector<LegChain> legs, int release_frames)
+    : skel_(&skel),
+      legs_(std::move(legs)),
+      release_frames_(release_frames),
+      state_(legs_.size()),
+      world_(static_cast<size_t>(skel.joint_count())),
+      solved_feet_(legs_.size(), math::Vec3::Zero()) {}
+
+void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
+  skeleton::compute_world(*skel_, pose.local, world_);
+  for (size_t k = 0; k < legs_.size(); ++k) {
+    const LegChain& leg = legs_[k];
+    LegState& s = state_[k];
+    const math::Vec3 foot = origin_of(world_[static_cast<size_t>(leg.foot)]);
+    solved_feet_[k] = foot;
+    math::Vec3 target = foot;
+    if (contact[k]) {
+      if (!s.locked) s.target = foot;
+      s.locked = true;
+      s.release_left = 0;
+      target = s.target;
+    } else {
+      if (s.locked) {
+        s.locked = false;
+        s.release_offset = s.target - foot;
+        s.release_left = release_frames_;
+      }
+      if (s.release_left > 0) {
+        const double t = static_cast<double>(s.release_left) / static_cast<double>(release_frames_ + 1);
+        const double w = t * t * (3.0 - 2.0 * t);  // smoothstep from ~1 down to 0
+        target = foot + w * s.release_offset;
+        --s.release_left;
+      }
+    }
+    if ((target - foot).squaredNorm() < 1e-14) continue;
+    const math::Mat4& w_upper = world_[static_cast<size_t>(leg.upper)];
+    const math::Mat4& w_lower = world_[static_cast<size_t>(leg.lower)];
+    const math::Mat4& w_foot = world_[static_cast<size_t>(leg.foot)];
+    const math::Vec3 hip = origin_of(w_upper), knee = origin_of(w_lower);
+    // Only used when the leg is exactly straight: the upper leg frame's X axis as the hinge.
+    const math::Vec3 hint = w_upper.block<3, 1>(0, 0).normalized();
+    const solve::TwoBoneIk ik = solve::solve_two_bone_ik(hip, knee, foot, target, hint);
+    // World rotations after the solve, then back to local: parent_from_joint = parent⁻¹ · world.
+    const math::Quat upper_world = ik.upper_delta * rotation_of(w_upper);
+    const math::Quat lower_world = ik.lower_delta * ik.upper_delta * rotation_of(w_lower);
+    const math::Quat foot_world = rotation_of(w_foot);  // the foot keeps its orientation
+    const int hip_parent = skel_->parent(leg.upper);
+    const math::Quat parent_world = hip_parent >= 0 ? rotation_of(world_[static_cast<size_t>(hip_parent)])
+                                                    : rotation_of(skel_->world_from_root_parent(leg.upper));
+    auto& local = pose.local;
+    local[static_cast<size_t>(leg.upper)].rotation = (parent_world.conjugate() * upper_world).normalized();
+    local[static_cast<size_t>(leg.lower)].rotation = (upper_world.conjugate() * lower_world).normalized();
+    local[static_cast<size_t>(leg.foot)].rotation = (lower_world.conjugate() * foot_world).normalized();
+  }
+}
+
+Result<FootLockReport> lock_feet(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs,
+                                 std::span<const double> times_s, std::vector<skeleton::Pose>& poses,
+                                 const FootLockParams& params) {
+  KEYRIG_TRY_STATUS(params.validate());
+  if (times_s.size() != poses.size())
+    return make_error(ErrorCode::InvalidArgument, "foot lock: times and poses differ in count", "lock_feet");
+  FootLockReport report;
+  std::vector<std::vector<math::Vec3>> tracks(legs.size());
+  std::vector<math::Mat4> world(static_cast<size_t>(skel.joint_count()));
+  for (const skeleton::Pose& p : poses) {
+    skeleton::compute_world(skel, p.local, world);
+    for (size_t k = 0; k < legs.size(); ++k) tracks[k].push_back(origin_of(world[static_cast<size_t>(legs[k].foot)]));
+  }
+  for (size_t k = 0; k < legs.size(); ++k)
+    report.contact.push_back(detect_contacts(tracks[k], times_s, params.contact, floor_height_of(tracks[k])));
+  FootLocker locker(skel, legs, params.release_frames);
+  std::vector<bool> flags(legs.size());
+  for (size_t f = 0; f < poses.size(); ++f) {
+    for (size_t k = 0; k < legs.size(); ++k) flags[k] = report.contact[k][f];
+    locker.apply(flags, poses[f]);
+  }
+  return report;
+}
+
+}  // namespace keyrig::filter

@@ -1,0 +1,139 @@
+#include "keyrig/filter/depth_repair.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace keyrig::filter {
+namespace {
+
+using math::Vec3;
+
+// A small tree: 0 root; 1 ← 0; 2 ← 1; 3 ← 0. Depth (z) offsets of every sign.
+const std::vector<int> kParents = {-1, 0, 1, 0};
+
+std::vector<Vec3> true_frame(double t) {
+  const Vec3 root(0.1 + 0.01 * t, 0.9, 2.0);
+  const Vec3 p1 = root + Vec3(0.10, -0.30, 0.25 * std::cos(t));
+  const Vec3 p2 = p1 + Vec3(-0.05, -0.35, -0.20 + 0.05 * t);
+  const Vec3 p3 = root + Vec3(-0.2, 0.4, 0.15);
+  return {root, p1, p2, p3};
+}
+
+keypoints::KeypointClip true_clip(int frames) {
+  keypoints::KeypointClip c;
+  c.names = {"r", "a", "b", "c"};
+  for (int f = 0; f < frames; ++f) {
+    c.times_s.push_back(f / 30.0);
+    for (const Vec3& p : true_frame(0.7 * f)) {
+      c.positions.push_back(p);
+      c.confidence.push_back(1.0f);
+    }
+  }
+  return c;
+}
+
+// The true lengths of one frame (the chain above is not rigid over time, so each frame is
+// repaired with its own).
+DepthModel model_for(const std::vector<Vec3>& p) {
+  BoneLengths b;
+  b.bones = {{0, 1}, {1, 2}, {0, 3}};
+  b.length_m = {(p[1] - p[0]).norm(), (p[2] - p[1]).norm(), (p[3] - p[0]).norm()};
+  return make_depth_model(kParents, b);
+}
+
+TEST(DepthRepair, RestoresCompressedDepthExactlyWithTrueLengths) {
+  const std::vector<float> conf(4, 1.0f);
+  for (double t : {0.0, 0.4, 1.3, 2.9}) {
+    const std::vector<Vec3> truth = true_frame(t);
+    std::vector<Vec3> p = truth;
+    scale_depth_frame(0, 0.4, Vec3::UnitZ(), p);
+    EXPECT_GT((p[2] - truth[2]).norm(), 0.02);  // the corruption is real
+    repair_depth_frame(model_for(truth), {}, conf, p);
+    for (size_t i = 0; i < p.size(); ++i) EXPECT_LT((p[i] - truth[i]).norm(), 1e-9) << "point " << i << " t " << t;
+  }
+}
+
+TEST(DepthRepair, DepthAxisIsAParameter) {
+  // The same corruption along X: repairing along Z would not fix it, along X does.
+  const std::vector<float> conf(4, 1.0f);
+  const std::vector<Vec3> truth = true_frame(0.3);
+  std::vector<Vec3> p = truth;
+  scale_depth_frame(0, 0.5, Vec3::UnitX(), p);
+  std::vector<Vec3> wrong_axis = p;
+  repair_depth_frame(model_for(truth), {.depth_axis = Vec3::UnitX()}, conf, p);
+  repair_depth_frame(model_for(truth), {.depth_axis = Vec3::UnitZ()}, conf, wrong_axis);
+  EXPECT_LT((p[2] - truth[2]).norm(), 1e-9);
+  EXPECT_GT((wrong_axis[2] - truth[2]).norm(), 1e-3);
+}
+
+TEST(DepthRepair, KeepsSegmentsLongerThanTheBoneAndUnconfidentPoints) {
+  const std::vector<Vec3> truth = true_frame(0.5);
+  BoneLengths short_bones;
+  short_bones.bones = {{0, 1}, {1, 2}, {0, 3}};
+  short_bones.length_m = {0.1, 0.1, 0.1};  // all shorter than measured: nothing changes
+  std::vector<Vec3> p = truth;
+  repair_depth_frame(make_depth_model(kParents, short_bones), {}, std::vector<float>(4, 1.0f), p);
+  for (size_t i = 0; i < p.size(); ++i) EXPECT_LT((p[i] - truth[i]).norm(), 1e-12);
+
+  std::vector<Vec3> q = truth;
+  scale_depth_frame(0, 0.4, Vec3::UnitZ(), q);
+  const std::vector<Vec3> squashed = q;
+  std::vector<float> conf(4, 1.0f);
+  conf[1] = 0.0f;  // point 1 unknown: it and the offset of its child stay as measured
+  repair_depth_frame(model_for(truth), {}, conf, q);
+  EXPECT_LT((q[1] - squashed[1]).norm(), 1e-12);
+  EXPECT_LT((q[2] - squashed[2]).norm(), 1e-12);
+  EXPECT_LT((q[3] - truth[3]).norm(), 1e-9);  // the other branch is repaired
+}
+
+TEST(DepthRepair, ScaleModeUndoesAKnownFactorAboutTheRoot) {
+  const keypoints::KeypointClip truth = true_clip(10);
+  auto squashed = scale_depth(truth, kParents, 0.4);
+  ASSERT_TRUE(squashed.ok());
+  auto back = scale_depth(*squashed, kParents, 2.5);
+  ASSERT_TRUE(back.ok());
+  for (size_t i = 0; i < truth.positions.size(); ++i) EXPECT_LT((back->positions[i] - truth.positions[i]).norm(), 1e-12);
+  for (int f = 0; f < truth.frame_count(); ++f) EXPECT_EQ(squashed->position(f, 0), truth.position(f, 0));
+  EXPECT_EQ(scale_depth(truth, kParents, 0.0).error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(scale_depth(truth, {-1, 0}, 2.0).error().code, ErrorCode::InvalidArgument);
+}
+
+TEST(DepthRepair, WholeClipCalibratesOnTheClipItself) {
+  // A rigid chain seen with compressed depth: the 0.9-quantile lengths come from the frames where
+  // the bones cross the camera plane, and repair brings the others back to them.
+  keypoints::KeypointClip c;
+  c.names = {"r", "a", "b", "c"};
+  const double l1 = 0.4, l2 = 0.35, l3 = 0.3;
+  for (int f = 0; f < 120; ++f) {
+    c.times_s.push_back(f / 30.0);
+    const double t = 0.11 * f;
+    const Vec3 r(0.0, 1.0, 3.0);
+    const Vec3 a = r + l1 * Vec3(std::sin(t), -std::cos(t) * 0.6, std::cos(t) * 0.8).normalized();
+    const Vec3 b = a + l2 * Vec3(0.3, -1.0, 0.9 * std::sin(1.7 * t)).normalized();
+    const Vec3 cc = r + l3 * Vec3(-1.0, 0.2, 0.5 * std::cos(t)).normalized();
+    for (const Vec3& p : {r, a, b, cc}) {
+      c.positions.push_back(p);
+      c.confidence.push_back(1.0f);
+    }
+  }
+  auto squashed = scale_depth(c, kParents, 0.4);
+  ASSERT_TRUE(squashed.ok());
+  auto repaired = repair_depth(*squashed, kParents);
+  ASSERT_TRUE(repaired.ok());
+  double err_raw = 0, err_fixed = 0;
+  for (size_t i = 0; i < c.positions.size(); ++i) {
+    err_raw += (squashed->positions[i] - c.positions[i]).norm();
+    err_fixed += (repaired->positions[i] - c.positions[i]).norm();
+  }
+  EXPECT_LT(err_fixed, 0.25 * err_raw);
+}
+
+TEST(DepthRepair, ValidateRejectsABadAxis) {
+  EXPECT_TRUE(DepthRepairParams{}.validate().ok());
+  EXPECT_EQ(DepthRepairParams{.depth_axis = Vec3(0.0, 0.0, 2.0)}.validate().error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(DepthRepairParams{.min_confidence = -1.0}.validate().error().code, ErrorCode::InvalidArgument);
+}
+
+}  // namespace
+}  // namespace keyrig::filter

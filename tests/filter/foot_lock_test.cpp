@@ -1,0 +1,116 @@
+#include "keyrig/filter/foot_lock.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "keyrig/demo/humanoid_character.hpp"
+#include "keyrig/skeleton/fk.hpp"
+
+namespace keyrig::filter {
+namespace {
+
+using keypoints::HumanBone;
+using math::Vec3;
+
+struct Rig {
+  skeleton::Skeleton skel;
+  keypoints::HumanoidMatch match;
+  std::vector<LegChain> legs;
+};
+Rig demo_rig() {
+  auto s = skeleton::build_skeleton(demo::build_humanoid_desc());
+  EXPECT_TRUE(s.ok());
+  Rig r{std::move(*s), {}, {}};
+  r.match = keypoints::match_humanoid(r.skel);
+  r.legs = humanoid_legs(r.skel, r.match);
+  return r;
+}
+
+// A crouched pose (hips bent 25°, knees 50°, so the legs can reach around) with the root moved
+// by `root_offset`: the feet slide with it unless locked.
+skeleton::Pose crouch(const Rig& r, const Vec3& root_offset) {
+  skeleton::Pose p = skeleton::rest_pose(r.skel);
+  const int root = r.match[HumanBone::Hips];
+  p.local[static_cast<size_t>(root)].translation += root_offset + Vec3(0.0, -0.12, 0.0);
+  for (const LegChain& leg : r.legs) {
+    const math::Mat3 up_w = r.skel.rest_world()[static_cast<size_t>(leg.upper)].block<3, 3>(0, 0);
+    const Vec3 left_in_upper = (up_w.transpose() * Vec3::UnitX()).normalized();
+    // Local rotations act in the parent's frame: the hips use the world axes, so the thigh swings
+    // forward about world −X; the shin swings back about the body's left seen from the thigh.
+    p.local[static_cast<size_t>(leg.upper)].rotation =
+        math::Quat(Eigen::AngleAxisd(-0.44, Vec3::UnitX())) * p.local[static_cast<size_t>(leg.upper)].rotation;
+    p.local[static_cast<size_t>(leg.lower)].rotation =
+        math::Quat(Eigen::AngleAxisd(0.87, left_in_upper)) * p.local[static_cast<size_t>(leg.lower)].rotation;
+  }
+  return p;
+}
+
+Vec3 foot_of(const Rig& r, const skeleton::Pose& p, int leg) {
+  return skeleton::joint_positions(r.skel, p)[static_cast<size_t>(r.legs[static_cast<size_t>(leg)].foot)];
+}
+
+TEST(FootLock, HoldsTheFootWhereContactBeganAndKeepsItsOrientation) {
+  const Rig r = demo_rig();
+  ASSERT_EQ(r.legs.size(), 2u);
+  FootLocker locker(r.skel, r.legs, 4);
+  const std::vector<bool> contact = {true, false};  // left foot planted, right foot free
+  Vec3 start_left = Vec3::Zero();
+  for (int f = 0; f < 15; ++f) {
+    const Vec3 slide(0.004 * f, 0.0, 0.006 * f);  // up to 8.4 cm of skating without the lock
+    skeleton::Pose p = crouch(r, slide);
+    const skeleton::Pose solved = p;
+    locker.apply(contact, p);
+    if (f == 0) start_left = foot_of(r, p, 0);
+    EXPECT_LT((foot_of(r, p, 0) - start_left).norm(), 1e-9) << f;
+    EXPECT_LT((foot_of(r, p, 1) - foot_of(r, solved, 1)).norm(), 1e-12) << "the free foot is untouched";
+    const auto w_lock = skeleton::compute_world(r.skel, p), w_solved = skeleton::compute_world(r.skel, solved);
+    const int foot = r.legs[0].foot;
+    EXPECT_LT((w_lock[static_cast<size_t>(foot)].block<3, 3>(0, 0) - w_solved[static_cast<size_t>(foot)].block<3, 3>(0, 0))
+                  .norm(),
+              1e-9);
+  }
+}
+
+TEST(FootLock, ReleaseBlendsBackOverTheReleaseFrames) {
+  const Rig r = demo_rig();
+  FootLocker locker(r.skel, r.legs, 4);
+  const Vec3 slide(0.05, 0.0, 0.05);
+  skeleton::Pose p0 = crouch(r, Vec3::Zero());
+  locker.apply({true, true}, p0);
+  double previous = 1e9;
+  for (int f = 0; f < 6; ++f) {
+    skeleton::Pose p = crouch(r, slide);
+    const Vec3 solved = foot_of(r, p, 0);
+    locker.apply({false, false}, p);
+    const double gap = (foot_of(r, p, 0) - solved).norm();
+    EXPECT_LT(gap, previous) << f;
+    if (f < 4) {
+      EXPECT_GT(gap, 1e-4) << f;  // still blending
+    } else {
+      EXPECT_LT(gap, 1e-12) << f;  // back to the solve after 4 frames
+    }
+    previous = gap + 1e-15;
+  }
+}
+
+TEST(FootLock, OfflineLockRemovesSlowSkating) {
+  const Rig r = demo_rig();
+  std::vector<skeleton::Pose> poses;
+  std::vector<double> times;
+  for (int f = 0; f < 60; ++f) {
+    times.push_back(f / 60.0);
+    poses.push_back(crouch(r, Vec3(0.0, 0.0, 0.1 * f / 60.0)));  // 10 cm/s of creep
+  }
+  auto report = lock_feet(r.skel, r.legs, times, poses);
+  ASSERT_TRUE(report.ok());
+  for (size_t k = 0; k < 2; ++k)
+    for (bool c : report->contact[k]) EXPECT_TRUE(c);
+  for (int f = 1; f < 60; ++f)
+    EXPECT_LT((foot_of(r, poses[static_cast<size_t>(f)], 0) - foot_of(r, poses[0], 0)).norm(), 1e-9) << f;
+  std::vector<double> short_times(3);
+  EXPECT_EQ(lock_feet(r.skel, r.legs, short_times, poses).error().code, ErrorCode::InvalidArgument);
+}
+
+}  // namespace
+}  // namespace keyrig::filter

@@ -1,0 +1,253 @@
+// End-to-end measurements of issue 4 (part 2) on real mocap: the CMU walk 02_01 as Human3.6M-17
+// keypoints (the clean reference), corrupted the way a monocular tracker corrupts it, posed onto
+// CesiumMan. The numbers printed here are the ones in docs/feet-and-depth.md.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <numbers>
+#include <random>
+
+#include "keyrig/eval/motion_metrics.hpp"
+#include "keyrig/filter/depth_repair.hpp"
+#include "keyrig/filter/ground.hpp"
+#include "keyrig/io/bvh.hpp"
+#include "keyrig/io/gltf.hpp"
+#include "keyrig/keypoints/point_tree.hpp"
+#include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/pipeline/skeleton_source.hpp"
+#include "keyrig/skeleton/fk.hpp"
+#include "support/data_dir.hpp"
+
+namespace keyrig {
+namespace {
+
+using keypoints::HumanBone;
+using keypoints::KeypointClip;
+using math::Vec3;
+
+constexpr double kCmuMetresPerUnit = 0.056444;
+
+KeypointClip cmu_walk_h36m() {
+  auto bvh = io::read_bvh(test::require_data_file("bvh/cmu/02_01.bvh"), {.metres_per_unit = kCmuMetresPerUnit});
+  EXPECT_TRUE(bvh.ok());
+  const auto match = keypoints::match_humanoid(bvh->skeleton);
+  KeypointClip c = pipeline::humanoid_as_h36m(bvh->skeleton, match, io::bvh_frame_poses(*bvh), bvh->frame_time_s);
+  c.source = "02_01.bvh";
+  return c;
+}
+
+const std::vector<int>& h36m_parents() {
+  static const std::vector<int> p = keypoints::layout_point_parents(keypoints::Layout::H36M17);
+  return p;
+}
+
+// Monocular corruption: depth (keyrig Z) about the pelvis scaled by `scale`, then Gaussian noise
+// of `depth_sigma_m` on depth and `sigma_m` on every coordinate. Seeded.
+KeypointClip corrupt(const KeypointClip& clean, double scale, double depth_sigma_m, double sigma_m, unsigned seed) {
+  KeypointClip c = *filter::scale_depth(clean, h36m_parents(), scale);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (Vec3& p : c.positions) p += Vec3(sigma_m * n(rng), sigma_m * n(rng), sigma_m * n(rng) + depth_sigma_m * n(rng));
+  return c;
+}
+
+std::vector<std::pair<int, int>> h36m_bones() { return keypoints::point_tree_bones(h36m_parents()); }
+
+// Rig joint world positions per frame of a solved clip.
+std::vector<std::vector<Vec3>> rig_positions(const skeleton::Skeleton& rig, const solve::SolvedClip& s) {
+  std::vector<std::vector<Vec3>> out;
+  skeleton::Pose pose;
+  for (size_t f = 0; f < s.times_s.size(); ++f) {
+    solve::pose_at(rig, s, static_cast<int>(f), pose);
+    out.push_back(skeleton::joint_positions(rig, pose));
+  }
+  return out;
+}
+
+// The rig's two foot joints (left, right) as a two-point keypoint clip, for eval::foot_skating.
+KeypointClip rig_feet(const skeleton::Skeleton& rig, const pipeline::PoseResult& r) {
+  KeypointClip c;
+  c.names = {"left_foot", "right_foot"};
+  c.times_s = r.solved.times_s;
+  const int lf = r.map.match[HumanBone::LeftFoot], rf = r.map.match[HumanBone::RightFoot];
+  for (const auto& p : rig_positions(rig, r.solved)) {
+    c.positions.push_back(p[static_cast<size_t>(lf)]);
+    c.positions.push_back(p[static_cast<size_t>(rf)]);
+    c.confidence.push_back(1.0f);
+    c.confidence.push_back(1.0f);
+  }
+  return c;
+}
+
+struct SkatingResult {
+  double mean_m = 0, max_m = 0;
+};
+SkatingResult skating(const KeypointClip& feet, const KeypointClip& clean) {
+  SkatingResult out;
+  int n = 0;
+  for (const auto& [foot, ankle] : {std::pair{0, "left_ankle"}, std::pair{1, "right_ankle"}}) {
+    const std::vector<bool> contact = eval::contact_frames(clean, clean.find(ankle));
+    auto s = eval::foot_skating(feet, foot, contact);
+    EXPECT_TRUE(s.ok());
+    EXPECT_GT(s->mean_drift.count, 1) << "the walk must have contact segments";
+    out.mean_m += s->mean_drift.value;
+    out.max_m = std::max(out.max_m, s->max_drift);
+    ++n;
+  }
+  out.mean_m /= n;
+  return out;
+}
+
+io::GltfModel cesium() {
+  auto m = io::load_gltf(test::require_data_file("models/gltf/CesiumMan.glb"));
+  EXPECT_TRUE(m.ok());
+  return std::move(*m);
+}
+
+TEST(FeetAndDepth, DepthRepairBeatsRawOnDepthCorruptedWalk) {
+  const KeypointClip clean = cmu_walk_h36m();
+  const KeypointClip raw = corrupt(clean, 0.4, 0.02, 0.0, 7);
+  auto repaired = filter::repair_depth(raw, h36m_parents());
+  ASSERT_TRUE(repaired.ok());
+  const auto bones = h36m_bones();
+  const double mpjpe_raw = eval::mpjpe(raw, clean)->value, mpjpe_fixed = eval::mpjpe(*repaired, clean)->value;
+  const double drift_raw = eval::bone_length_drift(raw, bones).value;
+  const double drift_fixed = eval::bone_length_drift(*repaired, bones).value;
+  const double drift_clean = eval::bone_length_drift(clean, bones).value;
+  std::printf("[depth] CMU 02_01, depth x0.4 + 2 cm depth noise: MPJPE raw %.1f mm, repaired %.1f mm; "
+              "bone-length drift raw %.3f, repaired %.3f (clean %.3f)\n",
+              1000 * mpjpe_raw, 1000 * mpjpe_fixed, drift_raw, drift_fixed, drift_clean);
+  EXPECT_LT(mpjpe_fixed, 0.7 * mpjpe_raw);
+  EXPECT_LT(drift_fixed, 0.5 * drift_raw);
+}
+
+TEST(FeetAndDepth, ManualDepthScaleUndoesAKnownFactor) {
+  const KeypointClip clean = cmu_walk_h36m();
+  const KeypointClip raw = corrupt(clean, 0.4, 0.0, 0.0, 7);
+  auto fixed = filter::scale_depth(raw, h36m_parents(), 2.5);
+  ASSERT_TRUE(fixed.ok());
+  EXPECT_LT(eval::mpjpe(*fixed, clean)->value, 1e-9);
+  EXPECT_GT(eval::mpjpe(raw, clean)->value, 0.02);
+}
+
+TEST(FeetAndDepth, GroundPriorRemovesTheLeanOfATiltedCamera) {
+  const KeypointClip clean = cmu_walk_h36m();
+  KeypointClip tilted = clean;
+  const math::Quat pitch(Eigen::AngleAxisd(12.0 * std::numbers::pi / 180.0, Vec3::UnitX()));
+  for (Vec3& p : tilted.positions) p = pitch * p;
+  const filter::Ground g = filter::estimate_ground(tilted, filter::layout_foot_points(tilted));
+  ASSERT_TRUE(g.tilt_fitted);
+  const double tilt_found = std::acos(g.normal.y()) * 180.0 / std::numbers::pi;
+  const KeypointClip level = filter::level_ground(tilted, g);
+  // Trunk lean: angle of pelvis → thorax from vertical, averaged over the clip.
+  auto lean = [](const KeypointClip& c) {
+    const int a = c.find("pelvis"), b = c.find("thorax");
+    double sum = 0;
+    for (int f = 0; f < c.frame_count(); ++f) sum += std::acos((c.position(f, b) - c.position(f, a)).normalized().y());
+    return sum / c.frame_count() * 180.0 / std::numbers::pi;
+  };
+  std::printf("[ground] camera pitched 12 deg: floor tilt found %.2f deg; trunk lean clean %.2f, tilted %.2f, "
+              "levelled %.2f deg\n", tilt_found, lean(clean), lean(tilted), lean(level));
+  EXPECT_NEAR(tilt_found, 12.0, 1.0);
+  EXPECT_NEAR(lean(level), lean(clean), 1.0);
+  EXPECT_GT(std::abs(lean(tilted) - lean(clean)), 5.0);
+  const filter::Ground again = filter::estimate_ground(level, filter::layout_foot_points(level));
+  EXPECT_NEAR(again.height_m, 0.0, 0.01);
+  EXPECT_GT(again.normal.y(), std::cos(1.0 * std::numbers::pi / 180.0));
+}
+
+TEST(FeetAndDepth, FootLockKeepsPlantedFeetWithinOneCentimetre) {
+  const KeypointClip clean = cmu_walk_h36m();
+  const KeypointClip noisy = corrupt(clean, 1.0, 0.0, 0.01, 11);  // 1 cm tracker noise, no depth loss
+  const io::GltfModel rig = cesium();
+  pipeline::PoseOptions free_opts{.depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Free};
+  pipeline::PoseOptions lock_opts{.depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Lock};
+  auto free_r = pipeline::pose_clip(rig.skeleton, noisy, {}, free_opts);
+  auto lock_r = pipeline::pose_clip(rig.skeleton, noisy, {}, lock_opts);
+  ASSERT_TRUE(free_r.ok() && lock_r.ok());
+  ASSERT_EQ(lock_r->feet, pipeline::FeetMode::Lock);
+  const SkatingResult s_free = skating(rig_feet(rig.skeleton, *free_r), clean);
+  const SkatingResult s_lock = skating(rig_feet(rig.skeleton, *lock_r), clean);
+  // Clean input too: skating that retargeting alone causes.
+  auto clean_free = pipeline::pose_clip(rig.skeleton, clean, {}, free_opts);
+  auto clean_lock = pipeline::pose_clip(rig.skeleton, clean, {}, lock_opts);
+  ASSERT_TRUE(clean_free.ok() && clean_lock.ok());
+  const SkatingResult c_free = skating(rig_feet(rig.skeleton, *clean_free), clean);
+  const SkatingResult c_lock = skating(rig_feet(rig.skeleton, *clean_lock), clean);
+  std::printf("[feet] CMU 02_01 on CesiumMan, foot skating during clean-clip contact (mean / worst segment): "
+              "noisy 1 cm free %.1f / %.1f mm, locked %.1f / %.1f mm; clean free %.1f / %.1f mm, locked %.1f / %.1f mm\n",
+              1000 * s_free.mean_m, 1000 * s_free.max_m, 1000 * s_lock.mean_m, 1000 * s_lock.max_m,
+              1000 * c_free.mean_m, 1000 * c_free.max_m, 1000 * c_lock.mean_m, 1000 * c_lock.max_m);
+  EXPECT_LE(s_lock.mean_m, 0.01);
+  EXPECT_GT(s_free.mean_m, 2.0 * s_lock.mean_m);
+  EXPECT_LE(c_lock.mean_m, 0.01);
+}
+
+TEST(FeetAndDepth, JumpsStillLeaveTheGround) {
+  KeypointClip clip = cmu_walk_h36m();
+  // A synthetic jump: frames 150–209 (0.5 s at 120 fps) lifted by up to 30 cm.
+  const int a = 150, n = 60;
+  for (int f = a; f < a + n; ++f) {
+    const double lift = 0.30 * std::sin(std::numbers::pi * (f - a) / n);
+    for (int p = 0; p < clip.point_count(); ++p)
+      clip.positions[static_cast<size_t>(f * clip.point_count() + p)].y() += lift;
+  }
+  const io::GltfModel rig = cesium();
+  auto locked = pipeline::pose_clip(rig.skeleton, clip, {}, {.depth = pipeline::DepthMode::None,
+                                                              .feet = pipeline::FeetMode::Lock});
+  auto free_r = pipeline::pose_clip(rig.skeleton, clip, {}, {.depth = pipeline::DepthMode::None,
+                                                              .feet = pipeline::FeetMode::Free});
+  ASSERT_TRUE(locked.ok() && free_r.ok());
+  const KeypointClip fl = rig_feet(rig.skeleton, *locked), ff = rig_feet(rig.skeleton, *free_r);
+  const int apex = a + n / 2;
+  for (int foot = 0; foot < 2; ++foot) {
+    EXPECT_FALSE(locked->contact[static_cast<size_t>(foot)][static_cast<size_t>(apex)]) << foot;
+    EXPECT_NEAR(fl.position(apex, foot).y(), ff.position(apex, foot).y(), 0.01) << "foot " << foot;
+    EXPECT_GT(fl.position(apex, foot).y() - fl.position(0, foot).y(), 0.2) << "foot " << foot;
+  }
+}
+
+TEST(FeetAndDepth, JointLimitsStopABackwardKnee) {
+  KeypointClip clip = cmu_walk_h36m();
+  const int hip = clip.find("left_hip"), knee = clip.find("left_knee"), ankle = clip.find("left_ankle");
+  const int rhip = clip.find("right_hip");
+  // Bend the left knee 40° the wrong way on every frame: the shin continues the thigh's line
+  // rotated towards the subject's front.
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    const Vec3 left = (clip.position(f, hip) - clip.position(f, rhip)).normalized();
+    const Vec3 thigh = clip.position(f, knee) - clip.position(f, hip);
+    const double shin_len = (clip.position(f, ankle) - clip.position(f, knee)).norm();
+    // About +left, a positive angle swings a hanging shin backwards; −40° bends it forwards.
+    const Vec3 shin = math::Quat(Eigen::AngleAxisd(-40.0 * std::numbers::pi / 180.0, left)) * thigh.normalized();
+    clip.positions[static_cast<size_t>(f * clip.point_count() + ankle)] = clip.position(f, knee) + shin_len * shin;
+  }
+  const io::GltfModel rig = cesium();
+  const pipeline::PoseOptions base{.depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Free};
+  pipeline::PoseOptions on = base, off = base;
+  on.joint_limits = true;
+  off.joint_limits = false;
+  auto r_on = pipeline::pose_clip(rig.skeleton, clip, {}, on);
+  auto r_off = pipeline::pose_clip(rig.skeleton, clip, {}, off);
+  ASSERT_TRUE(r_on.ok() && r_off.ok());
+  // Knee flexion on the rig, signed: + when the shin swings behind the thigh line.
+  auto worst_flexion = [&](const pipeline::PoseResult& r) {
+    const auto& m = r.map.match;
+    double worst = 1e9;
+    for (const auto& p : rig_positions(rig.skeleton, r.solved)) {
+      const Vec3 left = (p[static_cast<size_t>(m[HumanBone::LeftUpperLeg])] -
+                         p[static_cast<size_t>(m[HumanBone::RightUpperLeg])]).normalized();
+      const Vec3 t = p[static_cast<size_t>(m[HumanBone::LeftLowerLeg])] - p[static_cast<size_t>(m[HumanBone::LeftUpperLeg])];
+      const Vec3 s = p[static_cast<size_t>(m[HumanBone::LeftFoot])] - p[static_cast<size_t>(m[HumanBone::LeftLowerLeg])];
+      worst = std::min(worst, std::atan2(t.cross(s).dot(left), t.dot(s)) * 180.0 / std::numbers::pi);
+    }
+    return worst;
+  };
+  const double f_off = worst_flexion(*r_off), f_on = worst_flexion(*r_on);
+  std::printf("[limits] left knee bent 40 deg backwards: worst rig knee flexion without limits %.1f deg, with %.1f deg\n",
+              f_off, f_on);
+  EXPECT_LT(f_off, -30.0);
+  EXPECT_GT(f_on, -6.0);
+}
+
+}  // namespace
+}  // namespace keyrig
