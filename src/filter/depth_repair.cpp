@@ -12,6 +12,8 @@ Status DepthRepairParams::validate() const {
     return make_error(ErrorCode::InvalidArgument, "depth axis must be a unit vector", "DepthRepairParams");
   if (!(min_confidence >= 0.0 && min_confidence <= 1.0))
     return make_error(ErrorCode::InvalidArgument, "min_confidence must be in [0, 1]", "DepthRepairParams");
+  if (!(temporal_weight >= 0.0) || !std::isfinite(temporal_weight))
+    return make_error(ErrorCode::InvalidArgument, "temporal_weight must be >= 0", "DepthRepairParams");
   return Ok{};
 }
 
@@ -29,8 +31,10 @@ DepthModel make_depth_model(const std::vector<int>& parents, const BoneLengths& 
 }
 
 void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params,
-                        std::span<const float> confidence, std::span<math::Vec3> points) {
+                        std::span<const float> confidence, std::span<math::Vec3> points,
+                        std::span<const math::Vec3> previous) {
   assert(points.size() == model.parents.size() && confidence.size() == points.size());
+  assert(previous.empty() || previous.size() == points.size());
   const math::Vec3& axis = params.depth_axis;
   // Two passes keep the per-frame path allocation-free: first turn every non-root position into
   // its offset from its parent (children before parents, i.e. reverse order), then rebuild.
@@ -54,7 +58,10 @@ void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params
       const double measured2 = offset.squaredNorm();
       if (measured2 < length * length) {
         const double new_depth = std::sqrt(std::max(0.0, length * length - across2));
-        offset = across + (depth < 0.0 ? -new_depth : new_depth) * axis;
+        double vote = depth;
+        if (!previous.empty())
+          vote += params.temporal_weight * (previous[si] - previous[static_cast<size_t>(p)]).dot(axis);
+        offset = across + (vote < 0.0 ? -new_depth : new_depth) * axis;
       }
     }
     offset += points[static_cast<size_t>(p)];
@@ -95,8 +102,10 @@ Result<keypoints::KeypointClip> repair_depth(const keypoints::KeypointClip& clip
   const size_t n = static_cast<size_t>(clip.point_count());
   for (int f = 0; f < clip.frame_count(); ++f) {
     const size_t base = static_cast<size_t>(f) * n;
+    const std::span<const math::Vec3> previous =
+        f > 0 ? std::span<const math::Vec3>(out.positions).subspan(base - n, n) : std::span<const math::Vec3>{};
     repair_depth_frame(model, params, std::span<const float>(out.confidence).subspan(base, n),
-                       std::span<math::Vec3>(out.positions).subspan(base, n));
+                       std::span<math::Vec3>(out.positions).subspan(base, n), previous);
   }
   return out;
 }

@@ -1,6 +1,6 @@
 #include "keyrig/filter/ground.hpp"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 
@@ -9,7 +9,7 @@
 namespace keyrig::filter {
 
 Status GroundParams::validate() const {
-  if (!(max_speed_mps > 0.0) || !(inlier_m > 0.0) || !(max_tilt_rad >= 0.0) ||
+  if (!(max_speed_mps > 0.0) || !(inlier_m > 0.0) || !(prior_m >= 0.0) || !(max_tilt_rad >= 0.0) ||
       !(min_confidence >= 0.0 && min_confidence <= 1.0))
     return make_error(ErrorCode::InvalidArgument,
                       "ground parameters: speeds and distances must be positive, confidence in [0, 1]",
@@ -22,23 +22,47 @@ namespace {
 struct PlaneFit {
   math::Vec3 normal = math::Vec3::UnitY();
   math::Vec3 centroid = math::Vec3::Zero();
-  double spread2 = 0.0;  // middle eigenvalue of the covariance: small = collinear samples
 };
 
-PlaneFit fit_plane(const std::vector<math::Vec3>& pts) {
+struct Sample {
+  math::Vec3 p;
+  int point;  // which foot point: each gets its own height (markers and ankles sit differently)
+};
+
+// Height as a function of horizontal position, y = h_point + a·x + b·z, one intercept per foot
+// point (a left ankle that sits 1 cm higher than the right one must not read as a sideways
+// tilt), slopes by ridge regression shrunk towards level by `prior_m²` per sample, so that a
+// direction the feet hardly cover is not tilted by noise.
+PlaneFit fit_plane(const std::vector<Sample>& samples, double prior_m) {
   PlaneFit fit;
-  for (const math::Vec3& p : pts) fit.centroid += p;
-  fit.centroid /= static_cast<double>(pts.size());
-  math::Mat3 cov = math::Mat3::Zero();
-  for (const math::Vec3& p : pts) {
-    const math::Vec3 d = p - fit.centroid;
-    cov += d * d.transpose();
+  std::vector<std::pair<int, math::Vec3>> sums;  // (foot point, sum of its positions)
+  std::vector<int> counts;
+  auto group = [&](int point) -> size_t {
+    for (size_t i = 0; i < sums.size(); ++i)
+      if (sums[i].first == point) return i;
+    sums.emplace_back(point, math::Vec3::Zero());
+    counts.push_back(0);
+    return sums.size() - 1;
+  };
+  for (const Sample& s : samples) {
+    const size_t g = group(s.point);
+    sums[g].second += s.p;
+    ++counts[g];
+    fit.centroid += s.p;
   }
-  cov /= static_cast<double>(pts.size());
-  const Eigen::SelfAdjointEigenSolver<math::Mat3> es(cov);
-  fit.normal = es.eigenvectors().col(0);  // smallest eigenvalue first
-  if (fit.normal.y() < 0.0) fit.normal = -fit.normal;
-  fit.spread2 = es.eigenvalues()(1);
+  const double n = static_cast<double>(samples.size());
+  fit.centroid /= n;
+  Eigen::Matrix2d A = Eigen::Matrix2d::Identity() * (prior_m * prior_m * n);
+  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+  for (const Sample& s : samples) {
+    const size_t g = group(s.point);
+    const math::Vec3 d = s.p - sums[g].second / static_cast<double>(counts[g]);
+    const Eigen::Vector2d h(d.x(), d.z());
+    A += h * h.transpose();
+    rhs += h * d.y();
+  }
+  const Eigen::Vector2d slope = A.ldlt().solve(rhs);
+  fit.normal = math::Vec3(-slope(0), 1.0, -slope(1)).normalized();
   return fit;
 }
 
@@ -47,7 +71,7 @@ PlaneFit fit_plane(const std::vector<math::Vec3>& pts) {
 Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<int>& foot_points,
                        const GroundParams& params) {
   Ground g;
-  std::vector<math::Vec3> samples;
+  std::vector<Sample> samples;
   const int n = clip.frame_count();
   for (int f = 0; f < n; ++f) {
     const int a = std::max(0, f - 2), b = std::min(n - 1, f + 2);
@@ -61,24 +85,31 @@ Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<in
     if (lowest < 0 || clip.conf(a, lowest) < params.min_confidence || clip.conf(b, lowest) < params.min_confidence)
       continue;
     const double speed = (clip.position(b, lowest) - clip.position(a, lowest)).norm() / dt;
-    if (speed < params.max_speed_mps) samples.push_back(clip.position(f, lowest));
+    if (speed < params.max_speed_mps) samples.push_back({clip.position(f, lowest), lowest});
   }
   g.samples = static_cast<int>(samples.size());
   if (samples.empty()) return g;
   std::vector<double> heights;
-  for (const math::Vec3& s : samples) heights.push_back(s.y());
+  for (const Sample& s : samples) heights.push_back(s.p.y());
   std::nth_element(heights.begin(), heights.begin() + static_cast<long>(heights.size() / 2), heights.end());
   g.height_m = heights[heights.size() / 2];
   if (samples.size() < 10) return g;
-  PlaneFit fit = fit_plane(samples);
-  std::vector<math::Vec3> inliers;
-  for (const math::Vec3& s : samples)
-    if (std::abs((s - fit.centroid).dot(fit.normal)) < params.inlier_m) inliers.push_back(s);
+  PlaneFit fit = fit_plane(samples, params.prior_m);
+  // Inliers: near the plane through their own foot point's mean height.
+  std::vector<math::Vec3> mean(static_cast<size_t>(clip.point_count()), math::Vec3::Zero());
+  std::vector<int> count(mean.size(), 0);
+  for (const Sample& s : samples) {
+    mean[static_cast<size_t>(s.point)] += s.p;
+    ++count[static_cast<size_t>(s.point)];
+  }
+  std::vector<Sample> inliers;
+  for (const Sample& s : samples) {
+    const math::Vec3 m = mean[static_cast<size_t>(s.point)] / count[static_cast<size_t>(s.point)];
+    if (std::abs((s.p - m).dot(fit.normal)) < params.inlier_m) inliers.push_back(s);
+  }
   if (inliers.size() < 10) return g;
-  fit = fit_plane(inliers);
-  constexpr double kMinSpread2 = 0.05 * 0.05;  // samples must cover a patch, not a line
-  if (fit.spread2 < kMinSpread2 || std::acos(std::clamp(fit.normal.y(), -1.0, 1.0)) > params.max_tilt_rad)
-    return g;
+  fit = fit_plane(inliers, params.prior_m);
+  if (std::acos(std::clamp(fit.normal.y(), -1.0, 1.0)) > params.max_tilt_rad) return g;
   g.normal = fit.normal;
   g.height_m = fit.normal.dot(fit.centroid);
   g.samples = static_cast<int>(inliers.size());

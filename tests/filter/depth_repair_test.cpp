@@ -129,10 +129,33 @@ TEST(DepthRepair, WholeClipCalibratesOnTheClipItself) {
   EXPECT_LT(err_fixed, 0.25 * err_raw);
 }
 
+TEST(DepthRepair, PreviousFrameOutvotesNoiseAroundZeroDepth) {
+  // A bone almost across the camera plane: measured depth +1 mm (noise), previous frame −5 cm.
+  const std::vector<int> parents = {-1, 0};
+  BoneLengths b;
+  b.bones = {{0, 1}};
+  b.length_m = {0.5};
+  const DepthModel m = make_depth_model(parents, b);
+  const std::vector<float> conf(2, 1.0f);
+  const std::vector<Vec3> previous = {Vec3::Zero(), Vec3(0.0, -0.4975, -0.05)};
+  std::vector<Vec3> p = {Vec3::Zero(), Vec3(0.0, -0.497, 0.001)};
+  std::vector<Vec3> alone = p;
+  repair_depth_frame(m, {}, conf, p, previous);
+  repair_depth_frame(m, {}, conf, alone);
+  EXPECT_LT(p[1].z(), 0.0);      // follows the previous frame
+  EXPECT_GT(alone[1].z(), 0.0);  // without it: the measured sign
+  EXPECT_NEAR(p[1].norm(), 0.5, 1e-12);
+  // A clear measurement wins over the previous frame.
+  std::vector<Vec3> clear = {Vec3::Zero(), Vec3(0.0, -0.45, 0.03)};
+  repair_depth_frame(m, {}, conf, clear, previous);
+  EXPECT_GT(clear[1].z(), 0.0);
+}
+
 TEST(DepthRepair, ValidateRejectsABadAxis) {
   EXPECT_TRUE(DepthRepairParams{}.validate().ok());
   EXPECT_EQ(DepthRepairParams{.depth_axis = Vec3(0.0, 0.0, 2.0)}.validate().error().code, ErrorCode::InvalidArgument);
   EXPECT_EQ(DepthRepairParams{.min_confidence = -1.0}.validate().error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(DepthRepairParams{.temporal_weight = -0.1}.validate().error().code, ErrorCode::InvalidArgument);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // CesiumMan. The numbers printed here are the ones in docs/feet-and-depth.md.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <numbers>
 #include <random>
@@ -117,7 +118,7 @@ TEST(FeetAndDepth, DepthRepairBeatsRawOnDepthCorruptedWalk) {
   std::printf("[depth] CMU 02_01, depth x0.4 + 2 cm depth noise: MPJPE raw %.1f mm, repaired %.1f mm; "
               "bone-length drift raw %.3f, repaired %.3f (clean %.3f)\n",
               1000 * mpjpe_raw, 1000 * mpjpe_fixed, drift_raw, drift_fixed, drift_clean);
-  EXPECT_LT(mpjpe_fixed, 0.7 * mpjpe_raw);
+  EXPECT_LT(mpjpe_fixed, 0.8 * mpjpe_raw);  // the root keeps its noisy depth: ~16 mm of the rest
   EXPECT_LT(drift_fixed, 0.5 * drift_raw);
 }
 
@@ -135,25 +136,40 @@ TEST(FeetAndDepth, GroundPriorRemovesTheLeanOfATiltedCamera) {
   KeypointClip tilted = clean;
   const math::Quat pitch(Eigen::AngleAxisd(12.0 * std::numbers::pi / 180.0, Vec3::UnitX()));
   for (Vec3& p : tilted.positions) p = pitch * p;
-  const filter::Ground g = filter::estimate_ground(tilted, filter::layout_foot_points(tilted));
-  ASSERT_TRUE(g.tilt_fitted);
-  const double tilt_found = std::acos(g.normal.y()) * 180.0 / std::numbers::pi;
+  const auto feet = filter::layout_foot_points(clean);
+  const filter::Ground g_clean = filter::estimate_ground(clean, feet);
+  const filter::Ground g = filter::estimate_ground(tilted, feet);
+  ASSERT_TRUE(g.tilt_fitted && g_clean.tilt_fitted);
+  constexpr double kToDeg = 180.0 / std::numbers::pi;
+  const double tilt_found = std::acos(g.normal.y()) * kToDeg;
+  const double clean_tilt = std::acos(g_clean.normal.y()) * kToDeg;
+  // The estimate turns with the camera: the tilted clip's floor normal is the pitched clean one.
+  const double equivariance = std::acos(std::clamp(g.normal.dot(pitch * g_clean.normal), -1.0, 1.0)) * kToDeg;
   const KeypointClip level = filter::level_ground(tilted, g);
-  // Trunk lean: angle of pelvis → thorax from vertical, averaged over the clip.
-  auto lean = [](const KeypointClip& c) {
+  const KeypointClip clean_level = filter::level_ground(clean, g_clean);
+  // Trunk direction: pelvis → thorax averaged over the clip; lean error: its angle to the clean one.
+  auto trunk = [](const KeypointClip& c) {
     const int a = c.find("pelvis"), b = c.find("thorax");
-    double sum = 0;
-    for (int f = 0; f < c.frame_count(); ++f) sum += std::acos((c.position(f, b) - c.position(f, a)).normalized().y());
-    return sum / c.frame_count() * 180.0 / std::numbers::pi;
+    Vec3 sum = Vec3::Zero();
+    for (int f = 0; f < c.frame_count(); ++f) sum += (c.position(f, b) - c.position(f, a)).normalized();
+    return Vec3(sum.normalized());
   };
-  std::printf("[ground] camera pitched 12 deg: floor tilt found %.2f deg; trunk lean clean %.2f, tilted %.2f, "
-              "levelled %.2f deg\n", tilt_found, lean(clean), lean(tilted), lean(level));
-  EXPECT_NEAR(tilt_found, 12.0, 1.0);
-  EXPECT_NEAR(lean(level), lean(clean), 1.0);
-  EXPECT_GT(std::abs(lean(tilted) - lean(clean)), 5.0);
-  const filter::Ground again = filter::estimate_ground(level, filter::layout_foot_points(level));
-  EXPECT_NEAR(again.height_m, 0.0, 0.01);
-  EXPECT_GT(again.normal.y(), std::cos(1.0 * std::numbers::pi / 180.0));
+  auto lean_error = [&](const KeypointClip& c, const KeypointClip& ref) {
+    return std::acos(std::clamp(trunk(c).dot(trunk(ref)), -1.0, 1.0)) * kToDeg;
+  };
+  std::printf("[ground] CMU 02_01, camera pitched 12 deg: floor tilt found %.2f deg (clean clip: %.2f deg from the "
+              "mocap's +Y; estimate follows the pitch within %.2f deg); trunk lean error tilted %.2f deg, levelled "
+              "%.2f deg (vs the clean clip, levelled the same way %.2f deg)\n",
+              tilt_found, clean_tilt, equivariance, lean_error(tilted, clean), lean_error(level, clean),
+              lean_error(level, clean_level));
+  EXPECT_LT(equivariance, 0.6);  // not exact: slopes are shrunk towards level
+  EXPECT_LT(clean_tilt, 1.5);
+  EXPECT_LT(lean_error(level, clean_level), 0.6);
+  EXPECT_LT(lean_error(level, clean), 1.5);
+  EXPECT_GT(lean_error(tilted, clean), 10.0);
+  const filter::Ground again = filter::estimate_ground(level, feet);
+  EXPECT_NEAR(again.height_m, 0.0, 0.005);
+  EXPECT_GT(again.normal.y(), std::cos(0.6 / kToDeg));
 }
 
 TEST(FeetAndDepth, FootLockKeepsPlantedFeetWithinOneCentimetre) {

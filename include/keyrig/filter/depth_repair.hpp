@@ -13,7 +13,9 @@
 // * Auto mode walks the point tree parents first (keypoints/point_tree.hpp). Each child keeps its
 //   offset from its parent across the camera plane (orthographic model) and gets the depth offset
 //   that makes the segment its calibrated length, with the sign of the measured depth offset (the
-//   choice closest to the measurement). A segment already as long as its bone, or a bone without
+//   choice closest to the measurement) — or, given the previous repaired frame, the sign of
+//   measured + temporal_weight · previous depth offset, so that noise around zero depth does not
+//   flip a limb back and forth. A segment already as long as its bone, or a bone without
 //   a length, keeps its measured offset. Roots keep their measured position; children follow
 //   their parent's repaired position. Points below `min_confidence` are left as they are, and so
 //   are their descendants' offsets.
@@ -35,7 +37,12 @@ struct DepthRepairParams {
   math::Vec3 depth_axis = math::Vec3::UnitZ();
   // Points below this confidence are not repaired and do not anchor their children. Default 0.5.
   double min_confidence = 0.5;
-  // Errors (InvalidArgument): depth_axis not unit length, min_confidence outside [0, 1].
+  // Weight of the previous frame's repaired depth offset in the sign choice; ≥ 0, default 0.25.
+  // Kept below the depth compression it has to overcome (a wrong sign is given up once the
+  // measured offset exceeds temporal_weight × the full one).
+  double temporal_weight = 0.25;
+  // Errors (InvalidArgument): depth_axis not unit length, min_confidence outside [0, 1],
+  // negative temporal_weight.
   [[nodiscard]] Status validate() const;
 };
 
@@ -51,9 +58,11 @@ struct DepthModel {
 DepthModel make_depth_model(const std::vector<int>& parents, const BoneLengths& lengths);
 
 // Auto mode on one frame: `points` and `confidence` have one entry per tree point (asserted);
-// `points` is rewritten in place. Does not allocate.
+// `points` is rewritten in place. `previous`: the previous frame's repaired points (same size),
+// or empty for the first frame. Does not allocate.
 void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params,
-                        std::span<const float> confidence, std::span<math::Vec3> points);
+                        std::span<const float> confidence, std::span<math::Vec3> points,
+                        std::span<const math::Vec3> previous = {});
 
 // Scale mode on one frame: depth relative to point `root` multiplied by `scale`. Does not allocate.
 void scale_depth_frame(int root, double scale, const math::Vec3& depth_axis, std::span<math::Vec3> points);

@@ -2,10 +2,12 @@
 //
 // A camera that is tilted (or a lifter that guesses the camera pitch wrong) makes the whole body
 // lean: the floor the feet stand on is not horizontal. estimate_ground fits a plane to the foot
-// points of the frames where a foot stands still (horizontal-ish speed below
-// `max_speed_mps`, lowest foot of the frame), rejecting points off the plane, and
-// level_ground rotates the clip about the vertical axis' complement so that the plane's normal
-// becomes +Y and moves it so the floor is at y = 0. Metres, keyrig frame (+Y up).
+// points of the frames where a foot stands still (the lowest foot point of the frame, slower than
+// `max_speed_mps`), fitted again on the points near the first plane. Each foot point has its own
+// height (ankle markers sit differently), so only their travel defines the tilt; slopes are shrunk towards
+// level (a gravity prior, `prior_m`) so that only directions the feet actually cover are tilted.
+// level_ground rotates the clip about a horizontal axis so that the plane's normal becomes +Y,
+// and moves it so that the plane is at y = 0. Metres, keyrig frame (+Y up).
 #pragma once
 
 #include <vector>
@@ -18,9 +20,12 @@ namespace keyrig::filter {
 
 struct GroundParams {
   // A foot point counts as standing when it moves slower than this (m/s, over ±2 frames).
-  double max_speed_mps = 0.4;
+  double max_speed_mps = 0.2;
   // Plane fit inliers: within this distance of the plane (metres) on the second pass.
   double inlier_m = 0.03;
+  // Ridge prior on the slopes (metres): directions the standing feet cover much less than this
+  // stay level. Default 0.03 m.
+  double prior_m = 0.03;
   // Tilts larger than this are not believed (the clip is only moved to the floor). Radians.
   double max_tilt_rad = 0.6;
   // Points below this confidence do not count.
@@ -32,7 +37,7 @@ struct Ground {
   math::Vec3 normal = math::Vec3::UnitY();  // unit, pointing up (keyrig frame)
   double height_m = 0.0;                    // plane: normal · x = height_m
   int samples = 0;                          // foot points the fit used
-  bool tilt_fitted = false;                 // false: too few or collinear samples; normal = +Y
+  bool tilt_fitted = false;                 // false: too few samples or tilt not believed; normal = +Y
 };
 
 // Fits the floor under the given foot points (indices into the clip, e.g. ankles, heels, toes).

@@ -1,0 +1,45 @@
+// End-to-end: `keyrig pose --depth auto|none|SCALE --feet lock|free --no-joint-limits`.
+#include <gtest/gtest.h>
+
+#include "support/data_dir.hpp"
+#include "support/run_cli.hpp"
+
+using namespace keyrig;
+
+TEST(CliFeetDepth, DefaultsFollowTheInputAndFlagsOverrideThem) {
+  const std::string npy = test::require_data_file("keypoints/video2bvh_cxk/3d_pose.npy");
+  const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
+  const std::string dir = test::scratch_dir("feet_depth_cli");
+  const std::vector<std::string> base = {"pose", model, npy, "--layout", "h36m17", "--units", "mm", "--up", "+z"};
+  auto with = [&](std::vector<std::string> extra, const std::string& out) {
+    std::vector<std::string> a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    a.push_back("-o");
+    a.push_back(dir + "/" + out);
+    return test::run_cli(a);
+  };
+  const test::CliResult d = with({}, "default.glb");
+  ASSERT_EQ(d.exit_code, 0) << d.output;
+  EXPECT_NE(d.output.find("depth auto; feet locked ("), std::string::npos) << d.output;
+  EXPECT_NE(d.output.find("joint limits on"), std::string::npos) << d.output;
+  const test::CliResult s = with({"--depth", "2.5", "--feet", "free", "--no-joint-limits"}, "scaled.glb");
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  EXPECT_NE(s.output.find("depth scaled; feet free; joint limits off"), std::string::npos) << s.output;
+  const test::CliResult n = with({"--depth", "none"}, "none.glb");
+  ASSERT_EQ(n.exit_code, 0) << n.output;
+  EXPECT_NE(n.output.find("depth none"), std::string::npos) << n.output;
+  for (const char* bad : {"0", "-1", "abc", "2x"}) {
+    const test::CliResult b = with({"--depth", bad}, "bad.glb");
+    EXPECT_EQ(b.exit_code, 64) << bad << ": " << b.output;
+    EXPECT_NE(b.output.find("--depth"), std::string::npos) << b.output;
+  }
+  EXPECT_EQ(with({"--feet", "skate"}, "bad.glb").exit_code, 64);
+}
+
+TEST(CliFeetDepth, MocapClipsGetNoDepthRepairByDefault) {
+  const std::string bvh = test::require_data_file("bvh/bandai_namco/dataset-1_run_normal_001.bvh");
+  const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
+  const test::CliResult r = test::run_cli({"pose", model, bvh, "-o", test::scratch_dir("feet_depth_cli") + "/run.glb"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("depth none; feet locked"), std::string::npos) << r.output;
+}
