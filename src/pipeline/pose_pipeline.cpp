@@ -81,7 +81,7 @@ Result<keypoints::KeypointClip> prepare_depth(const keypoints::KeypointClip& cli
   if (mode == DepthMode::Scale) return filter::scale_depth(clip, parents, scale);
   if (mode != DepthMode::Auto || parents.size() != static_cast<size_t>(clip.point_count())) return clip;
   auto repaired = filter::repair_depth(clip, parents, {.min_confidence = min_confidence},
-                                       {.min_confidence = min_confidence, .quantile = 0.9});
+                                       {.min_confidence = min_confidence, .quantile = 0.6});
   if (!repaired) return repaired.error();
   const filter::Ground ground =
       filter::estimate_ground(*repaired, filter::layout_foot_points(*repaired), {.min_confidence = min_confidence});

@@ -100,8 +100,8 @@ TEST(DepthRepair, ScaleModeUndoesAKnownFactorAboutTheRoot) {
 }
 
 TEST(DepthRepair, WholeClipCalibratesOnTheClipItself) {
-  // A rigid chain seen with compressed depth: the 0.9-quantile lengths come from the frames where
-  // the bones cross the camera plane, and repair brings the others back to them.
+  // A rigid chain seen with compressed depth and no noise: the 0.9-quantile lengths come from the
+  // frames where the bones cross the camera plane, and repair brings the others back to them.
   keypoints::KeypointClip c;
   c.names = {"r", "a", "b", "c"};
   const double l1 = 0.4, l2 = 0.35, l3 = 0.3;
@@ -119,7 +119,7 @@ TEST(DepthRepair, WholeClipCalibratesOnTheClipItself) {
   }
   auto squashed = scale_depth(c, kParents, 0.4);
   ASSERT_TRUE(squashed.ok());
-  auto repaired = repair_depth(*squashed, kParents);
+  auto repaired = repair_depth(*squashed, kParents, {}, {.quantile = 0.9});
   ASSERT_TRUE(repaired.ok());
   double err_raw = 0, err_fixed = 0;
   for (size_t i = 0; i < c.positions.size(); ++i) {

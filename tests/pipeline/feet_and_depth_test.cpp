@@ -122,6 +122,38 @@ TEST(FeetAndDepth, DepthRepairBeatsRawOnDepthCorruptedWalk) {
   EXPECT_LT(drift_fixed, 0.5 * drift_raw);
 }
 
+// Through the whole pipeline: the rig's joints (relative to its root joint) posed from the
+// corrupted clip, against the rig posed from the clean clip.
+TEST(FeetAndDepth, DepthAutoBringsTheRigCloserToTheCleanSolve) {
+  const KeypointClip clean = cmu_walk_h36m();
+  const KeypointClip raw = corrupt(clean, 0.4, 0.02, 0.0, 7);
+  const io::GltfModel rig = cesium();
+  const pipeline::PoseOptions base{.depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Free,
+                                   .joint_limits = false};
+  pipeline::PoseOptions autod = base;
+  autod.depth = pipeline::DepthMode::Auto;
+  auto ref = pipeline::pose_clip(rig.skeleton, clean, {}, base);
+  auto r_raw = pipeline::pose_clip(rig.skeleton, raw, {}, base);
+  auto r_auto = pipeline::pose_clip(rig.skeleton, raw, {}, autod);
+  ASSERT_TRUE(ref.ok() && r_raw.ok() && r_auto.ok());
+  EXPECT_EQ(r_auto->depth, pipeline::DepthMode::Auto);
+  const auto p_ref = rig_positions(rig.skeleton, ref->solved);
+  auto error = [&](const pipeline::PoseResult& r) {
+    const auto p = rig_positions(rig.skeleton, r.solved);
+    const size_t root = static_cast<size_t>(r.solved.root_joint);
+    double sum = 0;
+    long n = 0;
+    for (size_t f = 0; f < p.size(); ++f)
+      for (size_t j = 0; j < p[f].size(); ++j, ++n)
+        sum += ((p[f][j] - p[f][root]) - (p_ref[f][j] - p_ref[f][root])).norm();
+    return sum / static_cast<double>(n);
+  };
+  const double e_raw = error(*r_raw), e_auto = error(*r_auto);
+  std::printf("[depth] CesiumMan posed from the corrupted walk: root-relative joint error vs the clean solve: "
+              "--depth none %.1f mm, --depth auto %.1f mm\n", 1000 * e_raw, 1000 * e_auto);
+  EXPECT_LT(e_auto, 0.95 * e_raw);  // noise, not depth, dominates what is left (see docs)
+}
+
 TEST(FeetAndDepth, ManualDepthScaleUndoesAKnownFactor) {
   const KeypointClip clean = cmu_walk_h36m();
   const KeypointClip raw = corrupt(clean, 0.4, 0.0, 0.0, 7);

@@ -68,12 +68,15 @@ void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params
 void scale_depth_frame(int root, double scale, const math::Vec3& depth_axis, std::span<math::Vec3> points);
 
 // Whole-clip conveniences (copy the clip). scale_depth takes the tree's first root as the
-// reference point (point 0 when `parents` is empty). Auto mode calibrates lengths on the clip itself with
-// `length_params` (use a high quantile: compressed depth only shortens segments).
+// reference point (point 0 when `parents` is empty). repair_depth calibrates lengths on the clip
+// itself with `length_params`: a quantile a little above the median, because compressed depth
+// only shortens segments, but not much above it, because an overestimated length gives a bone
+// that lies across the camera plane a phantom depth (0.6 measured best on CMU 02_01, see
+// docs/feet-and-depth.md).
 // Errors: those of the params' validate(); InvalidArgument when the tree does not match the clip.
 Result<keypoints::KeypointClip> repair_depth(const keypoints::KeypointClip& clip, const std::vector<int>& parents,
                                              const DepthRepairParams& params = {},
-                                             const BoneLengthParams& length_params = {.quantile = 0.9});
+                                             const BoneLengthParams& length_params = {.quantile = 0.6});
 Result<keypoints::KeypointClip> scale_depth(const keypoints::KeypointClip& clip, const std::vector<int>& parents,
                                             double scale, const math::Vec3& depth_axis = math::Vec3::UnitZ());
 
