@@ -159,6 +159,8 @@ TEST(FeetAndDepth, ManualDepthScaleUndoesAKnownFactor) {
   const KeypointClip raw = corrupt(clean, 0.4, 0.0, 0.0, 7);
   auto fixed = filter::scale_depth(raw, h36m_parents(), 2.5);
   ASSERT_TRUE(fixed.ok());
+  std::printf("[depth] depth x0.4, no noise: MPJPE raw %.1f mm, --depth 2.5 %.6f mm\n",
+              1000 * eval::mpjpe(raw, clean)->value, 1000 * eval::mpjpe(*fixed, clean)->value);
   EXPECT_LT(eval::mpjpe(*fixed, clean)->value, 1e-9);
   EXPECT_GT(eval::mpjpe(raw, clean)->value, 0.02);
 }
