@@ -40,6 +40,17 @@ constexpr Edge kCocoEdges[] = {
     {"left_eye", "nose"},              {"right_eye", "nose"},              {"left_ear", "left_eye"},
     {"right_ear", "right_eye"}};
 
+// OpenPose BODY_25: rooted at mid_hip; the neck off the mid hip, the face off the nose.
+constexpr Edge kBody25Edges[] = {
+    {"right_hip", "mid_hip"},          {"left_hip", "mid_hip"},            {"neck", "mid_hip"},
+    {"right_knee", "right_hip"},       {"left_knee", "left_hip"},          {"right_ankle", "right_knee"},
+    {"left_ankle", "left_knee"},       {"left_big_toe", "left_ankle"},     {"left_small_toe", "left_ankle"},
+    {"left_heel", "left_ankle"},       {"right_big_toe", "right_ankle"},   {"right_small_toe", "right_ankle"},
+    {"right_heel", "right_ankle"},     {"right_shoulder", "neck"},         {"left_shoulder", "neck"},
+    {"right_elbow", "right_shoulder"}, {"left_elbow", "left_shoulder"},    {"right_wrist", "right_elbow"},
+    {"left_wrist", "left_elbow"},      {"nose", "neck"},                   {"right_eye", "nose"},
+    {"left_eye", "nose"},              {"right_ear", "right_eye"},         {"left_ear", "left_eye"}};
+
 template <size_t N>
 std::vector<int> parents_from(Layout layout, const Edge (&edges)[N]) {
   const auto names = layout_names(layout);
@@ -60,6 +71,7 @@ std::vector<int> layout_point_parents(Layout layout) {
     case Layout::MediaPipe33: return parents_from(layout, kMediaPipeEdges);
     case Layout::H36M17: return parents_from(layout, kH36MEdges);
     case Layout::Coco17: return parents_from(layout, kCocoEdges);
+    case Layout::Body25: return parents_from(layout, kBody25Edges);
     case Layout::Custom: return {};
   }
   return {};

@@ -8,6 +8,7 @@
 #include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/joint_limits.hpp"
 #include "keyrig/io/joint_map_io.hpp"
+#include "keyrig/keypoints/marker_cluster.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
 
 namespace keyrig::pipeline {
@@ -58,6 +59,13 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
                     std::to_string(keypoints::kHumanBoneCount) + " humanoid bones found)";
     return c;
   }
+  const std::string ext = clip.source.size() >= 4 ? clip.source.substr(clip.source.size() - 4) : "";
+  if (ext == ".c3d" || ext == ".C3D" || ext == ".trc" || ext == ".TRC")
+    return make_error(ErrorCode::NotFound,
+                      "mocap markers have no built-in humanoid map (marker sets vary from lab to lab): write a "
+                      "map that names your markers (points, clusters; see docs/formats.md, \"Marker maps\") and "
+                      "pass --map MAP.json",
+                      clip.source);
   return make_error(ErrorCode::NotFound,
                     "no map applies: keypoint layout '" + clip.layout +
                         "' has no built-in map and no keypoint is named like a joint; pass --map MAP.json",
@@ -129,7 +137,7 @@ Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, boo
 }
 
 bool monocular_layout(const std::string& layout) {
-  return layout == "mediapipe33" || layout == "h36m17" || layout == "coco17";
+  return layout == "mediapipe33" || layout == "h36m17" || layout == "coco17" || layout == "body25";
 }
 
 }  // namespace
@@ -152,6 +160,11 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   const keypoints::KeypointClip& clip = *prepared;
   auto choice = choose_map(skel, clip, map_path);
   if (!choice) return choice.error();
+  if (keypoints::has_marker_clusters(choice->map)) {
+    auto expanded = keypoints::expand_marker_clusters(choice->map, clip, params.min_confidence);
+    if (!expanded) return expanded.error();
+    choice->map = std::move(*expanded);
+  }
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
   auto plan = solve::compile_plan(skel, choice->map, clip.names, axes);
   if (!plan) return plan.error();

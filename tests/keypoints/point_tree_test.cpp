@@ -6,7 +6,7 @@ namespace keyrig::keypoints {
 namespace {
 
 TEST(PointTree, EveryLayoutPointIsInOneTreeWithOneRoot) {
-  for (Layout layout : {Layout::MediaPipe33, Layout::H36M17, Layout::Coco17}) {
+  for (Layout layout : {Layout::MediaPipe33, Layout::H36M17, Layout::Coco17, Layout::Body25}) {
     const std::vector<int> parents = layout_point_parents(layout);
     ASSERT_EQ(parents.size(), layout_names(layout).size());
     int roots = 0;

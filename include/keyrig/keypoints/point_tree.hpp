@@ -12,7 +12,7 @@
 namespace keyrig::keypoints {
 
 // Parent point index per point of `layout` (layout_names order); -1 for the root (H36M: pelvis;
-// MediaPipe and COCO, which have no pelvis point: left_hip). Every point of the three built-in
+// BODY_25: mid_hip; MediaPipe and COCO, which have no pelvis point: left_hip). Every point of the built-in
 // layouts is in the tree. Custom: empty.
 std::vector<int> layout_point_parents(Layout layout);
 

@@ -38,7 +38,7 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
 
 // How pose_clip treats monocular depth, feet and joint limits (docs/feet-and-depth.md).
 enum class DepthMode {
-  Default,  // Auto for the monocular layouts (mediapipe33, h36m17, coco17), None otherwise
+  Default,  // Auto for the monocular layouts (mediapipe33, h36m17, coco17, body25), None otherwise
   None,     // keypoints used as read
   Scale,    // camera depth (keyrig Z, filter/depth_repair.hpp) multiplied by depth_scale
   Auto,     // calibrated bone lengths restored per frame, then the floor levelled (gravity prior)
@@ -73,7 +73,8 @@ struct PoseResult {
   std::vector<std::vector<bool>> contact;   // Lock: per leg (left, right), per frame
 };
 
-// Chooses the map, compiles it, and solves the clip. `progress(done, total)` as solve_clip.
+// Chooses the map, compiles its marker clusters against the clip (keypoints/marker_cluster.hpp)
+// and the map against the rig, and solves the clip. `progress(done, total)` as solve_clip.
 // In order: depth (options.depth) → solve → foot lock (options.feet) → joint limits. The solver's
 // root scale comes from the prepared clip's bone lengths, which depth repair calibrates.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
