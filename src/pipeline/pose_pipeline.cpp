@@ -142,15 +142,9 @@ bool monocular_layout(const std::string& layout) {
 
 }  // namespace
 
-Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
-                             const solve::SolveParams& params, const std::string& map_path,
-                             const std::function<void(int, int)>& progress) {
-  return pose_clip(skel, clip, params, PoseOptions{}, map_path, progress);
-}
-
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& input_clip,
-                             const solve::SolveParams& params, const PoseOptions& options,
-                             const std::string& map_path, const std::function<void(int, int)>& progress) {
+                             const solve::SolveParams& params, const std::string& map_path,
+                             const std::function<void(int, int)>& progress, const PoseOptions& options) {
   KEYRIG_TRY_STATUS(params.validate());
   KEYRIG_TRY_STATUS(options.validate());
   DepthMode depth = options.depth;

@@ -132,9 +132,9 @@ TEST(FeetAndDepth, DepthAutoBringsTheRigCloserToTheCleanSolve) {
                                    .joint_limits = false};
   pipeline::PoseOptions autod = base;
   autod.depth = pipeline::DepthMode::Auto;
-  auto ref = pipeline::pose_clip(rig.skeleton, clean, {}, base);
-  auto r_raw = pipeline::pose_clip(rig.skeleton, raw, {}, base);
-  auto r_auto = pipeline::pose_clip(rig.skeleton, raw, {}, autod);
+  auto ref = pipeline::pose_clip(rig.skeleton, clean, {}, {}, {}, base);
+  auto r_raw = pipeline::pose_clip(rig.skeleton, raw, {}, {}, {}, base);
+  auto r_auto = pipeline::pose_clip(rig.skeleton, raw, {}, {}, {}, autod);
   ASSERT_TRUE(ref.ok() && r_raw.ok() && r_auto.ok());
   EXPECT_EQ(r_auto->depth, pipeline::DepthMode::Auto);
   const auto p_ref = rig_positions(rig.skeleton, ref->solved);
@@ -212,15 +212,15 @@ TEST(FeetAndDepth, FootLockKeepsPlantedFeetWithinOneCentimetre) {
   const io::GltfModel rig = cesium();
   pipeline::PoseOptions free_opts{.depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Free};
   pipeline::PoseOptions lock_opts{.depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Lock};
-  auto free_r = pipeline::pose_clip(rig.skeleton, noisy, {}, free_opts);
-  auto lock_r = pipeline::pose_clip(rig.skeleton, noisy, {}, lock_opts);
+  auto free_r = pipeline::pose_clip(rig.skeleton, noisy, {}, {}, {}, free_opts);
+  auto lock_r = pipeline::pose_clip(rig.skeleton, noisy, {}, {}, {}, lock_opts);
   ASSERT_TRUE(free_r.ok() && lock_r.ok());
   ASSERT_EQ(lock_r->feet, pipeline::FeetMode::Lock);
   const SkatingResult s_free = skating(rig_feet(rig.skeleton, *free_r), clean);
   const SkatingResult s_lock = skating(rig_feet(rig.skeleton, *lock_r), clean);
   // Clean input too: skating that retargeting alone causes.
-  auto clean_free = pipeline::pose_clip(rig.skeleton, clean, {}, free_opts);
-  auto clean_lock = pipeline::pose_clip(rig.skeleton, clean, {}, lock_opts);
+  auto clean_free = pipeline::pose_clip(rig.skeleton, clean, {}, {}, {}, free_opts);
+  auto clean_lock = pipeline::pose_clip(rig.skeleton, clean, {}, {}, {}, lock_opts);
   ASSERT_TRUE(clean_free.ok() && clean_lock.ok());
   const SkatingResult c_free = skating(rig_feet(rig.skeleton, *clean_free), clean);
   const SkatingResult c_lock = skating(rig_feet(rig.skeleton, *clean_lock), clean);
@@ -243,9 +243,9 @@ TEST(FeetAndDepth, JumpsStillLeaveTheGround) {
       clip.positions[static_cast<size_t>(f * clip.point_count() + p)].y() += lift;
   }
   const io::GltfModel rig = cesium();
-  auto locked = pipeline::pose_clip(rig.skeleton, clip, {}, {.depth = pipeline::DepthMode::None,
+  auto locked = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, {.depth = pipeline::DepthMode::None,
                                                               .feet = pipeline::FeetMode::Lock});
-  auto free_r = pipeline::pose_clip(rig.skeleton, clip, {}, {.depth = pipeline::DepthMode::None,
+  auto free_r = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, {.depth = pipeline::DepthMode::None,
                                                               .feet = pipeline::FeetMode::Free});
   ASSERT_TRUE(locked.ok() && free_r.ok());
   const KeypointClip fl = rig_feet(rig.skeleton, *locked), ff = rig_feet(rig.skeleton, *free_r);
@@ -276,8 +276,8 @@ TEST(FeetAndDepth, JointLimitsStopABackwardKnee) {
   pipeline::PoseOptions on = base, off = base;
   on.joint_limits = true;
   off.joint_limits = false;
-  auto r_on = pipeline::pose_clip(rig.skeleton, clip, {}, on);
-  auto r_off = pipeline::pose_clip(rig.skeleton, clip, {}, off);
+  auto r_on = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, on);
+  auto r_off = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, off);
   ASSERT_TRUE(r_on.ok() && r_off.ok());
   // Knee flexion on the rig, signed: + when the shin swings behind the thigh line.
   auto worst_flexion = [&](const pipeline::PoseResult& r) {

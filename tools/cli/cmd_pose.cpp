@@ -117,7 +117,8 @@ int run_pose(const PoseArgs& a) {
   if (!clip) return report(clip.error());
 
   Progress progress("solving");
-  auto result = pipeline::pose_clip(rig, *clip, params, *options, a.map, [&](int done, int total) { progress(done, total); });
+  auto result = pipeline::pose_clip(rig, *clip, params, a.map, [&](int done, int total) { progress(done, total); },
+                                    *options);
   if (!result) return report(result.error());
   const auto& s = result->solved;
   const std::string name = io::file_stem(a.keypoints);

@@ -77,13 +77,10 @@ struct PoseResult {
 // and the map against the rig, and solves the clip. `progress(done, total)` as solve_clip.
 // In order: depth (options.depth) → solve → foot lock (options.feet) → joint limits. The solver's
 // root scale comes from the prepared clip's bone lengths, which depth repair calibrates.
-Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
-                             const solve::SolveParams& params, const PoseOptions& options,
-                             const std::string& map_path = {}, const std::function<void(int, int)>& progress = {});
-// The same with default PoseOptions.
+// Errors: those of params.validate() and options.validate(), of the map and of the solve.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const solve::SolveParams& params, const std::string& map_path = {},
-                             const std::function<void(int, int)>& progress = {});
+                             const std::function<void(int, int)>& progress = {}, const PoseOptions& options = {});
 
 // The solved clip as an animation to append: rotation channels for every driven joint and a
 // translation channel for the root. Times are shifted to start at 0.
