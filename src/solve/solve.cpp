@@ -374,6 +374,16 @@ PointEval eval(const SolvePlan& plan, SolvePlan::PointSlot s, std::span<const Ve
 
 }  // namespace
 
+void attach_joint_limits(SolvePlan& plan, const filter::JointLimits& limits) {
+  plan.limits = limits.limits;
+  plan.limit_softness_rad = limits.softness_rad;
+  plan.limit_of_joint.assign(plan.joints.size(), -1);
+  for (size_t k = 0; k < plan.limits.size(); ++k) {
+    const int j = plan.limits[k].joint;
+    if (j >= 0 && static_cast<size_t>(j) < plan.joints.size()) plan.limit_of_joint[static_cast<size_t>(j)] = static_cast<int>(k);
+  }
+}
+
 FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, const SolveParams& params,
                         double root_scale, std::span<const Vec3> points, std::span<const float> confidence,
                         SolveWorkspace& ws, skeleton::Pose& out_pose) {
@@ -451,6 +461,9 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
           }
         }
       }
+      if (!plan.limit_of_joint.empty() && plan.limit_of_joint[uj] >= 0)
+        filter::apply_joint_limit(plan.limits[static_cast<size_t>(plan.limit_of_joint[uj])], plan.limit_softness_rad,
+                                  local.rotation);
       ws.previous_local[uj] = local.rotation;
     }
 

@@ -58,6 +58,10 @@ struct PoseArgs {
   std::string units;
   std::string up;
   std::string model_up = "+y";  // up axis of a .bvh MODEL
+  // Empty: the default for the input (docs/feet-and-depth.md).
+  std::string depth;  // auto | none | SCALE
+  std::string feet;   // lock | free
+  bool joint_limits = false;
 };
 int run_pose(const PoseArgs& a);
 

@@ -28,6 +28,13 @@ int main(int argc, char** argv) {
   p->add_option("--up", pose.up, "Up axis of a .npy, .csv or .trc file (default +y) or a .c3d lab (default +z)")
       ->check(CLI::IsMember({"+y", "+z"}));
   p->add_option("--model-up", pose.model_up, "Up axis of a .bvh MODEL")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  p->add_option("--depth", pose.depth,
+                "Monocular depth: auto (restore bone lengths, level the floor), none, or a factor for camera depth "
+                "(default: auto for MediaPipe/H36M/COCO keypoints, none for BVH and other clips)");
+  p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock on humanoids)")
+      ->check(CLI::IsMember({"lock", "free"}));
+  p->add_flag("--joint-limits,!--no-joint-limits", pose.joint_limits,
+              "Apply the humanoid joint limits while solving (off by default; docs/feet-and-depth.md)");
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/filter/joint_limits.hpp"
 #include "keyrig/keypoints/joint_map.hpp"
 #include "keyrig/keypoints/keypoint_clip.hpp"
 #include "keyrig/math/types.hpp"
@@ -76,7 +77,15 @@ struct SolvePlan {
   std::vector<LengthPair> length_pairs;
   std::vector<int> driven_joints;  // in skeleton order
   std::vector<math::Quat> root_parent_rotation;  // rotation_of(world_from_root_parent), per joint
+  // Joint limits applied to each driven joint as soon as it is solved, before its children, so
+  // that the children are solved against the limited parent (attach_joint_limits). Empty: none.
+  std::vector<filter::JointLimit> limits;
+  std::vector<int> limit_of_joint;  // per joint: index into `limits` or −1
+  double limit_softness_rad = 0.0;
 };
+
+// Makes solve_frame apply `limits` (filter/joint_limits.hpp) joint by joint while solving.
+void attach_joint_limits(SolvePlan& plan, const filter::JointLimits& limits);
 
 // Compiles `map`. `body_axes` is the rig's rest body frame (columns: left, up, forward; world
 // frame, orthonormal; see keypoints::humanoid_body_axes), needed only by maps with BodyAxis or
