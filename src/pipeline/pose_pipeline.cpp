@@ -57,10 +57,23 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
                     clip.source);
 }
 
-Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
+Status PoseOptions::validate() const {
+  KEYRIG_TRY_STATUS(cleanup.validate());
+  return rotation.validate();
+}
+
+Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& raw_clip,
                              const solve::SolveParams& params, const std::string& map_path,
-                             const std::function<void(int, int)>& progress) {
+                             const std::function<void(int, int)>& progress, const PoseOptions& options) {
   KEYRIG_TRY_STATUS(params.validate());
+  KEYRIG_TRY_STATUS(options.validate());
+  keypoints::KeypointClip clip = raw_clip;
+  filter::CleanupParams cleanup = options.cleanup;
+  // Points the solver ignores are missing to the cleaning stages too.
+  cleanup.outliers.min_confidence = params.min_confidence;
+  cleanup.zero_phase.min_confidence = params.min_confidence;
+  auto cleaned = filter::cleanup_clip(clip, options.filter, cleanup);
+  if (!cleaned) return cleaned.error();
   auto choice = choose_map(skel, clip, map_path);
   if (!choice) return choice.error();
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
@@ -85,7 +98,16 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
                         "frame " + std::to_string(f) +
                             ": the root would move beyond 32-bit float range (are the keypoint units right?)",
                         clip.source);
-  return PoseResult{std::move(*choice), std::move(*plan), std::move(*solved)};
+  if (options.filter_rotations && options.filter == filter::FilterMode::Offline) {
+    KEYRIG_TRY_STATUS(filter::smooth_rotations_zero_phase(skel, solved->rotation_joints, solved->times_s,
+                                                          solved->rotations, options.rotation));
+  } else if (options.filter_rotations && options.filter == filter::FilterMode::Stream) {
+    filter::RotationFilter rf(skel, solved->rotation_joints, options.rotation);
+    const size_t k = solved->rotation_joints.size();
+    for (size_t f = 0; f < solved->times_s.size(); ++f)
+      rf.filter(solved->times_s[f], std::span(solved->rotations).subspan(f * k, k));
+  }
+  return PoseResult{std::move(*choice), std::move(*plan), std::move(*solved), std::move(*cleaned)};
 }
 
 io::NewAnimation to_new_animation(const solve::SolvedClip& solved, const std::string& name) {

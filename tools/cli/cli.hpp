@@ -47,6 +47,7 @@ struct PoseArgs {
   std::string layout = "h36m17";
   std::string units;
   std::string up = "+y";
+  std::string filter = "offline";  // none | stream | offline (filter/cleanup.hpp)
 };
 int run_pose(const PoseArgs& a);
 

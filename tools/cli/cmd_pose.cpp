@@ -102,8 +102,15 @@ int run_pose(const PoseArgs& a) {
   auto clip = read_clip(a, rig);
   if (!clip) return report(clip.error());
 
+  pipeline::PoseOptions options;
+  const auto mode = filter::filter_mode_from_id(a.filter);
+  if (!mode)
+    return report(make_error(ErrorCode::InvalidArgument, "expected none, stream or offline, got '" + a.filter + "'",
+                             "--filter"));
+  options.filter = *mode;
   Progress progress("solving");
-  auto result = pipeline::pose_clip(rig, *clip, params, a.map, [&](int done, int total) { progress(done, total); });
+  auto result = pipeline::pose_clip(rig, *clip, params, a.map, [&](int done, int total) { progress(done, total); },
+                                    options);
   if (!result) return report(result.error());
   const auto& s = result->solved;
   const std::string name = io::file_stem(a.keypoints);
@@ -123,6 +130,7 @@ int run_pose(const PoseArgs& a) {
               "%.1f held for low confidence); root '%s', scale %.4f\n",
               s.rotation_joints.size(), s.totals.wahba / frames, s.totals.swing / frames, s.totals.fallback / frames,
               s.totals.held / frames, s.root_joint >= 0 ? rig.name(s.root_joint).c_str() : "-", s.root_scale);
+  std::printf("keyrig: %s\n", result->cleanup.summary().c_str());
   if (out_ext == ".bvh")
     std::printf("keyrig: wrote %s\n", a.output.c_str());
   else

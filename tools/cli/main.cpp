@@ -24,6 +24,10 @@ int main(int argc, char** argv) {
   p->add_option("--units", pose.units,
                 "Units of a .npy/.csv (default m) or .bvh (default cm) file: m, cm, mm or metres per unit");
   p->add_option("--up", pose.up, "Up axis of a .npy or .csv file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  p->add_option("--filter", pose.filter,
+                "Motion cleaning: none, stream (causal, frame by frame, as live use) or offline (looks ahead; "
+                "zero-phase); both repair left/right swaps, gate teleports and fill gaps (docs/filtering.md)")
+      ->check(CLI::IsMember({"none", "stream", "offline"}))->capture_default_str();
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");

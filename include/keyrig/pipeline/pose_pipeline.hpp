@@ -8,6 +8,8 @@
 #include <string>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/filter/cleanup.hpp"
+#include "keyrig/filter/rotation_filter.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
 #include "keyrig/keypoints/joint_map.hpp"
@@ -35,16 +37,33 @@ bool names_match(const skeleton::Skeleton& skel, const std::vector<std::string>&
 Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const std::string& map_path = {});
 
+// How pose_clip cleans the motion (docs/filtering.md).
+struct PoseOptions {
+  // None: keypoints solved as read. Stream: causal, frame by frame (what live use gets): outliers
+  // and gaps held, One Euro on keypoints, One Euro on swing/twist after the solve. Offline
+  // (default, for files): may look ahead: gaps interpolated, zero-phase low-pass on keypoints and
+  // on swing/twist. Both repair left/right swaps and gate teleporting points first.
+  filter::FilterMode filter = filter::FilterMode::Offline;
+  filter::CleanupParams cleanup;          // keypoint stages (outliers, One Euro, zero-phase)
+  bool filter_rotations = true;           // the rotation stage after the solve (not in None)
+  filter::RotationFilterParams rotation;  // its parameters
+  [[nodiscard]] Status validate() const;  // InvalidArgument from the nested validate()s
+};
+
 struct PoseResult {
   MapChoice map;
   solve::SolvePlan plan;
   solve::SolvedClip solved;
+  filter::CleanupReport cleanup;  // what the keypoint cleaning did
 };
 
-// Chooses the map, compiles it, and solves the clip. `progress(done, total)` as solve_clip.
+// Chooses the map, compiles it, cleans the keypoints, solves the clip and filters the solved
+// rotations. Order: swaps → velocity gate → gaps → keypoint smoothing (per options.filter) →
+// solve → rotation filtering. `progress(done, total)` as solve_clip.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const solve::SolveParams& params, const std::string& map_path = {},
-                             const std::function<void(int, int)>& progress = {});
+                             const std::function<void(int, int)>& progress = {},
+                             const PoseOptions& options = {});
 
 // The solved clip as an animation to append: rotation channels for every driven joint and a
 // translation channel for the root. Times are shifted to start at 0.

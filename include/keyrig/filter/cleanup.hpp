@@ -1,0 +1,63 @@
+// keyrig/filter/cleanup.hpp — the keypoint cleaning stages of `keyrig pose`, in order, for a
+// whole clip (cleanup_clip) or frame by frame (StreamCleanup, causal, for live use).
+//
+// Frames and units: keypoints in keyrig's internal frame (metres, +Y up), times in seconds.
+// Order: swaps repaired → teleports gated → gaps filled (filter/outliers.hpp) → smoothing
+// (Stream: One Euro, filter/one_euro.hpp; Offline: zero-phase Butterworth,
+// filter/zero_phase.hpp). Stream mode never looks ahead: frame f of its output depends only on
+// frames 0 … f, so cleanup_clip(Stream) equals feeding StreamCleanup frame by frame.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/filter/one_euro.hpp"
+#include "keyrig/filter/outliers.hpp"
+#include "keyrig/filter/zero_phase.hpp"
+#include "keyrig/keypoints/keypoint_clip.hpp"
+
+namespace keyrig::filter {
+
+enum class FilterMode { None, Stream, Offline };
+
+std::string_view filter_mode_id(FilterMode mode);                   // "none", "stream", "offline"
+std::optional<FilterMode> filter_mode_from_id(std::string_view id);
+
+struct CleanupParams {
+  OutlierParams outliers;
+  OneEuroPartParams one_euro;   // Stream
+  ZeroPhaseParams zero_phase;   // Offline
+  [[nodiscard]] Status validate() const;
+};
+
+struct CleanupReport {
+  FilterMode mode = FilterMode::None;
+  OutlierReport outliers;
+  // One line for users, e.g. "offline cleaning: 3 swaps repaired, 12 points gated, 40 filled,
+  // 0 held; zero-phase smoothing at 120 fps".
+  std::string summary() const;
+  double fps = 0.0;  // the rate the smoothing used (clip_fps)
+};
+
+// Cleans `clip` in place. None: no change. Errors: params.validate().
+Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mode, const CleanupParams& params = {});
+
+// Stream mode frame by frame: OutlierFilter (holding gaps) then OneEuroFilter.
+class StreamCleanup {
+ public:
+  StreamCleanup(const std::vector<std::string>& point_names, const CleanupParams& params = {});
+  // One frame in place; spans of one entry per point (asserted); `t_s` increasing. No allocation.
+  void process(double t_s, std::span<math::Vec3> points, std::span<float> confidence);
+  const OutlierReport& report() const { return outliers_.report(); }
+  void reset();
+
+ private:
+  OutlierFilter outliers_;
+  OneEuroFilter one_euro_;
+};
+
+}  // namespace keyrig::filter

@@ -1,0 +1,85 @@
+// keyrig/filter/one_euro.hpp — the One Euro filter (Casiez, Roussel, Vogel, CHI 2012) on 3D
+// keypoints, streaming: one call per frame, causal, no look-ahead, no allocation per frame.
+//
+// Frames and units: points in keyrig's internal frame (metres, +Y up); times in seconds; cut-offs
+// in Hz; beta in Hz per (m/s). Works in any frame as long as it does not change between calls.
+//
+// Per point and frame (Te = t − t_prev, α(fc) = 1 / (1 + 1/(2π·fc·Te))):
+//   dx     = (x − x̂_prev) / Te,   dx̂ = dx̂_prev + α(derivative_cutoff_hz)·(dx − dx̂_prev)
+//   fc     = min_cutoff_hz + beta·|dx̂|                       (faster motion → less smoothing)
+//   x̂      = x̂_prev + w·α(fc)·(x − x̂_prev),  w = clamp(confidence, 0, 1)
+// so a point's confidence lowers its influence: w = 1 is the plain One Euro filter, w = 0.5 moves
+// half as far towards the new sample, and w = 0 (a missing point) holds the state (the derivative
+// is not updated either). The first confident sample (w > 0) of a point initialises it.
+// Parameters are chosen per body part (keypoints/body_parts.hpp) from the point's name.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/keypoints/body_parts.hpp"
+#include "keyrig/math/types.hpp"
+
+namespace keyrig::filter {
+
+struct OneEuroParams {
+  double min_cutoff_hz = 1.0;         // cut-off at rest (Hz), > 0
+  double beta = 2.0;                  // cut-off increase per m/s of speed (Hz·s/m), ≥ 0
+  double derivative_cutoff_hz = 1.0;  // cut-off of the speed estimate (Hz), > 0
+
+  // InvalidArgument naming the field when a value is out of range or not finite.
+  [[nodiscard]] Status validate() const;
+};
+
+// One parameter set per body part. Defaults (docs/filtering.md explains them): the torso and head
+// move slowly and carry the whole pose, so they get the most smoothing; hands and feet move fast
+// and need the least lag, so they get higher betas.
+struct OneEuroPartParams {
+  OneEuroParams torso{1.0, 1.5, 1.0};
+  OneEuroParams head{1.0, 2.0, 1.0};
+  OneEuroParams arm{1.0, 2.5, 1.0};
+  OneEuroParams hand{1.2, 3.0, 1.0};
+  OneEuroParams leg{1.0, 2.5, 1.0};
+  OneEuroParams foot{1.2, 3.0, 1.0};
+
+  const OneEuroParams& of(keypoints::BodyPart part) const;
+  OneEuroParams& of(keypoints::BodyPart part);
+  // Every set scaled: cut-offs × cutoff_scale, betas × beta_scale (a single "strength" knob).
+  [[nodiscard]] OneEuroPartParams scaled(double cutoff_scale, double beta_scale) const;
+  [[nodiscard]] Status validate() const;  // each part's validate(), the message names the part
+};
+
+class OneEuroFilter {
+ public:
+  // One filter per point; parameters chosen by body_part_of(name).
+  OneEuroFilter(const std::vector<std::string>& point_names, const OneEuroPartParams& params = {});
+  // Explicit parameters, one per point.
+  explicit OneEuroFilter(std::vector<OneEuroParams> per_point);
+
+  int point_count() const { return static_cast<int>(params_.size()); }
+  const OneEuroParams& params(int point) const { return params_[static_cast<size_t>(point)]; }
+
+  // Filters one frame in place. `points` and `confidence` have point_count() entries (asserted);
+  // `t_s` must increase from call to call (a repeated or earlier time leaves the state and
+  // returns the held values). Does not allocate.
+  void filter(double t_s, std::span<math::Vec3> points, std::span<const float> confidence);
+
+  void reset();  // forget all state: the next frame initialises every point again
+
+ private:
+  struct State {
+    math::Vec3 x = math::Vec3::Zero();
+    math::Vec3 dx = math::Vec3::Zero();
+    double t_s = 0.0;
+    bool ready = false;
+  };
+  std::vector<OneEuroParams> params_;
+  std::vector<State> state_;
+};
+
+// α of a first-order low-pass with cut-off `cutoff_hz` over a step of `dt_s` seconds.
+double smoothing_alpha(double cutoff_hz, double dt_s);
+
+}  // namespace keyrig::filter

@@ -1,0 +1,77 @@
+#include "keyrig/filter/cleanup.hpp"
+
+#include <cmath>
+
+namespace keyrig::filter {
+
+std::string_view filter_mode_id(FilterMode mode) {
+  switch (mode) {
+    case FilterMode::None: return "none";
+    case FilterMode::Stream: return "stream";
+    case FilterMode::Offline: return "offline";
+  }
+  return "none";
+}
+
+std::optional<FilterMode> filter_mode_from_id(std::string_view id) {
+  if (id == "none") return FilterMode::None;
+  if (id == "stream") return FilterMode::Stream;
+  if (id == "offline") return FilterMode::Offline;
+  return std::nullopt;
+}
+
+Status CleanupParams::validate() const {
+  KEYRIG_TRY_STATUS(outliers.validate());
+  KEYRIG_TRY_STATUS(one_euro.validate());
+  return zero_phase.validate();
+}
+
+std::string CleanupReport::summary() const {
+  if (mode == FilterMode::None) return "no cleaning (--filter none)";
+  const OutlierReport& o = outliers;
+  std::string s = std::string(filter_mode_id(mode)) + " cleaning: " + std::to_string(o.swaps_repaired) +
+                  " left/right swaps repaired, " + std::to_string(o.gated) + " teleporting points gated, " +
+                  std::to_string(o.filled) + " missing points interpolated, " + std::to_string(o.held) + " held; ";
+  s += mode == FilterMode::Stream ? "One Euro smoothing" : "zero-phase smoothing";
+  s += " at " + std::to_string(static_cast<long>(std::lround(fps))) + " fps";
+  return s;
+}
+
+StreamCleanup::StreamCleanup(const std::vector<std::string>& point_names, const CleanupParams& params)
+    : outliers_(point_names, params.outliers, /*hold_gaps=*/true), one_euro_(point_names, params.one_euro) {}
+
+void StreamCleanup::process(double t_s, std::span<math::Vec3> points, std::span<float> confidence) {
+  outliers_.process(t_s, points, confidence);
+  one_euro_.filter(t_s, points, confidence);
+}
+
+void StreamCleanup::reset() {
+  outliers_.reset();
+  one_euro_.reset();
+}
+
+Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mode, const CleanupParams& params) {
+  KEYRIG_TRY_STATUS(params.validate());
+  CleanupReport report;
+  report.mode = mode;
+  report.fps = clip_fps(clip.times_s, clip.fps);
+  if (mode == FilterMode::None) return report;
+  if (mode == FilterMode::Offline) {
+    auto o = clean_outliers(clip, params.outliers);
+    if (!o) return o.error();
+    report.outliers = *o;
+    KEYRIG_TRY_STATUS(smooth_clip_zero_phase(clip, params.zero_phase));
+    return report;
+  }
+  StreamCleanup stream(clip.names, params);
+  const size_t n = static_cast<size_t>(clip.point_count());
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    const size_t base = static_cast<size_t>(f) * n;
+    stream.process(clip.times_s[static_cast<size_t>(f)], std::span(clip.positions).subspan(base, n),
+                   std::span(clip.confidence).subspan(base, n));
+  }
+  report.outliers = stream.report();
+  return report;
+}
+
+}  // namespace keyrig::filter

@@ -1,0 +1,100 @@
+#include "keyrig/filter/one_euro.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+
+namespace keyrig::filter {
+
+double smoothing_alpha(double cutoff_hz, double dt_s) {
+  const double tau = 1.0 / (2.0 * std::numbers::pi * cutoff_hz);
+  return 1.0 / (1.0 + tau / dt_s);
+}
+
+Status OneEuroParams::validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(min_cutoff_hz))
+    return make_error(ErrorCode::InvalidArgument, "OneEuroParams::min_cutoff_hz: expected a finite value > 0");
+  if (!std::isfinite(beta) || beta < 0.0)
+    return make_error(ErrorCode::InvalidArgument, "OneEuroParams::beta: expected a finite value ≥ 0");
+  if (!positive(derivative_cutoff_hz))
+    return make_error(ErrorCode::InvalidArgument,
+                      "OneEuroParams::derivative_cutoff_hz: expected a finite value > 0");
+  return Ok{};
+}
+
+const OneEuroParams& OneEuroPartParams::of(keypoints::BodyPart part) const {
+  switch (part) {
+    case keypoints::BodyPart::Torso: return torso;
+    case keypoints::BodyPart::Head: return head;
+    case keypoints::BodyPart::Arm: return arm;
+    case keypoints::BodyPart::Hand: return hand;
+    case keypoints::BodyPart::Leg: return leg;
+    case keypoints::BodyPart::Foot: return foot;
+  }
+  return torso;
+}
+
+OneEuroParams& OneEuroPartParams::of(keypoints::BodyPart part) {
+  return const_cast<OneEuroParams&>(static_cast<const OneEuroPartParams&>(*this).of(part));
+}
+
+OneEuroPartParams OneEuroPartParams::scaled(double cutoff_scale, double beta_scale) const {
+  OneEuroPartParams out = *this;
+  for (OneEuroParams* p : {&out.torso, &out.head, &out.arm, &out.hand, &out.leg, &out.foot}) {
+    p->min_cutoff_hz *= cutoff_scale;
+    p->beta *= beta_scale;
+  }
+  return out;
+}
+
+Status OneEuroPartParams::validate() const {
+  using keypoints::BodyPart;
+  for (BodyPart part : {BodyPart::Torso, BodyPart::Head, BodyPart::Arm, BodyPart::Hand, BodyPart::Leg, BodyPart::Foot}) {
+    Status s = of(part).validate();
+    if (!s) {
+      Error e = s.error();
+      e.message = "one-euro " + std::string(keypoints::body_part_id(part)) + ": " + e.message;
+      return e;
+    }
+  }
+  return Ok{};
+}
+
+OneEuroFilter::OneEuroFilter(const std::vector<std::string>& point_names, const OneEuroPartParams& params) {
+  params_.reserve(point_names.size());
+  for (const std::string& n : point_names) params_.push_back(params.of(keypoints::body_part_of(n)));
+  state_.resize(params_.size());
+}
+
+OneEuroFilter::OneEuroFilter(std::vector<OneEuroParams> per_point)
+    : params_(std::move(per_point)), state_(params_.size()) {}
+
+void OneEuroFilter::reset() { std::fill(state_.begin(), state_.end(), State{}); }
+
+void OneEuroFilter::filter(double t_s, std::span<math::Vec3> points, std::span<const float> confidence) {
+  assert(points.size() == params_.size() && confidence.size() == params_.size());
+  for (size_t i = 0; i < params_.size(); ++i) {
+    State& s = state_[i];
+    const double w = std::clamp(static_cast<double>(confidence[i]), 0.0, 1.0);
+    if (!s.ready) {
+      if (w > 0.0) s = State{points[i], math::Vec3::Zero(), t_s, true};
+      continue;  // unconfident before the first sample: left as given
+    }
+    const double dt = t_s - s.t_s;
+    if (!(dt > 0.0) || w == 0.0) {
+      points[i] = s.x;
+      continue;
+    }
+    const OneEuroParams& p = params_[i];
+    const math::Vec3 dx = (points[i] - s.x) / dt;
+    s.dx += w * smoothing_alpha(p.derivative_cutoff_hz, dt) * (dx - s.dx);
+    const double fc = p.min_cutoff_hz + p.beta * s.dx.norm();
+    s.x += w * smoothing_alpha(fc, dt) * (points[i] - s.x);
+    s.t_s = t_s;
+    points[i] = s.x;
+  }
+}
+
+}  // namespace keyrig::filter

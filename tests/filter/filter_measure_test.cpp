@@ -1,0 +1,240 @@
+// Measurements behind docs/filtering.md: clean mocap clips from ../shared/data, made noisy with
+// eval/noise_model.hpp, cleaned with filter/cleanup.hpp (and posed with pipeline::pose_clip), and
+// measured with eval/motion_metrics.hpp against the clean clip. Each test prints its table row
+// ("measure: ...") and asserts the targets, which fail when the filter is taken out.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "keyrig/eval/motion_metrics.hpp"
+#include "keyrig/eval/noise_model.hpp"
+#include "keyrig/filter/cleanup.hpp"
+#include "keyrig/io/bvh.hpp"
+#include "keyrig/keypoints/body_parts.hpp"
+#include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/skeleton/fk.hpp"
+#include "support/data_dir.hpp"
+
+namespace keyrig {
+namespace {
+
+using filter::FilterMode;
+using keypoints::KeypointClip;
+
+struct Clip {
+  io::BvhClip bvh;
+  KeypointClip keypoints;
+};
+
+Clip load(const std::string& relative, double metres_per_unit) {
+  const std::string path = test::require_data_file(relative);
+  io::BvhReadOptions o;
+  o.metres_per_unit = metres_per_unit;
+  auto bvh = io::read_bvh(path, o);
+  EXPECT_TRUE(bvh) << bvh.error().to_string();
+  if (!bvh) return {};
+  KeypointClip k = io::bvh_to_keypoints(*bvh);
+  return {std::move(*bvh), std::move(k)};
+}
+
+constexpr double kCmuUnit = 0.056444;
+
+// Gaussian tracker noise only (the jitter/lag/MPJPE targets).
+eval::NoiseParams gaussian_noise() {
+  eval::NoiseParams p;
+  p.seed = 7;
+  p.position_sigma_m = 0.01;
+  return p;
+}
+
+// Everything a single-camera tracker does (docs/filtering.md, "tracker" noise).
+eval::NoiseParams tracker_noise() {
+  eval::NoiseParams p = gaussian_noise();
+  p.depth_sigma_m = 0.02;
+  p.swap_probability = 0.01;
+  p.swap_frames = 3;
+  p.teleport_probability = 0.002;
+  p.teleport_distance_m = 0.5;
+  p.dropout_probability = 0.003;
+  p.dropout_max_frames = 12;
+  return p;
+}
+
+struct Numbers {
+  double jitter = 0, lag = 0, mpjpe = 0;
+};
+
+Numbers measure(const KeypointClip& estimate, const KeypointClip& clean) {
+  Numbers n;
+  n.jitter = eval::jitter(estimate).value;
+  auto lag = eval::lag_frames(estimate, clean, 10);
+  EXPECT_TRUE(lag);
+  if (lag) n.lag = lag->value;
+  auto e = eval::mpjpe(estimate, clean);
+  EXPECT_TRUE(e);
+  if (e) n.mpjpe = e->value;
+  return n;
+}
+
+KeypointClip cleaned(const KeypointClip& noisy, FilterMode mode) {
+  KeypointClip c = noisy;
+  auto r = filter::cleanup_clip(c, mode);
+  EXPECT_TRUE(r);
+  return c;
+}
+
+void print_row(const char* clip, const char* noise, const char* mode, const Numbers& n, const Numbers& raw,
+               const Numbers& clean) {
+  std::printf("measure: %-28s %-8s %-8s jitter %8.2f m/s² (clean %6.2f, ×%5.1f less)  lag %5.2f frames  MPJPE %6.2f mm\n",
+              clip, noise, mode, n.jitter, clean.jitter, raw.jitter / n.jitter, n.lag, 1000.0 * n.mpjpe);
+}
+
+// Raw vs stream vs offline on one clip; asserts the targets.
+void check_keypoint_targets(const char* name, const KeypointClip& clean, const eval::NoiseParams& noise,
+                            const char* noise_name) {
+  auto noisy = eval::add_noise(clean, noise);
+  ASSERT_TRUE(noisy);
+  const Numbers c = {eval::jitter(clean).value, 0.0, 0.0};
+  const Numbers raw = measure(noisy->clip, clean);
+  print_row(name, noise_name, "raw", raw, raw, c);
+  for (FilterMode mode : {FilterMode::Stream, FilterMode::Offline}) {
+    const Numbers f = measure(cleaned(noisy->clip, mode), clean);
+    print_row(name, noise_name, std::string(filter::filter_mode_id(mode)).c_str(), f, raw, c);
+    EXPECT_GE(raw.jitter / f.jitter, 5.0) << name << " " << filter::filter_mode_id(mode);
+    EXPECT_LE(f.mpjpe, raw.mpjpe) << name << " " << filter::filter_mode_id(mode);
+    if (mode == FilterMode::Stream) {
+      EXPECT_LE(f.lag, 1.0) << name;
+      EXPECT_GE(f.lag, 0.0) << name;  // causal: it cannot lead
+    } else {
+      EXPECT_LE(std::abs(f.lag), 0.25) << name;  // zero-phase
+    }
+  }
+}
+
+TEST(FilterMeasure, CmuWalkKeypoints) {
+  const Clip c = load("bvh/cmu/02_01.bvh", kCmuUnit);
+  check_keypoint_targets("cmu/02_01 walk 120fps", c.keypoints, gaussian_noise(), "gauss");
+}
+
+TEST(FilterMeasure, CmuDanceKeypoints) {
+  const Clip c = load("bvh/cmu/05_06.bvh", kCmuUnit);
+  check_keypoint_targets("cmu/05_06 dance 120fps", c.keypoints, gaussian_noise(), "gauss");
+}
+
+TEST(FilterMeasure, BandaiWalkKeypoints) {
+  const Clip c = load("bvh/bandai_namco/dataset-1_walk_normal_001.bvh", 0.01);
+  check_keypoint_targets("bandai walk 30fps", c.keypoints, gaussian_noise(), "gauss");
+}
+
+TEST(FilterMeasure, BandaiPunchKeypoints) {
+  const Clip c = load("bvh/bandai_namco/dataset-1_punch_normal_001.bvh", 0.01);
+  check_keypoint_targets("bandai punch 30fps", c.keypoints, gaussian_noise(), "gauss");
+}
+
+TEST(FilterMeasure, CmuWalkTrackerNoise) {
+  const Clip c = load("bvh/cmu/02_01.bvh", kCmuUnit);
+  check_keypoint_targets("cmu/02_01 walk 120fps", c.keypoints, tracker_noise(), "tracker");
+}
+
+TEST(FilterMeasure, BandaiWalkTrackerNoise) {
+  const Clip c = load("bvh/bandai_namco/dataset-1_walk_normal_001.bvh", 0.01);
+  check_keypoint_targets("bandai walk 30fps", c.keypoints, tracker_noise(), "tracker");
+}
+
+// Swapped frames come out on the right side, and every dropped sample is filled near the truth.
+TEST(FilterMeasure, SwapsRepairedAndGapsFilled) {
+  const Clip c = load("bvh/cmu/02_01.bvh", kCmuUnit);
+  const KeypointClip& clean = c.keypoints;
+  eval::NoiseParams p = tracker_noise();
+  p.swap_probability = 0.02;
+  p.dropout_probability = 0.01;
+  auto noisy = eval::add_noise(clean, p);
+  ASSERT_TRUE(noisy);
+  ASSERT_GT(noisy->log.swap_frame_count, 10);
+  ASSERT_GT(noisy->log.dropout_count, 100);
+  const auto pairs = keypoints::mirror_pairs(clean.names);
+  ASSERT_GE(pairs.size(), 10u);
+  for (FilterMode mode : {FilterMode::Stream, FilterMode::Offline}) {
+    const KeypointClip out = cleaned(noisy->clip, mode);
+    int right_side = 0, swapped_samples = 0;
+    for (int f = 0; f < clean.frame_count(); ++f) {
+      if (!noisy->log.swapped[size_t(f)]) continue;
+      for (const auto& [l, r] : pairs) {
+        // Pairs closer than 5 cm (e.g. CMU's LHipJoint/RHipJoint at the hips' origin) cannot be told apart.
+        if ((clean.position(f, l) - clean.position(f, r)).norm() < 0.05) continue;
+        ++swapped_samples;
+        right_side += (out.position(f, l) - clean.position(f, l)).norm() <
+                      (out.position(f, l) - clean.position(f, r)).norm();
+      }
+    }
+    std::printf("measure: swaps (%s): %d of %d swapped samples back on their side\n",
+                std::string(filter::filter_mode_id(mode)).c_str(), right_side, swapped_samples);
+    EXPECT_GE(right_side, swapped_samples * 98 / 100) << filter::filter_mode_id(mode);
+    double err = 0.0;
+    int dropped = 0, unconfident = 0;
+    for (size_t i = 0; i < out.positions.size(); ++i) {
+      unconfident += out.confidence[i] < 0.5f;
+      if (!noisy->log.dropped[i]) continue;
+      err += (out.positions[i] - clean.positions[i]).norm();
+      ++dropped;
+    }
+    std::printf("measure: gaps (%s): %d dropped samples filled, mean error %.1f mm, %d left unconfident\n",
+                std::string(filter::filter_mode_id(mode)).c_str(), dropped, 1000.0 * err / dropped, unconfident);
+    EXPECT_EQ(unconfident, 0);
+    EXPECT_LT(err / dropped, 0.05) << filter::filter_mode_id(mode);
+  }
+  // Without the filter, the swaps stay.
+  int raw_right = 0, raw_total = 0;
+  for (int f = 0; f < clean.frame_count(); ++f) {
+    if (!noisy->log.swapped[size_t(f)]) continue;
+    for (const auto& [l, r] : pairs) {
+      if ((clean.position(f, l) - clean.position(f, r)).norm() < 0.05) continue;
+      ++raw_total;
+      raw_right += (noisy->clip.position(f, l) - clean.position(f, l)).norm() <
+                   (noisy->clip.position(f, l) - clean.position(f, r)).norm();
+    }
+  }
+  EXPECT_LT(raw_right, raw_total / 10);
+}
+
+// After the solve: the CMU clip posed onto its own BVH skeleton (identity map), joint world
+// positions of the posed rig, raw (--filter none) vs stream vs offline.
+TEST(FilterMeasure, CmuWalkPosedOnItsOwnSkeleton) {
+  const Clip c = load("bvh/cmu/02_01.bvh", kCmuUnit);
+  const skeleton::Skeleton& skel = c.bvh.skeleton;
+  auto noisy = eval::add_noise(c.keypoints, gaussian_noise());
+  ASSERT_TRUE(noisy);
+  auto posed_positions = [&](FilterMode mode) {
+    pipeline::PoseOptions o;
+    o.filter = mode;
+    auto r = pipeline::pose_clip(skel, noisy->clip, {}, {}, {}, o);
+    EXPECT_TRUE(r) << r.error().to_string();
+    KeypointClip out = c.keypoints;  // same names, times
+    if (!r) return out;
+    EXPECT_EQ(r->cleanup.mode, mode);
+    skeleton::Pose pose;
+    pose.local = skel.rest_locals();
+    for (int f = 0; f < out.frame_count(); ++f) {
+      solve::pose_at(skel, r->solved, f, pose);
+      const auto world = skeleton::joint_positions(skel, pose);
+      for (int j = 0; j < skel.joint_count(); ++j)
+        out.positions[size_t(f) * size_t(skel.joint_count()) + size_t(j)] = world[size_t(j)];
+    }
+    return out;
+  };
+  const KeypointClip& clean = c.keypoints;
+  const Numbers cl = {eval::jitter(clean).value, 0.0, 0.0};
+  const Numbers raw = measure(posed_positions(FilterMode::None), clean);
+  print_row("cmu/02_01 posed rig", "gauss", "raw", raw, raw, cl);
+  for (FilterMode mode : {FilterMode::Stream, FilterMode::Offline}) {
+    const Numbers f = measure(posed_positions(mode), clean);
+    print_row("cmu/02_01 posed rig", "gauss", std::string(filter::filter_mode_id(mode)).c_str(), f, raw, cl);
+    EXPECT_GE(raw.jitter / f.jitter, 5.0) << filter::filter_mode_id(mode);
+    EXPECT_LE(f.mpjpe, raw.mpjpe) << filter::filter_mode_id(mode);
+    EXPECT_LE(f.lag, mode == FilterMode::Stream ? 2.0 : 0.25) << filter::filter_mode_id(mode);
+  }
+}
+
+}  // namespace
+}  // namespace keyrig
