@@ -21,6 +21,8 @@ Status OneEuroParams::validate() const {
   if (!positive(derivative_cutoff_hz))
     return make_error(ErrorCode::InvalidArgument,
                       "OneEuroParams::derivative_cutoff_hz: expected a finite value > 0");
+  if (!(lag_compensation >= 0.0 && lag_compensation <= 1.0))
+    return make_error(ErrorCode::InvalidArgument, "OneEuroParams::lag_compensation: expected a value in [0, 1]");
   return Ok{};
 }
 
@@ -79,7 +81,7 @@ void OneEuroFilter::filter(double t_s, std::span<math::Vec3> points, std::span<c
     State& s = state_[i];
     const double w = std::clamp(static_cast<double>(confidence[i]), 0.0, 1.0);
     if (!s.ready) {
-      if (w > 0.0) s = State{points[i], math::Vec3::Zero(), t_s, true};
+      if (w > 0.0) s = State{points[i], math::Vec3::Zero(), points[i], t_s, true};
       continue;  // unconfident before the first sample: left as given
     }
     const double dt = t_s - s.t_s;
@@ -88,12 +90,14 @@ void OneEuroFilter::filter(double t_s, std::span<math::Vec3> points, std::span<c
       continue;
     }
     const OneEuroParams& p = params_[i];
-    const math::Vec3 dx = (points[i] - s.x) / dt;
+    const math::Vec3 dx = (points[i] - s.raw) / dt;
     s.dx += w * smoothing_alpha(p.derivative_cutoff_hz, dt) * (dx - s.dx);
     const double fc = p.min_cutoff_hz + p.beta * s.dx.norm();
-    s.x += w * smoothing_alpha(fc, dt) * (points[i] - s.x);
+    const double a = w * smoothing_alpha(fc, dt);
+    s.x += a * (points[i] - s.x);
+    s.raw = points[i];
     s.t_s = t_s;
-    points[i] = s.x;
+    points[i] = s.x + (p.lag_compensation * dt * (1.0 - a) / a) * s.dx;
   }
 }
 

@@ -66,7 +66,21 @@ void OutlierFilter::process(double t_s, std::span<math::Vec3> points, std::span<
   if (params_.repair_swaps) {
     for (const auto& [l, r] : pairs_) {
       const size_t a = static_cast<size_t>(l), b = static_cast<size_t>(r);
-      if (!tracks_[a].ready || !tracks_[b].ready || confidence[a] < min_c || confidence[b] < min_c) continue;
+      if (!tracks_[a].ready || !tracks_[b].ready) continue;
+      const bool has_a = confidence[a] >= min_c, has_b = confidence[b] >= min_c;
+      if (has_a != has_b) {
+        // One side seen: move it to the other slot when it is clearly the other side's point.
+        const size_t seen = has_a ? a : b, other = has_a ? b : a;
+        const double keep = (points[seen] - prediction_[seen]).norm();
+        const double swap = (points[seen] - prediction_[other]).norm();
+        if (swap < params_.swap_ratio * keep && keep - swap > params_.swap_margin_m) {
+          std::swap(points[a], points[b]);
+          std::swap(confidence[a], confidence[b]);
+          ++report_.swaps_repaired;
+        }
+        continue;
+      }
+      if (!has_a) continue;
       const double keep = (points[a] - prediction_[a]).norm() + (points[b] - prediction_[b]).norm();
       const double swap = (points[a] - prediction_[b]).norm() + (points[b] - prediction_[a]).norm();
       if (swap < params_.swap_ratio * keep && keep - swap > params_.swap_margin_m) {

@@ -71,7 +71,7 @@ TEST(CliPose, FoxSelfRetargetWithinOneMillimetre) {
   const std::string out = dir + "/fox_walk_posed.glb";
   ASSERT_TRUE(io::write_keypoints_json(clip, kp));
   std::filesystem::remove(out);
-  const test::CliResult r = test::run_cli({"pose", fox_path, kp, "-o", out});
+  const test::CliResult r = test::run_cli({"pose", fox_path, kp, "--filter", "none", "-o", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("identity map"), std::string::npos) << r.output;
 
@@ -221,7 +221,7 @@ TEST(CliPose, RealH36MNpyKeypointsPoseAHumanoid) {
 TEST(CliPose, BvhToKeyrigToBvhKeepsJointPositions) {
   const std::string src = test::require_data_file("bvh/cmu/02_01.bvh");
   const std::string out = test::scratch_dir("bvh_self") + "/02_01_solved.bvh";
-  const test::CliResult r = test::run_cli({"pose", src, src, "--units", "0.056444", "-o", out});
+  const test::CliResult r = test::run_cli({"pose", src, src, "--units", "0.056444", "--filter", "none", "-o", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   io::BvhReadOptions in_opts;
   in_opts.metres_per_unit = 0.056444;
@@ -263,4 +263,25 @@ TEST(CliPose, BvhClipRetargetsOntoAGltfHumanoid) {
               p[static_cast<size_t>(match[keypoints::HumanBone::LeftFoot])].y());
   }
   expect_valid_gltf(out);
+}
+
+// --filter: the default (offline) and stream each print what the cleaning did; a noisy clip with a
+// swap comes out closer to the clean clip than with --filter none; a bad mode is a usage error.
+TEST(CliPose, FilterModesReportTheirCleaning) {
+  const std::string src = test::require_data_file("bvh/cmu/02_01.bvh");
+  const std::string dir = test::scratch_dir("filter_modes");
+  const test::CliResult def = test::run_cli({"pose", src, src, "--units", "0.056444", "-o", dir + "/offline.bvh"});
+  ASSERT_EQ(def.exit_code, 0) << def.output;
+  EXPECT_NE(def.output.find("offline cleaning: "), std::string::npos) << def.output;
+  EXPECT_NE(def.output.find("zero-phase smoothing at 120 fps"), std::string::npos) << def.output;
+  const test::CliResult st =
+      test::run_cli({"pose", src, src, "--units", "0.056444", "--filter", "stream", "-o", dir + "/stream.bvh"});
+  ASSERT_EQ(st.exit_code, 0) << st.output;
+  EXPECT_NE(st.output.find("stream cleaning: "), std::string::npos) << st.output;
+  const test::CliResult none =
+      test::run_cli({"pose", src, src, "--units", "0.056444", "--filter", "none", "-o", dir + "/none.bvh"});
+  ASSERT_EQ(none.exit_code, 0) << none.output;
+  EXPECT_NE(none.output.find("no cleaning"), std::string::npos) << none.output;
+  const test::CliResult bad = test::run_cli({"pose", src, src, "--filter", "fast", "-o", dir + "/bad.bvh"});
+  EXPECT_EQ(bad.exit_code, 64) << bad.output;
 }

@@ -33,7 +33,7 @@ TEST(OneEuro, ParametersComeFromTheBodyPart) {
 
 // At rest the filter is a first-order low-pass with α = 1 / (1 + 1/(2π fc Te)): check one step.
 TEST(OneEuro, FirstStepFollowsTheDocumentedFormula) {
-  OneEuroFilter f(std::vector<OneEuroParams>{{1.0, 0.0, 1.0}});
+  OneEuroFilter f(std::vector<OneEuroParams>{{1.0, 0.0, 1.0, 0.0}});
   Vec3 p[1] = {Vec3::Zero()};
   float c[1] = {1.0f};
   f.filter(0.0, p, c);
@@ -46,7 +46,7 @@ TEST(OneEuro, FirstStepFollowsTheDocumentedFormula) {
 
 TEST(OneEuro, ConfidenceLowersInfluenceAndZeroHolds) {
   auto step = [](float conf) {
-    OneEuroFilter f(std::vector<OneEuroParams>{{1.0, 0.0, 1.0}});
+    OneEuroFilter f(std::vector<OneEuroParams>{{1.0, 0.0, 1.0, 0.0}});
     Vec3 p[1] = {Vec3::Zero()};
     float c[1] = {1.0f};
     f.filter(0.0, p, c);
@@ -62,7 +62,7 @@ TEST(OneEuro, ConfidenceLowersInfluenceAndZeroHolds) {
 // Noise is reduced at rest and a moving point is followed with little lag thanks to beta.
 TEST(OneEuro, BetaCutsLagOnFastMotion) {
   auto lag_of = [](double beta) {
-    OneEuroFilter f(std::vector<OneEuroParams>{{1.0, beta, 1.0}});
+    OneEuroFilter f(std::vector<OneEuroParams>{{1.0, beta, 1.0, 0.0}});
     const double fps = 60.0, v = 2.0;  // 2 m/s ramp
     double x = 0.0;
     for (int i = 0; i < 120; ++i) {
@@ -75,6 +75,25 @@ TEST(OneEuro, BetaCutsLagOnFastMotion) {
   };
   EXPECT_GT(lag_of(0.0), 5.0);
   EXPECT_LT(lag_of(5.0), 1.0);
+}
+
+// Lag compensation adds back the ramp delay: a point moving at constant speed is followed exactly.
+TEST(OneEuro, LagCompensationRemovesRampDelay) {
+  auto lag_of = [](double lead) {
+    OneEuroFilter f(std::vector<OneEuroParams>{{1.0, 0.0, 1.0, lead}});
+    const double fps = 60.0, v = 1.0;
+    double x = 0.0;
+    for (int i = 0; i < 600; ++i) {
+      Vec3 p[1] = {Vec3(v * i / fps, 0, 0)};
+      const float c[1] = {1.0f};
+      f.filter(i / fps, p, c);
+      x = p[0].x();
+    }
+    return (v * 599 / fps - x) / v * fps;
+  };
+  EXPECT_GT(lag_of(0.0), 5.0);
+  EXPECT_NEAR(lag_of(1.0), 0.0, 0.01);
+  EXPECT_FALSE((OneEuroParams{1.0, 1.0, 1.0, 1.5}.validate()));
 }
 
 TEST(OneEuro, ValidateNamesTheField) {

@@ -4,13 +4,19 @@
 // Frames and units: points in keyrig's internal frame (metres, +Y up); times in seconds; cut-offs
 // in Hz; beta in Hz per (m/s). Works in any frame as long as it does not change between calls.
 //
-// Per point and frame (Te = t − t_prev, α(fc) = 1 / (1 + 1/(2π·fc·Te))):
-//   dx     = (x − x̂_prev) / Te,   dx̂ = dx̂_prev + α(derivative_cutoff_hz)·(dx − dx̂_prev)
+// Per point and frame (Te = t − t_prev, α(fc) = 1 / (1 + 1/(2π·fc·Te)), w = clamp(confidence, 0, 1)):
+//   dx     = (x − x_prev) / Te  (raw samples, as in the paper's reference code)
+//   dx̂     = dx̂_prev + w·α(derivative_cutoff_hz)·(dx − dx̂_prev)
 //   fc     = min_cutoff_hz + beta·|dx̂|                       (faster motion → less smoothing)
-//   x̂      = x̂_prev + w·α(fc)·(x − x̂_prev),  w = clamp(confidence, 0, 1)
-// so a point's confidence lowers its influence: w = 1 is the plain One Euro filter, w = 0.5 moves
-// half as far towards the new sample, and w = 0 (a missing point) holds the state (the derivative
-// is not updated either). The first confident sample (w > 0) of a point initialises it.
+//   a      = w·α(fc),   x̂ = x̂_prev + a·(x − x̂_prev)
+//   output = x̂ + lag_compensation · Te·(1 − a)/a · dx̂
+// A point's confidence lowers its influence: w = 1 is the plain filter, w = 0.5 moves half as far
+// towards the new sample, and w = 0 (a missing point) holds the state and outputs x̂. The first
+// confident sample (w > 0) of a point initialises it.
+// Lag compensation (an addition to the paper's filter, off when 0): Te·(1 − a)/a is exactly the
+// delay of the first-order low-pass on a ramp, so lag_compensation = 1 adds back the distance the
+// smoothed point trails a point moving at the estimated speed dx̂ (a Holt-style trend term). It
+// removes most of the lag at the cost of some low-frequency wander from dx̂'s noise.
 // Parameters are chosen per body part (keypoints/body_parts.hpp) from the point's name.
 #pragma once
 
@@ -26,23 +32,25 @@ namespace keyrig::filter {
 
 struct OneEuroParams {
   double min_cutoff_hz = 1.0;         // cut-off at rest (Hz), > 0
-  double beta = 2.0;                  // cut-off increase per m/s of speed (Hz·s/m), ≥ 0
-  double derivative_cutoff_hz = 1.0;  // cut-off of the speed estimate (Hz), > 0
+  double beta = 10.0;                 // cut-off increase per m/s of speed (Hz·s/m), ≥ 0
+  double derivative_cutoff_hz = 1.5;  // cut-off of the speed estimate (Hz), > 0
+  double lag_compensation = 0.7;      // share of the ramp delay added back, [0, 1]
 
   // InvalidArgument naming the field when a value is out of range or not finite.
   [[nodiscard]] Status validate() const;
 };
 
-// One parameter set per body part. Defaults (docs/filtering.md explains them): the torso and head
-// move slowly and carry the whole pose, so they get the most smoothing; hands and feet move fast
-// and need the least lag, so they get higher betas.
+// One parameter set per body part. Defaults (measured in docs/filtering.md on CMU 120 fps and
+// Bandai Namco 30 fps clips with 1 cm noise): min cut-off 1 Hz, beta 10 Hz per m/s, derivative
+// cut-off 1.5 Hz, lag compensation 0.7, the same for every part — the per-part sweep found no
+// set that beat it on every clip; the per-part sets are there to tune (e.g. a steadier torso).
 struct OneEuroPartParams {
-  OneEuroParams torso{1.0, 1.5, 1.0};
-  OneEuroParams head{1.0, 2.0, 1.0};
-  OneEuroParams arm{1.0, 2.5, 1.0};
-  OneEuroParams hand{1.2, 3.0, 1.0};
-  OneEuroParams leg{1.0, 2.5, 1.0};
-  OneEuroParams foot{1.2, 3.0, 1.0};
+  OneEuroParams torso{1.0, 10.0, 1.5, 0.7};
+  OneEuroParams head{1.0, 10.0, 1.5, 0.7};
+  OneEuroParams arm{1.0, 10.0, 1.5, 0.7};
+  OneEuroParams hand{1.0, 10.0, 1.5, 0.7};
+  OneEuroParams leg{1.0, 10.0, 1.5, 0.7};
+  OneEuroParams foot{1.0, 10.0, 1.5, 0.7};
 
   const OneEuroParams& of(keypoints::BodyPart part) const;
   OneEuroParams& of(keypoints::BodyPart part);
@@ -72,6 +80,7 @@ class OneEuroFilter {
   struct State {
     math::Vec3 x = math::Vec3::Zero();
     math::Vec3 dx = math::Vec3::Zero();
+    math::Vec3 raw = math::Vec3::Zero();
     double t_s = 0.0;
     bool ready = false;
   };

@@ -12,7 +12,8 @@
 //  2. swaps: for every mirror pair (keypoints::mirror_pairs) with both points present, the pair is
 //     exchanged (positions and confidences) when the swapped assignment is closer to the
 //     predictions: d_swap < swap_ratio · d_keep and d_keep − d_swap > swap_margin_m, with
-//     d = |l − pred_l| + |r − pred_r|. The first frame of a clip is taken as correctly sided;
+//     d = |l − pred_l| + |r − pred_r|; when only one of the pair is present, the same test on that
+//     point alone moves it to the other slot. The first frame of a clip is taken as correctly sided;
 //  3. velocity gate: a present point farther than max_speed_mps · Δt + gate_margin_m from its
 //     prediction (Δt since it was last accepted) is marked missing (confidence 0). The allowance
 //     grows while a point stays gated, so a point that really moved is re-acquired;

@@ -29,9 +29,11 @@
 namespace keyrig::filter {
 
 struct RotationFilterParams {
-  // Streaming (One Euro on each part; beta per rad/s of angular speed).
-  OneEuroParams stream_swing{3.0, 0.5, 1.0};
-  OneEuroParams stream_twist{1.0, 0.5, 1.0};
+  // Streaming (One Euro on each part; beta per rad/s of angular speed; lag compensation off, as
+  // it would amplify the solve's noise). The keypoints are already smoothed in stream mode, so
+  // swing is only lightly touched (every causal stage adds lag); twist gets more.
+  OneEuroParams stream_swing{8.0, 2.0, 1.0, 0.0};
+  OneEuroParams stream_twist{3.0, 2.0, 1.0, 0.0};
   // Offline (zero-phase Butterworth, filter/zero_phase.hpp).
   double offline_swing_hz = 6.0;
   double offline_twist_hz = 3.0;

@@ -28,15 +28,16 @@
 
 namespace keyrig::filter {
 
-// Cut-off per body part (Hz). Defaults: 6 Hz (the usual choice for human movement in
-// biomechanics, Winter), 8 Hz for hands and feet (impacts and flicks), 4 Hz for the torso.
+// Cut-off per body part (Hz). Defaults: 4 Hz, 5 Hz for hands and feet (flicks and foot strikes).
+// Biomechanics often uses 6 Hz for markers (Winter); on our measurements (docs/filtering.md) 4–5 Hz
+// gave the lowest MPJPE on 30 fps input and the same on 120 fps, with far less jitter.
 struct ZeroPhaseParams {
   double torso_hz = 4.0;
-  double head_hz = 6.0;
-  double arm_hz = 6.0;
-  double hand_hz = 8.0;
-  double leg_hz = 6.0;
-  double foot_hz = 8.0;
+  double head_hz = 4.0;
+  double arm_hz = 4.0;
+  double hand_hz = 5.0;
+  double leg_hz = 4.0;
+  double foot_hz = 5.0;
   double min_confidence = 0.5;  // samples below are bridged, [0, 1]
 
   double cutoff_hz(keypoints::BodyPart part) const;
