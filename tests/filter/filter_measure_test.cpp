@@ -11,6 +11,7 @@
 #include "keyrig/eval/noise_model.hpp"
 #include "keyrig/filter/cleanup.hpp"
 #include "keyrig/io/bvh.hpp"
+#include "keyrig/io/npy_io.hpp"
 #include "keyrig/keypoints/body_parts.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/skeleton/fk.hpp"
@@ -250,6 +251,29 @@ TEST(FilterMeasure, CmuWalkPosedOnItsOwnSkeleton) {
     EXPECT_GE(raw.jitter / f.jitter, mode == FilterMode::Stream ? 4.0 : 5.0) << filter::filter_mode_id(mode);
     EXPECT_LE(f.mpjpe, raw.mpjpe) << filter::filter_mode_id(mode);
     EXPECT_LE(f.lag, mode == FilterMode::Stream ? 1.0 : 0.25) << filter::filter_mode_id(mode);
+  }
+}
+
+// Real single-camera lifter output (video2bvh, H36M-17, 30 fps): no clean reference, so only the
+// jitter and the delay against the raw input are measured.
+TEST(FilterMeasure, RealLifterOutput) {
+  io::NpyKeypointOptions o;
+  o.layout = keypoints::Layout::H36M17;
+  o.metres_per_unit = 0.001;
+  o.up = "+z";
+  o.fps = 30.0;
+  auto clip = io::read_npy_keypoints(test::require_data_file("keypoints/video2bvh_cxk/3d_pose.npy"), o);
+  ASSERT_TRUE(clip) << clip.error().to_string();
+  const double raw = eval::jitter(*clip).value;
+  for (FilterMode mode : {FilterMode::Stream, FilterMode::Offline}) {
+    const KeypointClip out = cleaned(*clip, mode);
+    const double j = eval::jitter(out).value;
+    auto lag = eval::lag_frames(out, *clip, 10);
+    ASSERT_TRUE(lag);
+    std::printf("measure: video2bvh 3d_pose.npy 30fps %-8s jitter %.2f m/s² (raw %.2f, ×%.1f less), lag vs raw %.2f frames\n",
+                std::string(filter::filter_mode_id(mode)).c_str(), j, raw, raw / j, lag->value);
+    EXPECT_GE(raw / j, mode == FilterMode::Stream ? 1.5 : 4.0) << filter::filter_mode_id(mode);
+    EXPECT_LE(std::abs(lag->value), mode == FilterMode::Stream ? 1.0 : 0.25) << filter::filter_mode_id(mode);
   }
 }
 
