@@ -57,7 +57,8 @@ struct PoseResult {
   filter::CleanupReport cleanup;  // what the keypoint cleaning did
 };
 
-// Chooses the map, compiles it, cleans the keypoints, solves the clip and filters the solved
+// Chooses the map, compiles its marker clusters against the clip (keypoints/marker_cluster.hpp)
+// and the map against the rig, cleans the keypoints, solves the clip and filters the solved
 // rotations. Order: swaps → velocity gate → gaps → keypoint smoothing (per options.filter) →
 // solve → rotation filtering. `progress(done, total)` as solve_clip.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
