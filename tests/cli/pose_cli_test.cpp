@@ -310,7 +310,7 @@ TEST(CliPose, ViconC3dThroughMarkerClustersPosesCesiumMan) {
   const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
   const std::string map = test::fixture("good/map/vicon_daphnee_cesiumman.map.json");
   const std::string out = test::scratch_dir("vicon") + "/vicon_cesium.glb";
-  const test::CliResult r = test::run_cli({"pose", model, c3d, "--map", map, "-o", out});
+  const test::CliResult r = test::run_cli({"pose", model, c3d, "--map", map, "--filter", "none", "-o", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("posed 580 frames"), std::string::npos) << r.output;
   expect_valid_gltf(out);
@@ -379,7 +379,7 @@ TEST(CliPose, TrcPelvisClusterTranslatesTheRoot) {
                 "cluster": ["RASI", "LASI", "RPSI", "LPSI"]}]})"));
   const std::string out = dir + "/walk.glb";
   const test::CliResult r =
-      test::run_cli({"pose", model, test::fixture("good/trc/walk_opensim.trc"), "--map", map, "-o", out});
+      test::run_cli({"pose", model, test::fixture("good/trc/walk_opensim.trc"), "--map", map, "--filter", "none", "-o", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   expect_valid_gltf(out);
   auto posed = io::load_gltf(out);
