@@ -76,7 +76,8 @@ Status PoseOptions::validate() const {
   if (depth == DepthMode::Scale && (!(depth_scale > 0.0) || !std::isfinite(depth_scale)))
     return make_error(ErrorCode::InvalidArgument,
                       "depth scale must be a positive number, got " + std::to_string(depth_scale), "--depth");
-  return Ok{};
+  KEYRIG_TRY_STATUS(cleanup.validate());
+  return rotation.validate();
 }
 
 namespace {
@@ -136,14 +137,21 @@ bool monocular_layout(const std::string& layout) {
 
 }  // namespace
 
-Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& input_clip,
+Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& raw_clip,
                              const solve::SolveParams& params, const std::string& map_path,
                              const std::function<void(int, int)>& progress, const PoseOptions& options) {
   KEYRIG_TRY_STATUS(params.validate());
   KEYRIG_TRY_STATUS(options.validate());
+  keypoints::KeypointClip cleaned_clip = raw_clip;
+  filter::CleanupParams cleanup = options.cleanup;
+  // Points the solver ignores are missing to the cleaning stages too.
+  cleanup.outliers.min_confidence = params.min_confidence;
+  cleanup.zero_phase.min_confidence = params.min_confidence;
+  auto cleaned = filter::cleanup_clip(cleaned_clip, options.filter, cleanup);
+  if (!cleaned) return cleaned.error();
   DepthMode depth = options.depth;
-  if (depth == DepthMode::Default) depth = monocular_layout(input_clip.layout) ? DepthMode::Auto : DepthMode::None;
-  auto prepared = prepare_depth(input_clip, depth, options.depth_scale, params.min_confidence);
+  if (depth == DepthMode::Default) depth = monocular_layout(raw_clip.layout) ? DepthMode::Auto : DepthMode::None;
+  auto prepared = prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence);
   if (!prepared) return prepared.error();
   const keypoints::KeypointClip& clip = *prepared;
   auto choice = choose_map(skel, clip, map_path);
@@ -179,8 +187,18 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
                         "frame " + std::to_string(f) +
                             ": the root would move beyond 32-bit float range (are the keypoint units right?)",
                         clip.source);
+  if (options.filter_rotations && options.filter == filter::FilterMode::Offline) {
+    KEYRIG_TRY_STATUS(filter::smooth_rotations_zero_phase(skel, solved->rotation_joints, solved->times_s,
+                                                          solved->rotations, options.rotation));
+  } else if (options.filter_rotations && options.filter == filter::FilterMode::Stream) {
+    filter::RotationFilter rf(skel, solved->rotation_joints, options.rotation);
+    const size_t k = solved->rotation_joints.size();
+    for (size_t f = 0; f < solved->times_s.size(); ++f)
+      rf.filter(solved->times_s[f], std::span(solved->rotations).subspan(f * k, k));
+  }
   PoseResult result{std::move(*choice), std::move(*plan), std::move(*solved)};
   result.depth = depth;
+  result.cleanup = std::move(*cleaned);
   const bool has_legs = !filter::humanoid_legs(skel, result.map.match).empty();
   const bool builtin = result.map.builtin_humanoid;
   result.feet = options.feet == FeetMode::Default ? (builtin ? FeetMode::Lock : FeetMode::Free) : options.feet;

@@ -64,7 +64,7 @@ const FoxWalk& fox_walk() {
     out.keypoints = dir + "/fox_walk.json";
     out.posed = dir + "/fox_walk_posed.glb";
     EXPECT_TRUE(io::write_keypoints_json(clip, out.keypoints));
-    const test::CliResult r = test::run_cli({"pose", out.fox, out.keypoints, "-o", out.posed});
+    const test::CliResult r = test::run_cli({"pose", out.fox, out.keypoints, "--filter", "none", "-o", out.posed});
     EXPECT_EQ(r.exit_code, 0) << r.output;
     return out;
   }();
@@ -199,7 +199,8 @@ TEST(CliEval, Video2bvhDanceKeyrigAgainstVideo2bvhsOwnSolve) {
   const std::string ours = dir + "/keyrig_cxk.bvh", ours_json = dir + "/keyrig.json",
                     theirs_json = dir + "/v2b.json";
   const test::CliResult p = test::run_cli(
-      {"pose", bvh, npy, "--units", "mm", "--up", "+z", "--model-up", "+z", "-o", ours});
+      {"pose", bvh, npy, "--units", "mm", "--up", "+z", "--model-up", "+z", "--filter", "none", "--depth", "none",
+       "--feet", "free", "-o", ours});
   ASSERT_EQ(p.exit_code, 0) << p.output;
   const test::CliResult a =
       test::run_cli({"eval", bvh, bvh, npy, "--units", "mm", "--up", "+z", "--model-units", "mm",

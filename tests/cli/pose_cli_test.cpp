@@ -72,7 +72,7 @@ TEST(CliPose, FoxSelfRetargetWithinOneMillimetre) {
   const std::string out = dir + "/fox_walk_posed.glb";
   ASSERT_TRUE(io::write_keypoints_json(clip, kp));
   std::filesystem::remove(out);
-  const test::CliResult r = test::run_cli({"pose", fox_path, kp, "-o", out});
+  const test::CliResult r = test::run_cli({"pose", fox_path, kp, "--filter", "none", "-o", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("identity map"), std::string::npos) << r.output;
 
@@ -222,7 +222,7 @@ TEST(CliPose, RealH36MNpyKeypointsPoseAHumanoid) {
 TEST(CliPose, BvhToKeyrigToBvhKeepsJointPositions) {
   const std::string src = test::require_data_file("bvh/cmu/02_01.bvh");
   const std::string out = test::scratch_dir("bvh_self") + "/02_01_solved.bvh";
-  const test::CliResult r = test::run_cli({"pose", src, src, "--units", "0.056444", "-o", out});
+  const test::CliResult r = test::run_cli({"pose", src, src, "--units", "0.056444", "--filter", "none", "-o", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   io::BvhReadOptions in_opts;
   in_opts.metres_per_unit = 0.056444;
@@ -266,6 +266,27 @@ TEST(CliPose, BvhClipRetargetsOntoAGltfHumanoid) {
   expect_valid_gltf(out);
 }
 
+// --filter: the default (offline), stream and none each print what the cleaning did; a bad mode
+// is a usage error.
+TEST(CliPose, FilterModesReportTheirCleaning) {
+  const std::string src = test::require_data_file("bvh/cmu/02_01.bvh");
+  const std::string dir = test::scratch_dir("filter_modes");
+  const test::CliResult def = test::run_cli({"pose", src, src, "--units", "0.056444", "-o", dir + "/offline.bvh"});
+  ASSERT_EQ(def.exit_code, 0) << def.output;
+  EXPECT_NE(def.output.find("offline cleaning: "), std::string::npos) << def.output;
+  EXPECT_NE(def.output.find("zero-phase smoothing at 120 fps"), std::string::npos) << def.output;
+  const test::CliResult st =
+      test::run_cli({"pose", src, src, "--units", "0.056444", "--filter", "stream", "-o", dir + "/stream.bvh"});
+  ASSERT_EQ(st.exit_code, 0) << st.output;
+  EXPECT_NE(st.output.find("stream cleaning: "), std::string::npos) << st.output;
+  const test::CliResult none =
+      test::run_cli({"pose", src, src, "--units", "0.056444", "--filter", "none", "-o", dir + "/none.bvh"});
+  ASSERT_EQ(none.exit_code, 0) << none.output;
+  EXPECT_NE(none.output.find("no cleaning"), std::string::npos) << none.output;
+  const test::CliResult bad = test::run_cli({"pose", src, src, "--filter", "fast", "-o", dir + "/bad.bvh"});
+  EXPECT_EQ(bad.exit_code, 64) << bad.output;
+}
+
 // Mocap markers have no built-in map: without --map the error says to write one.
 TEST(CliPose, MarkerFilesWithoutAMapSayToWriteOne) {
   const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
@@ -289,7 +310,7 @@ TEST(CliPose, ViconC3dThroughMarkerClustersPosesCesiumMan) {
   const std::string model = test::require_data_file("models/gltf/CesiumMan.glb");
   const std::string map = test::fixture("good/map/vicon_daphnee_cesiumman.map.json");
   const std::string out = test::scratch_dir("vicon") + "/vicon_cesium.glb";
-  const test::CliResult r = test::run_cli({"pose", model, c3d, "--map", map, "-o", out});
+  const test::CliResult r = test::run_cli({"pose", model, c3d, "--map", map, "--filter", "none", "-o", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("posed 580 frames"), std::string::npos) << r.output;
   expect_valid_gltf(out);
@@ -358,7 +379,7 @@ TEST(CliPose, TrcPelvisClusterTranslatesTheRoot) {
                 "cluster": ["RASI", "LASI", "RPSI", "LPSI"]}]})"));
   const std::string out = dir + "/walk.glb";
   const test::CliResult r =
-      test::run_cli({"pose", model, test::fixture("good/trc/walk_opensim.trc"), "--map", map, "-o", out});
+      test::run_cli({"pose", model, test::fixture("good/trc/walk_opensim.trc"), "--map", map, "--filter", "none", "-o", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   expect_valid_gltf(out);
   auto posed = io::load_gltf(out);

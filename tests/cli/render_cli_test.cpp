@@ -86,7 +86,7 @@ TEST(CliEval, DifferentProportionsAreFlaggedAsNotComparable) {
   const std::string clip = test::require_data_file("bvh/bandai_namco/dataset-1_run_normal_001.bvh");
   const std::string dir = test::scratch_dir("eval_bandai");
   const std::string out = dir + "/run.glb", json = dir + "/run.json";
-  ASSERT_EQ(test::run_cli({"pose", cesium, clip, "-o", out}).exit_code, 0);
+  ASSERT_EQ(test::run_cli({"pose", cesium, clip, "--filter", "none", "--depth", "none", "--feet", "free", "-o", out}).exit_code, 0);
   const test::CliResult r = test::run_cli({"eval", cesium, out, clip, "--json", json});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("mostly measure proportions"), std::string::npos) << r.output;

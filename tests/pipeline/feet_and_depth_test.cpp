@@ -273,7 +273,8 @@ TEST(FeetAndDepth, JointLimitsStopABackwardKnee) {
     clip.positions[static_cast<size_t>(f * clip.point_count() + ankle)] = clip.position(f, knee) + shin_len * shin;
   }
   const io::GltfModel rig = cesium();
-  const pipeline::PoseOptions base{.depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Free};
+  const pipeline::PoseOptions base{
+      .filter = filter::FilterMode::None, .depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Free};
   pipeline::PoseOptions on = base, off = base;
   on.joint_limits = true;
   off.joint_limits = false;
@@ -297,28 +298,26 @@ TEST(FeetAndDepth, JointLimitsStopABackwardKnee) {
   std::printf("[limits] left knee bent 40 deg backwards: worst rig knee flexion without limits %.1f deg, with %.1f deg\n",
               f_off, f_on);
   EXPECT_LT(f_off, -30.0);
-  // What the limits guarantee: in the thigh's frame the knee stays inside its hinge cone on every
-  // frame (without limits it leaves it). In the body's sagittal plane the knee can still look
-  // bent backwards, because the thigh's twist follows the flipped bend plane
-  // (docs/feet-and-depth.md, Joint limits); f_on is printed above for that reason.
+  // What the limits guarantee here: the backward bend flips the thigh's twist (it follows the
+  // bend plane) far outside its range without limits; with them every limited joint stays inside
+  // its cone and twist range on every frame. In the body's sagittal plane the knee can still look
+  // bent backwards (f_on, printed above; docs/feet-and-depth.md, Joint limits).
   const filter::JointLimits presets = filter::humanoid_joint_limits(rig.skeleton, r_on->map.match, *r_on->map.body_axes);
-  const int knee_joint = r_on->map.match[HumanBone::LeftLowerLeg];
-  const filter::JointLimit* limit = nullptr;
-  for (const auto& l : presets.limits)
-    if (l.joint == knee_joint) limit = &l;
-  ASSERT_NE(limit, nullptr);
   auto worst_outside = [&](const pipeline::PoseResult& r) {
     double worst = -1e9;
     skeleton::Pose pose = skeleton::rest_pose(rig.skeleton);
     for (int f = 0; f < static_cast<int>(r.solved.times_s.size()); ++f) {
       solve::pose_at(rig.skeleton, r.solved, f, pose);
-      const auto a = filter::limit_angles(*limit, pose.local[static_cast<size_t>(knee_joint)].rotation);
-      worst = std::max(worst, a.swing_from_axis_rad - limit->cone_half_angle_rad);
+      for (const filter::JointLimit& l : presets.limits) {
+        const auto a = filter::limit_angles(l, pose.local[static_cast<size_t>(l.joint)].rotation);
+        worst = std::max({worst, a.swing_from_axis_rad - l.cone_half_angle_rad, a.twist_rad - l.twist_max_rad,
+                          l.twist_min_rad - a.twist_rad});
+      }
     }
     return worst;
   };
-  EXPECT_LE(worst_outside(*r_on), 1e-9);
-  EXPECT_GT(worst_outside(*r_off), 0.1);
+  EXPECT_LE(worst_outside(*r_on), 1e-6);
+  EXPECT_GT(worst_outside(*r_off), 0.5);
 }
 
 }  // namespace

@@ -42,7 +42,11 @@ TEST_P(RetargetMeasure, MedianBoneDirectionErrorAtMostTwoDegrees) {
     auto clip = pipeline::read_keypoint_source(test::require_data_file(c.path), ko, rig->skeleton);
     ASSERT_TRUE(clip) << clip.error().to_string();
     ASSERT_EQ(clip->layout, "h36m17");
-    auto posed = pipeline::pose_clip(rig->skeleton, *clip, {});
+    // The solver alone: clean mocap, no cleaning, depth repair or foot lock.
+    const pipeline::PoseOptions solver_only{.filter = filter::FilterMode::None,
+                                            .depth = pipeline::DepthMode::None,
+                                            .feet = pipeline::FeetMode::Free};
+    auto posed = pipeline::pose_clip(rig->skeleton, *clip, {}, {}, {}, solver_only);
     ASSERT_TRUE(posed) << posed.error().to_string();
     std::vector<skeleton::Pose> poses(static_cast<size_t>(clip->frame_count()));
     for (size_t f = 0; f < poses.size(); ++f)

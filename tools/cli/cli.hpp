@@ -62,6 +62,7 @@ struct PoseArgs {
   std::string depth;  // auto | none | SCALE
   std::string feet;   // lock | free
   bool joint_limits = false;
+  std::string filter = "offline";  // none | stream | offline (filter/cleanup.hpp)
 };
 int run_pose(const PoseArgs& a);
 

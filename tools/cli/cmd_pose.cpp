@@ -55,6 +55,11 @@ Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Ske
 
 Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
   pipeline::PoseOptions o;
+  const auto mode = filter::filter_mode_from_id(a.filter);
+  if (!mode)
+    return make_error(ErrorCode::InvalidArgument, "expected none, stream or offline, got '" + a.filter + "'",
+                      "--filter");
+  o.filter = *mode;
   o.joint_limits = a.joint_limits;
   if (a.depth.empty()) {
     // Mocap clips are not monocular: no depth repair unless asked for.
@@ -146,6 +151,7 @@ int run_pose(const PoseArgs& a) {
   if (result->feet == pipeline::FeetMode::Lock)
     std::printf(" (%ld foot-frames in contact)", contact_frames);
   std::printf("; joint limits %s\n", result->joint_limits ? "on" : "off");
+  std::printf("keyrig: %s\n", result->cleanup.summary().c_str());
   if (out_ext == ".bvh")
     std::printf("keyrig: wrote %s\n", a.output.c_str());
   else

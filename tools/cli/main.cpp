@@ -35,6 +35,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lock", "free"}));
   p->add_flag("--joint-limits,!--no-joint-limits", pose.joint_limits,
               "Apply the humanoid joint limits while solving (off by default; docs/feet-and-depth.md)");
+  p->add_option("--filter", pose.filter,
+                "Motion cleaning: none, stream (causal, frame by frame, as live use) or offline (looks ahead; "
+                "zero-phase); both repair left/right swaps, gate teleports and fill gaps (docs/filtering.md)")
+      ->check(CLI::IsMember({"none", "stream", "offline"}))->capture_default_str();
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");

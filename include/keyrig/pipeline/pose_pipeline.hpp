@@ -8,6 +8,8 @@
 #include <string>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/filter/cleanup.hpp"
+#include "keyrig/filter/rotation_filter.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
 #include "keyrig/keypoints/joint_map.hpp"
@@ -36,7 +38,8 @@ bool names_match(const skeleton::Skeleton& skel, const std::vector<std::string>&
 Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const std::string& map_path = {});
 
-// How pose_clip treats monocular depth, feet and joint limits (docs/feet-and-depth.md).
+// How pose_clip cleans the motion (docs/filtering.md) and treats monocular depth, feet and joint
+// limits (docs/feet-and-depth.md).
 enum class DepthMode {
   Default,  // Auto for the monocular layouts (mediapipe33, h36m17, coco17, body25), None otherwise
   None,     // keypoints used as read
@@ -51,6 +54,14 @@ enum class FeetMode {
   Lock,     // foot contact detected on the rig's feet and held by two-bone leg IK
 };
 struct PoseOptions {
+  // None: keypoints solved as read. Stream: causal, frame by frame (what live use gets): outliers
+  // and gaps held, One Euro on keypoints, One Euro on swing/twist after the solve. Offline
+  // (default, for files): may look ahead: gaps interpolated, zero-phase low-pass on keypoints and
+  // on swing/twist. Both repair left/right swaps and gate teleporting points first.
+  filter::FilterMode filter = filter::FilterMode::Offline;
+  filter::CleanupParams cleanup;          // keypoint stages (outliers, One Euro, zero-phase)
+  bool filter_rotations = true;           // the rotation stage after the solve (not in None)
+  filter::RotationFilterParams rotation;  // its parameters
   DepthMode depth = DepthMode::Default;  // default: by layout (see DepthMode::Default)
   double depth_scale = 1.0;              // Scale mode only; > 0
   FeetMode feet = FeetMode::Default;     // default: see FeetMode::Default
@@ -58,7 +69,8 @@ struct PoseOptions {
   // recognised humanoid rig. Default (empty): off — measured to clamp real motion on clean mocap
   // where a thigh's twist is ill-defined (docs/feet-and-depth.md), so it is opt-in for now.
   std::optional<bool> joint_limits;
-  // Errors (InvalidArgument, where "--depth"): depth_scale not a positive finite number.
+  // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"); those of
+  // the nested validate()s.
   [[nodiscard]] Status validate() const;
 };
 
@@ -70,14 +82,17 @@ struct PoseResult {
   DepthMode depth = DepthMode::None;
   FeetMode feet = FeetMode::Free;
   bool joint_limits = false;
-  keypoints::KeypointClip prepared;         // the clip the solver saw (after depth repair)
+  keypoints::KeypointClip prepared;         // the clip the solver saw (after cleaning and depth)
+  filter::CleanupReport cleanup;            // what the keypoint cleaning did
   std::vector<std::vector<bool>> contact;   // Lock: per leg (left, right), per frame
 };
 
 // Chooses the map, compiles its marker clusters against the clip (keypoints/marker_cluster.hpp)
 // and the map against the rig, and solves the clip. `progress(done, total)` as solve_clip.
-// In order: depth (options.depth) → solve → foot lock (options.feet) → joint limits. The solver's
-// root scale comes from the prepared clip's bone lengths, which depth repair calibrates.
+// In order: keypoint cleaning (options.filter: swaps → velocity gate → gaps → smoothing) → depth
+// (options.depth) → solve, with joint limits applied joint by joint when on → rotation filtering
+// → foot lock (options.feet). The solver's root scale comes from the prepared clip's bone
+// lengths, which depth repair calibrates.
 // Errors: those of params.validate() and options.validate(), of the map and of the solve.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const solve::SolveParams& params, const std::string& map_path = {},
