@@ -3,8 +3,11 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/skeleton/skeleton.hpp"
 
 namespace keyrig::cli {
 
@@ -49,6 +52,31 @@ struct PoseArgs {
   std::string up = "+y";
 };
 int run_pose(const PoseArgs& a);
+// The keypoint clip of `a` (keypoints, layout, units, up, fps), read as `keyrig pose` reads it.
+Result<keypoints::KeypointClip> read_pose_clip(const PoseArgs& a, const skeleton::Skeleton& rig);
+
+// `keyrig bench`: pose.keypoints, pose.model (empty: the built-in demo humanoid), pose.map and
+// the reading options; the output is unused.
+struct BenchArgs {
+  PoseArgs pose;
+  std::string filter = "none";  // one of kBenchFilterNames
+  double min_time_s = 1.0;      // timed passes over the clip continue until this much time
+};
+// Filters `keyrig bench --filter` accepts: "none" now; the temporal filters join here.
+inline const std::vector<std::string> kBenchFilterNames = {"none"};
+int run_bench(const BenchArgs& a);
+
+// `keyrig batch MODEL CLIPS... -o OUTDIR`: `keyrig pose` on each clip (shared options in
+// `options`; its keypoints and output are ignored), writing OUTDIR/<clip stem>.glb (or .gltf, as
+// `format`), `jobs` clips at a time (0: one per hardware thread).
+struct BatchArgs {
+  PoseArgs options;
+  std::vector<std::string> clips;
+  std::string out_dir;
+  std::string format = ".glb";
+  int jobs = 0;
+};
+int run_batch(const BatchArgs& a);
 
 int run_info(const std::string& model);
 

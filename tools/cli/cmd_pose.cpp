@@ -71,6 +71,10 @@ Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Ske
 
 }  // namespace
 
+Result<keypoints::KeypointClip> read_pose_clip(const PoseArgs& a, const skeleton::Skeleton& rig) {
+  return read_clip(a, rig);
+}
+
 int run_pose(const PoseArgs& a) {
   const std::string out_ext = io::file_extension(a.output);
   if (out_ext != ".glb" && out_ext != ".gltf" && out_ext != ".bvh")

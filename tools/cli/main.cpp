@@ -25,6 +25,39 @@ int main(int argc, char** argv) {
                 "Units of a .npy/.csv (default m) or .bvh (default cm) file: m, cm, mm or metres per unit");
   p->add_option("--up", pose.up, "Up axis of a .npy or .csv file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
 
+  // Options `bench` and `batch` share with `pose`: how to read the keypoints and the map.
+  auto add_reading_options = [](CLI::App* sub, PoseArgs& args) {
+    sub->add_option("--map", args.map, "Map file (JSON); default: identity or the built-in humanoid map");
+    sub->add_option("--fps", args.fps, "Override the clip's frame rate (frames per second)")->check(CLI::PositiveNumber);
+    sub->add_option("--confidence", args.confidence, "Points below this confidence do not drive bones [0, 1]")
+        ->capture_default_str();
+    sub->add_option("--layout", args.layout, "Point layout of a .npy file")
+        ->check(CLI::IsMember({"h36m17", "coco17", "mediapipe33"}))->capture_default_str();
+    sub->add_option("--units", args.units,
+                    "Units of a .npy/.csv (default m) or .bvh (default cm) file: m, cm, mm or metres per unit");
+    sub->add_option("--up", args.up, "Up axis of a .npy or .csv file")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  };
+
+  BenchArgs bench;
+  auto* b = app.add_subcommand("bench", "Time the per-frame solve over a keypoint clip (µs per frame, frames per second)");
+  b->add_option("keypoints", bench.pose.keypoints, "Keypoints, as for pose")->required();
+  b->add_option("--model", bench.pose.model, "Rig (.glb/.gltf/.bvh); default: the built-in demo humanoid");
+  b->add_option("--filter", bench.filter, "Temporal filter run before each frame's solve")
+      ->check(CLI::IsMember(kBenchFilterNames))->capture_default_str();
+  b->add_option("--min-time", bench.min_time_s, "Seconds of timed passes over the clip (after one warm-up pass)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  add_reading_options(b, bench.pose);
+
+  BatchArgs batch;
+  auto* bt = app.add_subcommand("batch", "Pose several clips onto one model in parallel, one output per clip");
+  bt->add_option("model", batch.options.model, "Rigged model (.glb/.gltf)")->required();
+  bt->add_option("clips", batch.clips, "Keypoint clips, as for pose (their file names give the outputs' names)")->required();
+  bt->add_option("-o,--output-dir", batch.out_dir, "Folder for OUTDIR/<clip stem>.glb (created if needed)")->required();
+  bt->add_option("--format", batch.format, "Output kind")->check(CLI::IsMember({".glb", ".gltf"}))->capture_default_str();
+  bt->add_option("-j,--jobs", batch.jobs, "Clips posed at once (0: one per hardware thread)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  add_reading_options(bt, batch.options);
+
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");
   i->add_option("model", info_model, "Rigged model (.glb/.gltf)")->required();
@@ -60,5 +93,7 @@ int main(int argc, char** argv) {
   if (*e) return run_explain(ex);
   if (*d) return run_demo(demo_dir);
   if (*m) return run_map(map_model, map_layout);
+  if (*b) return run_bench(bench);
+  if (*bt) return run_batch(batch);
   return kExitUsage;
 }

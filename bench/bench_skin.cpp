@@ -1,0 +1,55 @@
+// Linear blend skinning, positions + normals, exactly 4 influences per vertex, on a mesh far
+// larger than the last-level cache (1,048,576 vertices: 48 bytes read and 24 written per vertex,
+// 72 MiB moved per pass; L3 is 8 MiB on the CI machine), so the figure is memory-bound and is
+// compared with the STREAM triad bandwidth (bench_stream.cpp). Skin matrices (100-joint rig) are
+// computed before timing. A small in-cache mesh (16,384 vertices) shows the compute-bound cost.
+// Reported: ns per vertex and bytes per second (counted like STREAM: bytes the kernel must read
+// and write, no write-allocate traffic).
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "fixtures.hpp"
+#include "keyrig/skeleton/fk.hpp"
+
+namespace keyrig::bench {
+namespace {
+
+constexpr double kBytesPerVertex = 12 + 12 + 8 + 16 + 12 + 12;  // pos, normal, joints, weights in; pos, normal out
+
+void BM_SkinMesh(benchmark::State& state) {
+  const SolveFixture& fx = synthetic_solve_fixture(100);
+  const auto n = static_cast<size_t>(state.range(0));
+  static std::map<size_t, skin::SkinnedMesh> meshes;
+  if (!meshes.count(n)) meshes.emplace(n, make_skinned_mesh(fx.skeleton, n));
+  const skin::SkinnedMesh& mesh = meshes.at(n);
+  // A posed frame of the rig's own clip.
+  skeleton::Pose pose = skeleton::rest_pose(fx.skeleton);
+  solve::SolveWorkspace ws(fx.skeleton);
+  const auto np = static_cast<size_t>(fx.clip.point_count());
+  solve::solve_frame(fx.skeleton, fx.plan, fx.params, fx.root_scale,
+                     std::span<const math::Vec3>(fx.clip.positions.data() + 300 * np, np),
+                     std::span<const float>(fx.clip.confidence.data() + 300 * np, np), ws, pose);
+  std::vector<math::Mat4> world(static_cast<size_t>(fx.skeleton.joint_count()));
+  skeleton::compute_world(fx.skeleton, pose.local, world);
+  std::vector<math::Mat4f> skin_m(world.size());
+  skin::skinning_matrices(fx.skeleton, world, skin_m);
+  std::vector<math::Vec3f> out_p(n), out_n(n);
+  for (auto _ : state) {
+    skin::skin_mesh(mesh, skin_m, out_p, out_n);
+    benchmark::DoNotOptimize(out_p.data());
+    benchmark::DoNotOptimize(out_n.data());
+    benchmark::ClobberMemory();
+  }
+  const double verts = static_cast<double>(state.iterations()) * static_cast<double>(n);
+  state.SetItemsProcessed(static_cast<int64_t>(verts));
+  state.SetBytesProcessed(static_cast<int64_t>(verts * kBytesPerVertex));
+  state.counters["ns_per_vertex"] =
+      benchmark::Counter(verts * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["vertices"] = static_cast<double>(n);
+}
+
+BENCHMARK(BM_SkinMesh)->ArgName("vertices")->Arg(1 << 20)->Arg(1 << 14)->UseRealTime();
+
+}  // namespace
+}  // namespace keyrig::bench

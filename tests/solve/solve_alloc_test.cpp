@@ -1,0 +1,148 @@
+// Proves that solve_frame does not allocate once its workspace is set up: every global
+// operator new and (with glibc, outside sanitizer builds) every malloc of this test binary is
+// counted, and the count must not move across many frames on every solver path (Wahba, swing,
+// fallback to the previous twist, held, root).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "keyrig/demo/humanoid_character.hpp"
+#include "keyrig/demo/synthetic_clip.hpp"
+#include "keyrig/demo/synthetic_rig.hpp"
+#include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/solve/solve.hpp"
+
+// The replacements below pair operator new with malloc and operator delete with free, which is
+// what they are; gcc's inliner cannot see that and warns about the pairing.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return ::operator new(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const auto al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return ::operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+// Eigen's dynamic-size storage uses malloc, not operator new: count it too where we can
+// interpose it (glibc, no ASan/TSan, which bring their own malloc).
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#define KEYRIG_COUNTS_MALLOC 1
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* malloc(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t s) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, s);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+#else
+#define KEYRIG_COUNTS_MALLOC 0
+#endif
+
+using namespace keyrig;
+
+namespace {
+
+long allocations() { return g_allocations.load(std::memory_order_relaxed); }
+
+// Solves every frame of `clip` (after one set-up frame) and returns the allocations counted
+// during the loop; `totals` receives the frames' reports.
+long allocations_while_solving(const skeleton::Skeleton& skel, const solve::SolvePlan& plan,
+                               const keypoints::KeypointClip& clip, solve::FrameReport& totals) {
+  const solve::SolveParams params;
+  const double root_scale = solve::estimate_root_scale(plan, clip, params);
+  solve::SolveWorkspace ws(skel);
+  skeleton::Pose pose = skeleton::rest_pose(skel);
+  const auto np = static_cast<size_t>(clip.point_count());
+  auto frame = [&](size_t f) {
+    return solve::solve_frame(skel, plan, params, root_scale,
+                              std::span<const math::Vec3>(clip.positions.data() + f * np, np),
+                              std::span<const float>(clip.confidence.data() + f * np, np), ws, pose);
+  };
+  frame(0);
+  const long before = allocations();
+  for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
+    const solve::FrameReport r = frame(f);
+    totals.wahba += r.wahba;
+    totals.swing += r.swing;
+    totals.fallback += r.fallback;
+    totals.held += r.held;
+  }
+  return allocations() - before;
+}
+
+}  // namespace
+
+TEST(SolveAllocation, TheCounterSeesAllocations) {
+  // Guard: a counter that counts nothing would pass every test below.
+  const long before = allocations();
+  auto* v = new std::vector<int>(1000, 1);
+  EXPECT_GE(allocations() - before, 2);
+  delete v;
+#if KEYRIG_COUNTS_MALLOC
+  const long m = allocations();
+  void* p = std::malloc(64);
+  EXPECT_EQ(allocations() - m, 1);
+  std::free(p);
+#endif
+}
+
+TEST(SolveAllocation, SolveFrameDoesNotAllocateOnTheSyntheticRigs) {
+  for (int n : {20, 100}) {
+    auto rig = demo::make_synthetic_rig(n, 200);
+    ASSERT_TRUE(rig);
+    auto plan = solve::compile_plan(rig->skeleton, rig->map, rig->clip.names);
+    ASSERT_TRUE(plan);
+    solve::FrameReport totals;
+    EXPECT_EQ(allocations_while_solving(rig->skeleton, *plan, rig->clip, totals), 0) << n << " joints";
+    EXPECT_GT(totals.wahba, 0);
+  }
+}
+
+TEST(SolveAllocation, SolveFrameDoesNotAllocateOnTheHumanoidWithLowConfidencePoints) {
+  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
+  ASSERT_TRUE(skel);
+  keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({});
+  // Frames with every point missing (held), and frames with only a wrist missing (the demo
+  // clip's own dropout: fallback or swing paths).
+  const auto np = static_cast<size_t>(clip.point_count());
+  for (size_t f = 10; f < 20; ++f)
+    for (size_t k = 0; k < np; ++k) clip.confidence[f * np + k] = 0.0f;
+  auto choice = pipeline::choose_map(*skel, clip);
+  ASSERT_TRUE(choice) << choice.error().to_string();
+  auto plan = solve::compile_plan(*skel, choice->map, clip.names, choice->body_axes ? &*choice->body_axes : nullptr);
+  ASSERT_TRUE(plan) << plan.error().to_string();
+  solve::FrameReport totals;
+  EXPECT_EQ(allocations_while_solving(*skel, *plan, clip, totals), 0);
+  EXPECT_GT(totals.wahba, 0);
+  EXPECT_GT(totals.swing, 0);
+  EXPECT_GT(totals.held, 0);
+}
