@@ -49,7 +49,7 @@ void BM_SkinMesh(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(n);
 }
 
-BENCHMARK(BM_SkinMesh)->ArgName("vertices")->Arg(1 << 20)->Arg(1 << 14)->UseRealTime();
+BENCHMARK(BM_SkinMesh)->ArgName("vertices")->Arg(1 << 20)->Arg(1 << 14);
 
 }  // namespace
 }  // namespace keyrig::bench

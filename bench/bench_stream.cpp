@@ -25,6 +25,6 @@ void BM_StreamTriad(benchmark::State& state) {
   state.counters["array_MiB"] = static_cast<double>(n * sizeof(double)) / (1024.0 * 1024.0);
 }
 
-BENCHMARK(BM_StreamTriad)->ArgName("elements")->Arg(1 << 24)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StreamTriad)->ArgName("elements")->Arg(1 << 24)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "keyrig/skin/lbs.hpp"
 
 #include <cassert>
+#include <cmath>
 
 namespace keyrig::skin {
 
@@ -21,17 +22,34 @@ void skin_mesh(const SkinnedMesh& mesh, std::span<const math::Mat4f> skin,
   assert(mesh.joints.size() == n && mesh.weights.size() == n);
   const bool do_normals = !out_normals.empty() && !mesh.normals.empty();
   assert(!do_normals || (out_normals.size() == n && mesh.normals.size() == n));
+  assert(!skin.empty());
+  // Branch-free over the 4 influences: a zero weight takes joint 0's matrix times 0, which adds
+  // exactly nothing, so the sums are those of skipping it. Blending whole 4-float columns lets
+  // the compiler use one SIMD register per column (bench/bench_skin.cpp measures this loop).
+  using Vec4f = Eigen::Vector4f;
   for (size_t v = 0; v < n; ++v) {
-    Eigen::Matrix<float, 3, 4> m = Eigen::Matrix<float, 3, 4>::Zero();
-    for (int k = 0; k < 4; ++k) {
-      const float w = mesh.weights[v][static_cast<size_t>(k)];
-      if (w == 0.0f) continue;
-      const auto j = mesh.joints[v][static_cast<size_t>(k)];
-      assert(j < skin.size());
-      m += w * skin[j].topRows<3>();
+    const std::array<float, 4>& w = mesh.weights[v];
+    const std::array<std::uint16_t, 4>& jv = mesh.joints[v];
+    Vec4f c0 = Vec4f::Zero(), c1 = Vec4f::Zero(), c2 = Vec4f::Zero(), c3 = Vec4f::Zero();
+    for (size_t k = 0; k < 4; ++k) {
+      const size_t j = w[k] == 0.0f ? 0 : jv[k];
+      assert(w[k] == 0.0f || j < skin.size());
+      const math::Mat4f& m = skin[j];
+      c0 += w[k] * m.col(0);
+      c1 += w[k] * m.col(1);
+      c2 += w[k] * m.col(2);
+      c3 += w[k] * m.col(3);
     }
-    out_positions[v] = m.leftCols<3>() * mesh.positions[v] + m.col(3);
-    if (do_normals) out_normals[v] = (m.leftCols<3>() * mesh.normals[v]).normalized();
+    const math::Vec3f& p = mesh.positions[v];
+    const Vec4f sp = c0 * p.x() + c1 * p.y() + c2 * p.z() + c3;
+    out_positions[v] = sp.head<3>();
+    if (do_normals) {
+      const math::Vec3f& nb = mesh.normals[v];
+      const Vec4f sn = c0 * nb.x() + c1 * nb.y() + c2 * nb.z();
+      const float len2 = sn.head<3>().squaredNorm();
+      // One division instead of three; a zero normal stays zero (as Eigen's normalized()).
+      out_normals[v] = len2 > 0.0f ? math::Vec3f(sn.head<3>() * (1.0f / std::sqrt(len2))) : math::Vec3f::Zero();
+    }
   }
 }
 
