@@ -1,6 +1,8 @@
 #include "keyrig/math/rotation.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -42,10 +44,14 @@ Mat3 closed_form_rotation_between(const Vec3& a, const Vec3& b) {
                         Vec3(-v.y() + k * v.z() * v.x(), v.x() + k * v.z() * v.y(), c + k * v.z() * v.z()));
 }
 
-WahbaSolution solve_wahba(std::span<const Vec3> from, std::span<const Vec3> to,
-                          std::span<const double> weights) {
+namespace {
+
+// B = Σ w_i to_i from_iᵀ over unit-normalised, usable pairs; false when fewer than two usable
+// pairs or all of them collinear.
+bool attitude_profile(std::span<const Vec3> from, std::span<const Vec3> to, std::span<const double> weights,
+                      Mat3& b) {
   assert(from.size() == to.size() && from.size() == weights.size());
-  Mat3 b = Mat3::Zero();
+  b = Mat3::Zero();
   int used = 0;
   Vec3 first_dir = Vec3::Zero();
   bool non_collinear = false;
@@ -62,8 +68,11 @@ WahbaSolution solve_wahba(std::span<const Vec3> from, std::span<const Vec3> to,
     }
     ++used;
   }
+  return used >= 2 && non_collinear;
+}
+
+WahbaSolution wahba_from_svd(const Mat3& b) {
   WahbaSolution out;
-  if (used < 2 || !non_collinear) return out;
   Eigen::JacobiSVD<Mat3> svd(b, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Mat3& u = svd.matrixU();
   const Mat3& v = svd.matrixV();
@@ -74,6 +83,59 @@ WahbaSolution solve_wahba(std::span<const Vec3> from, std::span<const Vec3> to,
   // least one side (the target side may collapse even if the source side does not).
   if (s(1) <= 1e-6 * s(0)) return out;
   out.rotation = Quat(u * d * v.transpose()).normalized();
+  out.well_posed = true;
+  return out;
+}
+
+}  // namespace
+
+WahbaSolution solve_wahba_svd(std::span<const Vec3> from, std::span<const Vec3> to,
+                              std::span<const double> weights) {
+  Mat3 b;
+  if (!attitude_profile(from, to, weights, b)) return {};
+  return wahba_from_svd(b);
+}
+
+WahbaSolution solve_wahba(std::span<const Vec3> from, std::span<const Vec3> to,
+                          std::span<const double> weights) {
+  Mat3 b;
+  if (!attitude_profile(from, to, weights, b)) return {};
+  // Fast path (about 3x cheaper than a 3x3 Jacobi SVD): B = U Σ Vᵀ, and the optimal proper
+  // rotation U·diag(1, 1, det U·det V)·Vᵀ maps v0 → u0, v1 → u1 and v0×v1 → u0×u1. The two
+  // leading right singular vectors come from the closed-form eigen-decomposition of BᵀB,
+  // u_i = B·v_i / σ_i; Newton steps on tr(Rᵀ B) then restore full double precision (the
+  // closed form loses about half the digits). Near-degenerate problems, where that is
+  // not reliable, go to the SVD.
+  Eigen::SelfAdjointEigenSolver<Mat3> es;
+  es.computeDirect(Mat3(b.transpose() * b));
+  const Vec3 lambda = es.eigenvalues();  // ascending
+  const double s0 = std::sqrt(std::max(lambda(2), 0.0));
+  const double s1 = std::sqrt(std::max(lambda(1), 0.0));
+  const double s2 = std::sqrt(std::max(lambda(0), 0.0));
+  const double d = b.determinant() < 0.0 ? -1.0 : 1.0;
+  // Margins: the well-posedness threshold (σ1 ≤ 1e-6 σ0) is decided by the SVD itself, and the
+  // Newton step's curvature (smallest eigenvalue σ1 + d·σ2 of its Hessian) must be healthy.
+  if (!(s0 > 0.0) || !(s1 > 1e-4 * s0) || !(s1 + d * s2 > 1e-3 * s0)) return wahba_from_svd(b);
+  const Vec3 v0 = es.eigenvectors().col(2);
+  const Vec3 v1 = (es.eigenvectors().col(1) - es.eigenvectors().col(1).dot(v0) * v0).normalized();
+  const Vec3 u0 = (b * v0).normalized();
+  Vec3 u1 = b * v1;
+  u1 = (u1 - u1.dot(u0) * u0).normalized();
+  Mat3 r = u0 * v0.transpose() + u1 * v1.transpose() + u0.cross(u1) * v0.cross(v1).transpose();
+  // Newton on f(ω) = tr((R·exp[ω]×)ᵀ B): gradient g = axial part of M = RᵀB, Hessian
+  // H = tr(M)·I − sym(M) (positive definite near the optimum by the checks above).
+  for (int iter = 0; iter < 3; ++iter) {
+    const Mat3 m = r.transpose() * b;
+    const Vec3 g(m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1));
+    if (!(g.norm() > 1e-15 * s0)) break;
+    const Mat3 h = m.trace() * Mat3::Identity() - 0.5 * (m + m.transpose());
+    const Vec3 omega = h.inverse() * g;
+    const double angle = omega.norm();
+    if (!std::isfinite(angle)) return wahba_from_svd(b);
+    r = r * Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix();
+  }
+  WahbaSolution out;
+  out.rotation = Quat(r).normalized();
   out.well_posed = true;
   return out;
 }

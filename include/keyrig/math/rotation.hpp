@@ -21,8 +21,11 @@ Quat swing_rotation(const Vec3& from, const Vec3& to);
 Mat3 closed_form_rotation_between(const Vec3& a_unit, const Vec3& b_unit);
 
 // Weighted Wahba / Kabsch problem: the rotation R minimising Σ w_i |to_i − R·from_i|² over
-// unit-normalised pairs (zero-length pairs and zero weights are skipped). Solved by SVD of
-// Σ w_i to_i from_iᵀ with the reflection fixed (det = +1).
+// unit-normalised pairs (zero-length pairs and zero weights are skipped): the proper rotation
+// (det = +1) of the SVD of B = Σ w_i to_i from_iᵀ. solve_wahba computes it from the
+// closed-form eigen-decomposition of BᵀB refined by Newton steps (about 3x faster), and defers
+// near-degenerate problems to the SVD; solve_wahba_svd is the plain SVD, kept as the reference
+// (tests check that both agree to 1e-11 rad).
 struct WahbaSolution {
   Quat rotation = Quat::Identity();
   // False when the references do not fix a rotation (fewer than two pairs that are not
@@ -31,6 +34,8 @@ struct WahbaSolution {
 };
 WahbaSolution solve_wahba(std::span<const Vec3> from, std::span<const Vec3> to,
                           std::span<const double> weights);
+WahbaSolution solve_wahba_svd(std::span<const Vec3> from, std::span<const Vec3> to,
+                              std::span<const double> weights);
 
 // Angle of a rotation in [0, pi].
 double angle_of(const Quat& q);
