@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(simdjson REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 
 include(cmake/warnings.cmake)

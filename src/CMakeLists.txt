@@ -21,7 +21,7 @@ add_library(keyrig_io ${KEYRIG_IO_SOURCES})
 add_library(keyrig::io ALIAS keyrig_io)
 target_include_directories(keyrig_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(keyrig_io PUBLIC keyrig_core
-  PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json keyrig_warnings)
+  PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json simdjson::simdjson keyrig_warnings)
 
 # keyrig_pipeline: end-to-end jobs (map choice, solve, export) used by the CLI.
 add_library(keyrig_pipeline ${KEYRIG_PIPELINE_SOURCES})

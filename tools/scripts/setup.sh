@@ -9,7 +9,7 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 
 PACKAGES=(
   build-essential cmake ninja-build g++ clang libclang-rt-14-dev
-  libeigen3-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libcli11-dev
+  libeigen3-dev libtinygltf-dev nlohmann-json3-dev libsimdjson-dev libstb-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 # Node.js may come from the base image rather than from Debian: only ask apt when it is absent.

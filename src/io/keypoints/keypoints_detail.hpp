@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -59,6 +60,11 @@ Result<keypoints::KeypointClip> read_mediapipe(std::string_view text, const std:
 // Same, from an already parsed JSON document (Auto detection parses once).
 Result<keypoints::KeypointClip> read_mediapipe_doc(const Json& doc, const std::string& name,
                                                    const KeypointReadOptions& options);
+// simdjson fast path of read_mediapipe for a JSON document (not JSON Lines) in the common
+// shapes; std::nullopt whenever the general (nlohmann) path must decide, which includes every
+// input that is not read successfully, so errors are always the general path's.
+std::optional<keypoints::KeypointClip> read_mediapipe_fast(std::string_view text, const std::string& name,
+                                                           const KeypointReadOptions& options);
 // True when `text` is JSON Lines: at least two non-blank lines and the first parses on its own.
 bool looks_like_json_lines(std::string_view text, int max_depth);
 Result<keypoints::KeypointClip> read_csv(std::string_view text, const std::string& name,

@@ -22,6 +22,9 @@ std::string_view skip_space(std::string_view s) {
 
 Result<KeypointClip> read_json_doc(std::string_view text, const std::string& name,
                                    const KeypointReadOptions& options) {
+  // MediaPipe landmarks in the common shapes go through simdjson; everything else (keyrig JSON,
+  // unusual shapes, every error) through the general reader below.
+  if (std::optional<KeypointClip> fast = kd::read_mediapipe_fast(text, name, options)) return std::move(*fast);
   Result<kd::Json> doc = kd::parse_json(text, name, options.limits.max_json_depth);
   if (!doc) return doc.error();
   // An object naming a "format" is ours (and the reader reports a wrong one); anything else

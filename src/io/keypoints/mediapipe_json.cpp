@@ -9,6 +9,8 @@
 #include <limits>
 #include <optional>
 
+#include <simdjson.h>
+
 #include "keypoints_detail.hpp"
 #include "keyrig/keypoints/layouts.hpp"
 
@@ -192,7 +194,121 @@ bool is_blank(std::string_view s) {
   return s.find_first_not_of(" \t\r\n") == std::string_view::npos;
 }
 
+
+// simdjson fast path for the common document shapes: {"fps": N, "frames": [...]} or a bare
+// array of frames, each frame an array of 33 landmark objects (or [] / null). It fills the same
+// Builder and runs the same finish() as the nlohmann path, and gives up (std::nullopt) on
+// anything else or on any error, so that the nlohmann path reproduces the exact same Error and
+// `where` for bad input. Duplicate keys keep the last value, like nlohmann's DOM.
+std::optional<KeypointClip> fast_document(std::string_view text, const std::string& name,
+                                          const KeypointReadOptions& options) {
+  namespace dom = simdjson::dom;
+  if (static_cast<int>(kLandmarks) > options.limits.max_points || options.limits.max_json_depth < 4)
+    return std::nullopt;
+  // One parser per thread, kept: its buffers are reused instead of faulted in on every call.
+  thread_local dom::parser parser;
+  dom::element doc;
+  if (parser.parse(text.data(), text.size(), /*realloc_if_needed=*/true).get(doc) != simdjson::SUCCESS)
+    return std::nullopt;
+  Builder b = make_builder(name, options);
+  dom::element frames_el;
+  std::optional<double> fps;
+  if (doc.is_object()) {
+    bool have_frames = false;
+    for (dom::key_value_pair kv : dom::object(doc)) {
+      if (kv.key == "format") return std::nullopt;  // keyrig JSON (or a wrong "format"): not ours
+      if (kv.key == "frames") {
+        frames_el = kv.value;
+        have_frames = true;
+      } else if (kv.key == "fps") {
+        double v = 0.0;
+        if (kv.value.get_double().get(v) != simdjson::SUCCESS || !(v > 0.0)) return std::nullopt;
+        fps = v;
+      }
+    }
+    if (!have_frames) return std::nullopt;
+  } else {
+    frames_el = doc;
+  }
+  dom::array frames;
+  if (frames_el.get_array().get(frames) != simdjson::SUCCESS) return std::nullopt;
+  if (fps) b.clip.fps = *fps;
+  if (frames.size() > static_cast<size_t>(std::max<std::int64_t>(b.max_frames, 0))) return std::nullopt;
+  b.clip.times_s.reserve(frames.size());
+  b.clip.positions.reserve(frames.size() * kLandmarks);
+  b.clip.confidence.reserve(frames.size() * kLandmarks);
+  b.detected.reserve(frames.size());
+  b.has_time = false;
+  for (dom::element frame : frames) {
+    const double t = static_cast<double>(b.clip.times_s.size()) / b.clip.fps;
+    if (!b.clip.times_s.empty() && !(t > b.clip.times_s.back())) return std::nullopt;
+    dom::array lms;
+    if (frame.is_null() || (frame.get_array().get(lms) == simdjson::SUCCESS && lms.size() == 0)) {
+      for (std::size_t i = 0; i < kLandmarks; ++i) {
+        b.clip.positions.emplace_back(0.0, 0.0, 0.0);
+        b.clip.confidence.push_back(0.0f);
+      }
+      b.detected.push_back(false);
+      b.clip.times_s.push_back(t);
+      continue;
+    }
+    // Not an array of 33 (this includes a bare top-level array of landmarks, which the general
+    // path reads as a single frame): the general path decides.
+    if (!frame.is_array() || lms.size() != kLandmarks) return std::nullopt;
+    for (dom::element lm : lms) {
+      dom::object o;
+      if (lm.get_object().get(o) != simdjson::SUCCESS) return std::nullopt;
+      double xyz[3] = {0.0, 0.0, 0.0};
+      bool seen[3] = {false, false, false};
+      std::optional<double> visibility, presence;
+      for (dom::key_value_pair kv : o) {
+        const std::string_view k = kv.key;
+        int axis = -1;
+        if (k == "x") axis = 0;
+        else if (k == "y") axis = 1;
+        else if (k == "z") axis = 2;
+        double v = 0.0;
+        if (axis >= 0 || k == "visibility" || k == "presence") {
+          // get_double accepts exactly JSON numbers (integers included), like is_number().
+          if (kv.value.get_double().get(v) != simdjson::SUCCESS) return std::nullopt;
+        }
+        if (axis >= 0) {
+          xyz[axis] = v;
+          seen[axis] = true;
+        } else if (k == "visibility") {
+          visibility = v;
+        } else if (k == "presence") {
+          presence = v;
+        }
+      }
+      if (!seen[0] || !seen[1] || !seen[2]) return std::nullopt;
+      double conf = 1.0;
+      if (visibility) conf *= *visibility;
+      if (presence) conf *= *presence;
+      if (!std::isfinite(conf)) conf = 0.0;
+      b.clip.positions.emplace_back(xyz[0], -xyz[1], -xyz[2]);
+      b.clip.confidence.push_back(static_cast<float>(std::clamp(conf, 0.0, 1.0)));
+    }
+    b.detected.push_back(true);
+    b.clip.times_s.push_back(t);
+  }
+  const WhereFn at = [&name](const std::string& ptr) { return json_where(name, ptr); };
+  const Json fps_json = fps ? Json(*fps) : Json();
+  Result<KeypointClip> clip = finish(std::move(b), fps ? &fps_json : nullptr, at);
+  if (!clip) return std::nullopt;
+  return std::move(*clip);
+}
+
 }  // namespace
+
+std::optional<KeypointClip> read_mediapipe_fast(std::string_view text, const std::string& name,
+                                                const KeypointReadOptions& options) {
+  try {
+    return fast_document(text, name, options);
+  } catch (const std::exception&) {
+    return std::nullopt;  // the general path reports (or succeeds) on its own terms
+  }
+}
 
 Result<KeypointClip> read_mediapipe_doc(const Json& doc, const std::string& name,
                                         const KeypointReadOptions& options) {
@@ -257,6 +373,7 @@ Result<KeypointClip> read_mediapipe(std::string_view text, const std::string& na
                                     const KeypointReadOptions& options) {
   text = strip_bom(text);
   if (!looks_like_json_lines(text, options.limits.max_json_depth)) {
+    if (std::optional<KeypointClip> fast = read_mediapipe_fast(text, name, options)) return std::move(*fast);
     Result<Json> doc = parse_json(text, name, options.limits.max_json_depth);
     if (!doc) return doc.error();
     return read_mediapipe_doc(*doc, name, options);
