@@ -45,6 +45,7 @@ pass(); // warm-up
 let timed = 0;
 let passes = 0;
 const start = process.hrtime.bigint();
+const cpuStart = process.cpuUsage();
 let elapsed = 0;
 do {
   pass();
@@ -52,6 +53,8 @@ do {
   timed += lm3d.length;
   elapsed = Number(process.hrtime.bigint() - start) * 1e-9;
 } while (timed < minFrames || elapsed < minTime);
+const cpu = process.cpuUsage(cpuStart); // µs, user + system, all of node's threads (JIT, GC)
 const us = (elapsed * 1e6) / timed;
 console.log(`kalidokit bench: ${args[0]}: ${lm3d.length} frames x ${passes} passes after 1 warm-up pass, ${elapsed.toFixed(3)} s (checksum ${sink.toFixed(3)})`);
 console.log(`kalidokit bench: Pose.solve ${us.toFixed(3)} µs/frame, ${(1e6 / us).toFixed(0)} frames/s`);
+console.log(`kalidokit bench: CPU time ${((cpu.user + cpu.system) / timed).toFixed(3)} µs/frame`);

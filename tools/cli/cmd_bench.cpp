@@ -1,6 +1,8 @@
 // `keyrig bench KEYPOINTS [--model MODEL] [--filter none]`: times the per-frame solve over a
 // clip (after a warm-up pass) and prints µs per frame and frames per second. Reading, map choice
 // and plan compilation happen before timing; nothing is written.
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -17,6 +19,12 @@
 namespace keyrig::cli {
 
 namespace {
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 Result<skeleton::Skeleton> load_rig(const BenchArgs& a) {
   if (a.pose.model.empty()) return skeleton::build_skeleton(demo::build_humanoid_desc());
@@ -92,6 +100,7 @@ int run_bench(const BenchArgs& a) {
   totals = {};
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  const double cpu_start = thread_cpu_seconds();
   int passes = 0;
   double elapsed = 0.0;
   do {
@@ -99,6 +108,7 @@ int run_bench(const BenchArgs& a) {
     ++passes;
     elapsed = std::chrono::duration<double>(Clock::now() - start).count();
   } while (elapsed < a.min_time_s);
+  const double cpu = thread_cpu_seconds() - cpu_start;
   const double frames = static_cast<double>(passes) * static_cast<double>(nf);
   const double us_per_frame = elapsed * 1e6 / frames;
   std::printf("keyrig bench: %s onto %s with the %s, filter %s\n", a.pose.keypoints.c_str(),
@@ -111,6 +121,9 @@ int run_bench(const BenchArgs& a) {
   std::printf("keyrig bench: %zu frames x %d passes after 1 warm-up pass, %.3f s\n", nf, passes, elapsed);
   std::printf("keyrig bench: solve %.3f µs/frame, %.0f frames/s\n", us_per_frame,
               us_per_frame > 0.0 ? 1e6 / us_per_frame : 0.0);
+  // On a shared machine the thread's CPU time is the steadier figure (wall time includes waiting
+  // for a core).
+  std::printf("keyrig bench: CPU time %.3f µs/frame\n", cpu * 1e6 / frames);
   return kExitOk;
 }
 
