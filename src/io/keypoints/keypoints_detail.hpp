@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include <nlohmann/json.hpp>
+#include <simdjson.h>
 
 #include "keyrig/core/result.hpp"
 #include "keyrig/io/keypoints_io.hpp"
@@ -60,11 +61,19 @@ Result<keypoints::KeypointClip> read_mediapipe(std::string_view text, const std:
 // Same, from an already parsed JSON document (Auto detection parses once).
 Result<keypoints::KeypointClip> read_mediapipe_doc(const Json& doc, const std::string& name,
                                                    const KeypointReadOptions& options);
-// simdjson fast path of read_mediapipe for a JSON document (not JSON Lines) in the common
-// shapes; std::nullopt whenever the general (nlohmann) path must decide, which includes every
-// input that is not read successfully, so errors are always the general path's.
+// simdjson fast paths. Each returns std::nullopt whenever the general (nlohmann) reader must
+// decide, which includes every input that is not read successfully, so errors and `where`
+// values are always the general reader's; a clip they return is the one it would return.
+// parse_fast: simdjson DOM of `text` (valid until the next parse_fast on this thread).
+bool parse_fast(std::string_view text, simdjson::dom::element& doc);
+// MediaPipe landmarks documents (not JSON Lines) in the common shapes.
+std::optional<keypoints::KeypointClip> mediapipe_fast_from_dom(simdjson::dom::element doc, const std::string& name,
+                                                               const KeypointReadOptions& options);
 std::optional<keypoints::KeypointClip> read_mediapipe_fast(std::string_view text, const std::string& name,
                                                            const KeypointReadOptions& options);
+// keyrig keypoints JSON: the header through read_keyrig_json's own checks, the frames walked here.
+std::optional<keypoints::KeypointClip> keyrig_fast_from_dom(simdjson::dom::element doc, const std::string& name,
+                                                            const KeypointReadOptions& options);
 // True when `text` is JSON Lines: at least two non-blank lines and the first parses on its own.
 bool looks_like_json_lines(std::string_view text, int max_depth);
 Result<keypoints::KeypointClip> read_csv(std::string_view text, const std::string& name,

@@ -22,9 +22,15 @@ std::string_view skip_space(std::string_view s) {
 
 Result<KeypointClip> read_json_doc(std::string_view text, const std::string& name,
                                    const KeypointReadOptions& options) {
-  // MediaPipe landmarks in the common shapes go through simdjson; everything else (keyrig JSON,
-  // unusual shapes, every error) through the general reader below.
-  if (std::optional<KeypointClip> fast = kd::read_mediapipe_fast(text, name, options)) return std::move(*fast);
+  // Through simdjson when the fast paths can; unusual shapes and every error through the general
+  // readers below.
+  if (simdjson::dom::element fast_doc; kd::parse_fast(text, fast_doc)) {
+    simdjson::dom::object top;
+    const bool keyrig = fast_doc.get_object().get(top) == simdjson::SUCCESS && top["format"].error() == simdjson::SUCCESS;
+    std::optional<KeypointClip> fast = keyrig ? kd::keyrig_fast_from_dom(fast_doc, name, options)
+                                              : kd::mediapipe_fast_from_dom(fast_doc, name, options);
+    if (fast) return std::move(*fast);
+  }
   Result<kd::Json> doc = kd::parse_json(text, name, options.limits.max_json_depth);
   if (!doc) return doc.error();
   // An object naming a "format" is ours (and the reader reports a wrong one); anything else
@@ -70,6 +76,9 @@ Result<KeypointClip> read_impl(std::span<const std::byte> bytes, const std::stri
   Result<KeypointClip> clip = [&]() -> Result<KeypointClip> {
     switch (options.format) {
       case KeypointFormat::KeyrigJson: {
+        if (simdjson::dom::element fast_doc; kd::parse_fast(kd::strip_bom(text), fast_doc))
+          if (std::optional<KeypointClip> fast = kd::keyrig_fast_from_dom(fast_doc, name, options))
+            return std::move(*fast);
         Result<kd::Json> doc = kd::parse_json(kd::strip_bom(text), name, options.limits.max_json_depth);
         if (!doc) return doc.error();
         return kd::read_keyrig_json(*doc, name, options);

@@ -27,8 +27,17 @@ std::string known_layouts() {
 
 }  // namespace
 
-Result<KeypointClip> read_keyrig_json(const Json& doc, const std::string& name,
-                                      const KeypointReadOptions& options) {
+namespace {
+
+// Everything above "frames": format, version, layout, names, fps, units, up.
+struct KeyrigHeader {
+  KeypointClip clip;  // layout, names, fps, source
+  double scale = 1.0;
+  bool z_up = false;
+};
+
+Result<KeyrigHeader> read_keyrig_header(const Json& doc, const std::string& name,
+                                        const KeypointReadOptions& options) {
   const auto at = [&](const std::string& pointer) { return json_where(name, pointer); };
   if (!doc.is_object())
     return make_error(ErrorCode::Format,
@@ -162,6 +171,19 @@ Result<KeypointClip> read_keyrig_json(const Json& doc, const std::string& name,
                         at("/up"));
   }
 
+  return KeyrigHeader{std::move(clip), scale, z_up};
+}
+
+}  // namespace
+
+Result<KeypointClip> read_keyrig_json(const Json& doc, const std::string& name,
+                                      const KeypointReadOptions& options) {
+  const auto at = [&](const std::string& pointer) { return json_where(name, pointer); };
+  Result<KeyrigHeader> header = read_keyrig_header(doc, name, options);
+  if (!header) return header.error();
+  KeypointClip clip = std::move(header->clip);
+  const double scale = header->scale;
+  const bool z_up = header->z_up;
   // frames
   const auto frames = doc.find("frames");
   if (frames == doc.end())
@@ -259,6 +281,129 @@ Result<KeypointClip> read_keyrig_json(const Json& doc, const std::string& name,
     clip.times_s.push_back(time);
   }
   return clip;
+}
+
+namespace {
+
+namespace dom = simdjson::dom;
+
+// A (small) simdjson value as nlohmann Json, for the header members; nullopt past `max_depth`
+// (the general reader's limit, counted the same way) or on a number simdjson cannot hold.
+std::optional<Json> to_nlohmann(dom::element e, int depth, int max_depth) {
+  if (depth > max_depth) return std::nullopt;
+  switch (e.type()) {
+    case dom::element_type::NULL_VALUE: return Json(nullptr);
+    case dom::element_type::BOOL: return Json(bool(e.get_bool().value_unsafe()));
+    case dom::element_type::INT64: return Json(e.get_int64().value_unsafe());
+    case dom::element_type::UINT64: return Json(e.get_uint64().value_unsafe());
+    case dom::element_type::DOUBLE: return Json(e.get_double().value_unsafe());
+    case dom::element_type::STRING: return Json(std::string(e.get_string().value_unsafe()));
+    case dom::element_type::ARRAY: {
+      Json a = Json::array();
+      for (dom::element v : dom::array(e)) {
+        std::optional<Json> j = to_nlohmann(v, depth + 1, max_depth);
+        if (!j) return std::nullopt;
+        a.push_back(std::move(*j));
+      }
+      return a;
+    }
+    case dom::element_type::OBJECT: {
+      Json o = Json::object();
+      for (dom::key_value_pair kv : dom::object(e)) {
+        std::optional<Json> j = to_nlohmann(kv.value, depth + 1, max_depth);
+        if (!j) return std::nullopt;
+        o[std::string(kv.key)] = std::move(*j);  // duplicate keys: the last wins, as in nlohmann's DOM
+      }
+      return o;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<KeypointClip> keyrig_fast(dom::element doc, const std::string& name,
+                                        const KeypointReadOptions& options) {
+  // A frame's point arrays sit at depth 5 (object, frames, frame, points, point); one level of
+  // margin, which also lets tests force the general reader with a limit of exactly 5.
+  if (options.limits.max_json_depth < 6) return std::nullopt;
+  dom::object top;
+  if (doc.get_object().get(top) != simdjson::SUCCESS) return std::nullopt;
+  Json head = Json::object();
+  std::optional<dom::element> frames_el;
+  for (dom::key_value_pair kv : top) {
+    if (kv.key == "frames") {
+      frames_el = kv.value;
+      continue;
+    }
+    std::optional<Json> j = to_nlohmann(kv.value, 2, options.limits.max_json_depth);
+    if (!j) return std::nullopt;
+    head[std::string(kv.key)] = std::move(*j);
+  }
+  Result<KeyrigHeader> header = read_keyrig_header(head, name, options);
+  if (!header || !frames_el) return std::nullopt;
+  KeypointClip clip = std::move(header->clip);
+  const double scale = header->scale;
+  const bool z_up = header->z_up;
+  dom::array frames;
+  if (frames_el->get_array().get(frames) != simdjson::SUCCESS || frames.size() == 0 ||
+      static_cast<std::int64_t>(frames.size()) > options.limits.max_frames)
+    return std::nullopt;
+  const std::size_t point_count = clip.names.size();
+  clip.times_s.reserve(frames.size());
+  clip.positions.reserve(frames.size() * point_count);
+  clip.confidence.reserve(frames.size() * point_count);
+  bool first_has_t = false;
+  std::size_t f = 0;
+  for (dom::element frame : frames) {
+    dom::object fo;
+    if (frame.get_object().get(fo) != simdjson::SUCCESS) return std::nullopt;
+    std::optional<dom::element> t_el, pts_el;
+    for (dom::key_value_pair kv : fo) {
+      if (kv.key == "t") t_el = kv.value;
+      else if (kv.key == "points") pts_el = kv.value;
+    }
+    if (f == 0) first_has_t = t_el.has_value();
+    if (t_el.has_value() != first_has_t || !pts_el) return std::nullopt;
+    double time = static_cast<double>(f) / clip.fps;
+    if (t_el && t_el->get_double().get(time) != simdjson::SUCCESS) return std::nullopt;
+    if (!clip.times_s.empty() && !(time > clip.times_s.back())) return std::nullopt;
+    dom::array pts;
+    if (pts_el->get_array().get(pts) != simdjson::SUCCESS || pts.size() != point_count) return std::nullopt;
+    for (dom::element p : pts) {
+      if (p.is_null()) {
+        clip.positions.emplace_back(0.0, 0.0, 0.0);
+        clip.confidence.push_back(0.0f);
+        continue;
+      }
+      dom::array pa;
+      if (p.get_array().get(pa) != simdjson::SUCCESS) return std::nullopt;
+      double c[4] = {0.0, 0.0, 0.0, 1.0};
+      std::size_t k = 0;
+      for (dom::element v : pa) {
+        if (k == 4 || v.get_double().get(c[k]) != simdjson::SUCCESS) return std::nullopt;
+        ++k;
+      }
+      if (k != 3 && k != 4) return std::nullopt;
+      if (!(c[3] >= 0.0 && c[3] <= 1.0)) return std::nullopt;
+      const math::Vec3 v = to_keyrig_axes(c[0], c[1], c[2], scale, z_up);
+      if (!v.allFinite()) return std::nullopt;
+      clip.positions.push_back(v);
+      clip.confidence.push_back(static_cast<float>(c[3]));
+    }
+    clip.times_s.push_back(time);
+    ++f;
+  }
+  return clip;
+}
+
+}  // namespace
+
+std::optional<KeypointClip> keyrig_fast_from_dom(simdjson::dom::element doc, const std::string& name,
+                                                 const KeypointReadOptions& options) {
+  try {
+    return keyrig_fast(doc, name, options);
+  } catch (const std::exception&) {
+    return std::nullopt;  // the general reader decides
+  }
 }
 
 }  // namespace keyrig::io::keypoints_detail

@@ -200,15 +200,10 @@ bool is_blank(std::string_view s) {
 // Builder and runs the same finish() as the nlohmann path, and gives up (std::nullopt) on
 // anything else or on any error, so that the nlohmann path reproduces the exact same Error and
 // `where` for bad input. Duplicate keys keep the last value, like nlohmann's DOM.
-std::optional<KeypointClip> fast_document(std::string_view text, const std::string& name,
+std::optional<KeypointClip> fast_document(simdjson::dom::element doc, const std::string& name,
                                           const KeypointReadOptions& options) {
   namespace dom = simdjson::dom;
   if (static_cast<int>(kLandmarks) > options.limits.max_points || options.limits.max_json_depth < 4)
-    return std::nullopt;
-  // One parser per thread, kept: its buffers are reused instead of faulted in on every call.
-  thread_local dom::parser parser;
-  dom::element doc;
-  if (parser.parse(text.data(), text.size(), /*realloc_if_needed=*/true).get(doc) != simdjson::SUCCESS)
     return std::nullopt;
   Builder b = make_builder(name, options);
   dom::element frames_el;
@@ -301,13 +296,26 @@ std::optional<KeypointClip> fast_document(std::string_view text, const std::stri
 
 }  // namespace
 
-std::optional<KeypointClip> read_mediapipe_fast(std::string_view text, const std::string& name,
-                                                const KeypointReadOptions& options) {
+bool parse_fast(std::string_view text, simdjson::dom::element& doc) {
+  // One parser per thread, kept: its buffers are reused instead of faulted in on every call.
+  thread_local simdjson::dom::parser parser;
+  return parser.parse(text.data(), text.size(), /*realloc_if_needed=*/true).get(doc) == simdjson::SUCCESS;
+}
+
+std::optional<KeypointClip> mediapipe_fast_from_dom(simdjson::dom::element doc, const std::string& name,
+                                                    const KeypointReadOptions& options) {
   try {
-    return fast_document(text, name, options);
+    return fast_document(doc, name, options);
   } catch (const std::exception&) {
     return std::nullopt;  // the general path reports (or succeeds) on its own terms
   }
+}
+
+std::optional<KeypointClip> read_mediapipe_fast(std::string_view text, const std::string& name,
+                                                const KeypointReadOptions& options) {
+  simdjson::dom::element doc;
+  if (!parse_fast(text, doc)) return std::nullopt;
+  return mediapipe_fast_from_dom(doc, name, options);
 }
 
 Result<KeypointClip> read_mediapipe_doc(const Json& doc, const std::string& name,

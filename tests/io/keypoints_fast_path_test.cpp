@@ -1,4 +1,4 @@
-// The simdjson fast path for MediaPipe landmark documents gives bit-identical clips to the
+// The simdjson fast paths (MediaPipe landmark documents, keyrig keypoints JSON) give bit-identical clips to the
 // general (nlohmann) reader. The general reader is forced by a JSON depth limit of 3, which the
 // fast path declines (it wants room for the {"frames": [[{...}]]} form) and a bare array of
 // frames (depth 3) still satisfies.
@@ -88,4 +88,39 @@ TEST(MediaPipeFastPath, LeavesErrorsToTheGeneralReader) {
   auto e4 = read("{\"frames\": [" + frame + "]} trailing");
   ASSERT_FALSE(e4);
   EXPECT_EQ(e4.error().code, ErrorCode::Parse);
+}
+
+// keyrig keypoints JSON: the fast path (default limits) against the general reader (forced by a
+// depth limit of 5, which the fast path declines and the format needs exactly).
+TEST(KeyrigJsonFastPath, GivesTheGeneralReadersClipBitForBit) {
+  demo::SyntheticMotion m;
+  m.duration_s = 1.0;
+  keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip(m);
+  clip.confidence[5] = 0.0f;  // a missing point: written null
+  clip.positions[5] = math::Vec3::Zero();
+  const std::string written = io::keypoints_to_json(clip);
+  auto fast = read(written);
+  auto general = read(written, 5);
+  ASSERT_TRUE(fast) << fast.error().to_string();
+  ASSERT_TRUE(general) << general.error().to_string();
+  expect_identical(*fast, *general);
+
+  // Custom layout, units, +z up, no times, duplicate header keys (the last wins), integers.
+  const std::string custom = R"({"format": "keyrig.keypoints", "version": 1, "layout": "custom",
+    "names": ["a", "b"], "fps": 10, "fps": 25, "units": "cm", "up": "+z", "extra": {"k": [1, 2]},
+    "frames": [{"points": [[1, 2, 3], [4, 5, 6, 0.5]]}, {"points": [null, [7e1, -8, 9.25, 1]], "note": 1}]})";
+  auto f2 = read(custom);
+  auto g2 = read(custom, 5);
+  ASSERT_TRUE(f2) << f2.error().to_string();
+  ASSERT_TRUE(g2) << g2.error().to_string();
+  expect_identical(*f2, *g2);
+  EXPECT_EQ(f2->fps, 25.0);
+  EXPECT_NEAR(f2->position(1, 1).y(), 0.0925, 1e-15);  // +z up: y = z · 0.01
+
+  // Errors come from the general reader.
+  std::string bad = custom;
+  bad.replace(bad.find("[4, 5, 6, 0.5]"), 14, "[4, 5, 6, 1.5]");
+  auto e = read(bad);
+  ASSERT_FALSE(e);
+  EXPECT_EQ(e.error().where, "clip.json: /frames/0/points/1/3");
 }
