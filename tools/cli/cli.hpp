@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/io/bvh.hpp"
 #include "keyrig/keypoints/keypoint_clip.hpp"
 #include "keyrig/skeleton/skeleton.hpp"
 
@@ -41,15 +42,22 @@ class Progress {
   bool printed_ = false;
 };
 
+// Metres per unit from --units (m, cm, mm or a positive number); `fallback` when empty.
+Result<double> parse_units(const std::string& units, double fallback);
+
+// A BVH file in --units `units`; when empty, in the unit pipeline::guess_bvh_units picks from its
+// skeleton, printed on stderr ("keyrig: FILE: BVH units not given (--units): ...").
+Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units);
+
 struct PoseArgs {
   std::string model, keypoints, output, map;
   std::optional<double> fps;
   double confidence = 0.5;
   // For files that do not say so themselves: layout (.npy), units (.npy, .csv: m; .bvh: cm),
-  // up axis (.npy, .csv). Empty units: the format's default.
+  // up axis (.npy, .csv: +y; .c3d: +z; .trc: +y). Empty units/up: the format's default.
   std::string layout = "h36m17";
   std::string units;
-  std::string up = "+y";
+  std::string up;
 };
 int run_pose(const PoseArgs& a);
 // The keypoint clip of `a` (keypoints, layout, units, up, fps), read as `keyrig pose` reads it.
@@ -88,6 +96,7 @@ int run_explain(const ExplainArgs& a);
 
 int run_demo(const std::string& out_dir);
 
-int run_map(const std::string& model, const std::string& layout);
+// MODEL: a glTF rig or a BVH skeleton (`units` as for pose).
+int run_map(const std::string& model, const std::string& layout, const std::string& units = {});
 
 }  // namespace keyrig::cli

@@ -29,9 +29,7 @@ double thread_cpu_seconds() {
 Result<skeleton::Skeleton> load_rig(const BenchArgs& a) {
   if (a.pose.model.empty()) return skeleton::build_skeleton(demo::build_humanoid_desc());
   if (io::file_extension(a.pose.model) == ".bvh") {
-    io::BvhReadOptions bo;
-    bo.metres_per_unit = 0.01;  // BVH's usual centimetres; the rig's size does not change the timing
-    auto b = io::read_bvh(a.pose.model, bo);
+    auto b = read_bvh_in_units(a.pose.model, a.pose.units);  // as `keyrig pose` reads a BVH rig
     if (!b) return b.error();
     return std::move(b->skeleton);
   }
