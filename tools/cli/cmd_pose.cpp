@@ -53,6 +53,17 @@ Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Ske
   return io::read_keypoints(a.keypoints, ro);
 }
 
+
+const char* depth_name(pipeline::DepthMode m) {
+  switch (m) {
+    case pipeline::DepthMode::Auto: return "auto";
+    case pipeline::DepthMode::Scale: return "scaled";
+    default: return "none";
+  }
+}
+
+}  // namespace
+
 Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
   pipeline::PoseOptions o;
   const auto mode = filter::filter_mode_from_id(a.filter);
@@ -82,15 +93,9 @@ Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
   return o;
 }
 
-const char* depth_name(pipeline::DepthMode m) {
-  switch (m) {
-    case pipeline::DepthMode::Auto: return "auto";
-    case pipeline::DepthMode::Scale: return "scaled";
-    default: return "none";
-  }
+Result<keypoints::KeypointClip> read_pose_clip(const PoseArgs& a, const skeleton::Skeleton& rig) {
+  return read_clip(a, rig);
 }
-
-}  // namespace
 
 int run_pose(const PoseArgs& a) {
   const std::string out_ext = io::file_extension(a.output);

@@ -40,6 +40,46 @@ int main(int argc, char** argv) {
                 "zero-phase); both repair left/right swaps, gate teleports and fill gaps (docs/filtering.md)")
       ->check(CLI::IsMember({"none", "stream", "offline"}))->capture_default_str();
 
+  // Options `bench` and `batch` share with `pose`: how to read the keypoints and the map.
+  auto add_reading_options = [](CLI::App* sub, PoseArgs& args) {
+    sub->add_option("--map", args.map, "Map file (JSON); default: identity or the built-in humanoid map");
+    sub->add_option("--fps", args.fps, "Override the clip's frame rate (frames per second)")->check(CLI::PositiveNumber);
+    sub->add_option("--confidence", args.confidence, "Points below this confidence do not drive bones [0, 1]")
+        ->capture_default_str();
+    sub->add_option("--layout", args.layout, "Point layout of a .npy file")
+        ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();
+    sub->add_option("--units", args.units,
+                    "Units of a .npy/.csv (default m) or .bvh file (default: guessed from its leg length, "
+                    "printed): m, cm, mm or metres per unit");
+    sub->add_option("--up", args.up, "Up axis of a .npy, .csv or .trc file (default +y) or a .c3d lab (default +z)")
+        ->check(CLI::IsMember({"+y", "+z"}));
+  };
+
+  BenchArgs bench;
+  auto* b = app.add_subcommand("bench", "Time the per-frame solve over a keypoint clip (µs per frame, frames per second)");
+  b->add_option("keypoints", bench.pose.keypoints, "Keypoints, as for pose")->required();
+  b->add_option("--model", bench.pose.model, "Rig (.glb/.gltf/.bvh); default: the built-in demo humanoid");
+  b->add_option("--filter", bench.filter, "Temporal filter run before each frame's solve")
+      ->check(CLI::IsMember(kBenchFilterNames))->capture_default_str();
+  b->add_option("--min-time", bench.min_time_s, "Seconds of timed passes over the clip (after one warm-up pass)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  add_reading_options(b, bench.pose);
+
+  BatchArgs batch;
+  auto* bt = app.add_subcommand("batch", "Pose several clips onto one model in parallel, one output per clip");
+  bt->add_option("model", batch.options.model, "Rigged model (.glb/.gltf)")->required();
+  bt->add_option("clips", batch.clips, "Keypoint clips, as for pose (their file names give the outputs' names)")->required();
+  bt->add_option("-o,--output-dir", batch.out_dir, "Folder for OUTDIR/<clip stem>.glb (created if needed)")->required();
+  bt->add_option("--format", batch.format, "Output kind")->check(CLI::IsMember({".glb", ".gltf"}))->capture_default_str();
+  bt->add_option("-j,--jobs", batch.jobs, "Clips posed at once (0: one per hardware thread)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  add_reading_options(bt, batch.options);
+  bt->add_option("--filter", batch.options.filter, "Motion cleaning, as for pose")
+      ->check(CLI::IsMember({"none", "stream", "offline"}))->capture_default_str();
+  bt->add_option("--depth", batch.options.depth, "Monocular depth, as for pose: auto, none or a factor");
+  bt->add_option("--feet", batch.options.feet, "Foot contact, as for pose")->check(CLI::IsMember({"lock", "free"}));
+  bt->add_flag("--joint-limits,!--no-joint-limits", batch.options.joint_limits, "Joint limits, as for pose (off by default)");
+
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");
   i->add_option("model", info_model, "Rigged model (.glb/.gltf)")->required();
@@ -117,5 +157,7 @@ int main(int argc, char** argv) {
   if (*m) return run_map(map_model, map_layout, map_units);
   if (*v) return run_eval(ev);
   if (*r) return run_render(rd);
+  if (*b) return run_bench(bench);
+  if (*bt) return run_batch(batch);
   return kExitUsage;
 }
