@@ -81,6 +81,15 @@ TEST(CliBench, TakesAModelAndAFilterName) {
   EXPECT_NE(r.output.find("22 joints"), std::string::npos) << r.output;
 }
 
+TEST(CliBench, TimesTheStreamingFiltersWithTheSolve) {
+  const Files f = make_files("cli_bench_stream");
+  const test::CliResult r = test::run_cli({"bench", f.left, "--filter", "stream", "--min-time", "0"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(std::regex_search(r.output, kTimingLine)) << r.output;
+  EXPECT_NE(r.output.find("filter stream"), std::string::npos) << r.output;
+  EXPECT_EQ(test::run_cli({"bench", f.left, "--filter", "offline"}).exit_code, 64);  // not per frame
+}
+
 TEST(CliBench, BadInputGivesOneErrorAndTheDocumentedExitCode) {
   const Files f = make_files("cli_bench_bad");
   const test::CliResult missing = test::run_cli({"bench", f.dir + "/nope.json"});

@@ -81,8 +81,9 @@ struct BenchArgs {
   std::string filter = "none";  // one of kBenchFilterNames
   double min_time_s = 1.0;      // timed passes over the clip continue until this much time
 };
-// Filters `keyrig bench --filter` accepts: "none" now; the temporal filters join here.
-inline const std::vector<std::string> kBenchFilterNames = {"none"};
+// Filters `keyrig bench --filter` accepts: none, or stream (the per-frame cleaning of `pose
+// --filter stream`: keypoints before the solve, rotations after it).
+inline const std::vector<std::string> kBenchFilterNames = {"none", "stream"};
 int run_bench(const BenchArgs& a);
 
 // `keyrig batch MODEL CLIPS... -o OUTDIR`: `keyrig pose` on each clip (shared options in

@@ -1,4 +1,4 @@
-// `keyrig bench KEYPOINTS [--model MODEL] [--filter none]`: times the per-frame solve over a
+// `keyrig bench KEYPOINTS [--model MODEL] [--filter none|stream]`: times the per-frame solve over a
 // clip (after a warm-up pass) and prints µs per frame and frames per second. Reading, map choice
 // and plan compilation happen before timing; nothing is written.
 #include <time.h>
@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "keyrig/filter/cleanup.hpp"
+#include "keyrig/filter/rotation_filter.hpp"
 #include "keyrig/demo/humanoid_character.hpp"
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/io/file.hpp"
@@ -38,12 +40,33 @@ Result<skeleton::Skeleton> load_rig(const BenchArgs& a) {
   return std::move(m->skeleton);
 }
 
-// The per-frame filter step timed with the solve. "none" passes the frame through; the filter
-// module's variants (kBenchFilterNames in cli.hpp) are applied here.
+// The per-frame filtering timed with the solve (kBenchFilterNames in cli.hpp): "none" passes the
+// frame through; "stream" is what live use runs per frame — filter::StreamCleanup on the keypoints
+// before the solve and filter::RotationFilter on the driven joints after it (`keyrig pose
+// --filter stream`). Offline filtering looks ahead over the whole clip, so it has no per-frame cost
+// to time.
 struct FrameFilter {
-  std::string name;
-  bool active() const { return name != "none"; }
-  void operator()(std::span<math::Vec3> /*points*/, std::span<float> /*confidence*/) {}
+  FrameFilter(const std::string& mode, const skeleton::Skeleton& rig, const keypoints::KeypointClip& clip,
+              const std::vector<int>& driven)
+      : stream(mode == "stream"), cleanup(clip.names), rotations(rig, driven), joints(driven), scratch(driven.size()) {}
+  bool active() const { return stream; }
+  void reset() {
+    cleanup.reset();
+    rotations.reset();
+  }
+  void before(double t_s, std::span<math::Vec3> points, std::span<float> confidence) {
+    cleanup.process(t_s, points, confidence);
+  }
+  void after(double t_s, skeleton::Pose& pose) {
+    for (size_t k = 0; k < joints.size(); ++k) scratch[k] = pose.local[static_cast<size_t>(joints[k])].rotation;
+    rotations.filter(t_s, scratch);
+    for (size_t k = 0; k < joints.size(); ++k) pose.local[static_cast<size_t>(joints[k])].rotation = scratch[k];
+  }
+  bool stream;
+  filter::StreamCleanup cleanup;
+  filter::RotationFilter rotations;
+  std::vector<int> joints;
+  std::vector<math::Quat> scratch;
 };
 
 }  // namespace
@@ -71,23 +94,26 @@ int run_bench(const BenchArgs& a) {
   const auto nf = static_cast<size_t>(clip->frame_count());
   solve::SolveWorkspace ws(*rig);
   skeleton::Pose pose = skeleton::rest_pose(*rig);
-  FrameFilter filter{a.filter};
+  FrameFilter filter(a.filter, *rig, *clip, plan->driven_joints);
   std::vector<math::Vec3> points(np);
   std::vector<float> conf(np);
   solve::FrameReport totals;
   auto pass = [&] {
     ws.reset(*rig);
+    filter.reset();
     for (size_t f = 0; f < nf; ++f) {
+      const double t_s = clip->times_s[f];
       std::span<const math::Vec3> p(clip->positions.data() + f * np, np);
       std::span<const float> c(clip->confidence.data() + f * np, np);
       if (filter.active()) {
         std::copy(p.begin(), p.end(), points.begin());
         std::copy(c.begin(), c.end(), conf.begin());
-        filter(points, conf);
+        filter.before(t_s, points, conf);
         p = points;
         c = conf;
       }
       const solve::FrameReport r = solve::solve_frame(*rig, *plan, params, root_scale, p, c, ws, pose);
+      if (filter.active()) filter.after(t_s, pose);
       totals.wahba += r.wahba;
       totals.swing += r.swing;
       totals.fallback += r.fallback;
