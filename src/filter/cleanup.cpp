@@ -38,7 +38,9 @@ std::string CleanupReport::summary() const {
 }
 
 StreamCleanup::StreamCleanup(const std::vector<std::string>& point_names, const CleanupParams& params)
-    : outliers_(point_names, params.outliers, /*hold_gaps=*/true), one_euro_(point_names, params.one_euro) {}
+    : outliers_(point_names, params.outliers, /*hold_gaps=*/true), one_euro_(point_names, params.one_euro) {
+  one_euro_.set_min_confidence(params.outliers.min_confidence);
+}
 
 void StreamCleanup::process(double t_s, std::span<math::Vec3> points, std::span<float> confidence) {
   outliers_.process(t_s, points, confidence);

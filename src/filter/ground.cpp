@@ -61,7 +61,8 @@ PlaneFit fit_plane(const std::vector<Sample>& samples, double prior_m) {
     A += h * h.transpose();
     rhs += h * d.y();
   }
-  const Eigen::Vector2d slope = A.ldlt().solve(rhs);
+  Eigen::Vector2d slope = A.ldlt().solve(rhs);
+  if (!slope.allFinite()) slope.setZero();  // no horizontal spread and no prior: level
   fit.normal = math::Vec3(-slope(0), 1.0, -slope(1)).normalized();
   return fit;
 }

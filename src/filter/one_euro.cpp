@@ -79,7 +79,8 @@ void OneEuroFilter::filter(double t_s, std::span<math::Vec3> points, std::span<c
   assert(points.size() == params_.size() && confidence.size() == params_.size());
   for (size_t i = 0; i < params_.size(); ++i) {
     State& s = state_[i];
-    const double w = std::clamp(static_cast<double>(confidence[i]), 0.0, 1.0);
+    double w = std::clamp(static_cast<double>(confidence[i]), 0.0, 1.0);
+    if (w < min_confidence_) w = 0.0;
     if (!s.ready) {
       if (w > 0.0) s = State{points[i], math::Vec3::Zero(), points[i], t_s, true};
       continue;  // unconfident before the first sample: left as given

@@ -41,11 +41,17 @@ const FoxWalk& fox_walk() {
     FoxWalk out;
     out.fox = test::require_data_file("models/gltf/Fox.glb");
     auto fox = io::load_gltf(out.fox);
-    EXPECT_TRUE(fox);
+    if (!fox) {
+      ADD_FAILURE() << "cannot load " << out.fox;
+      return out;
+    }
     int walk = -1;
     for (size_t i = 0; i < fox->animation_names.size(); ++i)
       if (fox->animation_names[i] == "Walk") walk = static_cast<int>(i);
-    EXPECT_GE(walk, 0);
+    if (walk < 0) {
+      ADD_FAILURE() << "no Walk animation in " << out.fox;
+      return out;
+    }
     const skeleton::Animation& anim = fox->animations[static_cast<size_t>(walk)];
     keypoints::KeypointClip clip;
     clip.names = fox->skeleton.names();

@@ -96,6 +96,25 @@ TEST(OneEuro, LagCompensationRemovesRampDelay) {
   EXPECT_FALSE((OneEuroParams{1.0, 1.0, 1.0, 1.5}.validate()));
 }
 
+TEST(OneEuro, UnconfidentSamplesDoNotStartTheFilter) {
+  // An off-screen wrist: the tracker reports a made-up position at visibility 0.05, then sees it.
+  auto run = [](double min_confidence) {
+    OneEuroFilter f(std::vector<std::string>{"left_wrist"});
+    f.set_min_confidence(min_confidence);
+    Vec3 out = Vec3::Zero();
+    for (int i = 0; i < 4; ++i) {
+      const bool seen = i >= 2;
+      Vec3 p[1] = {seen ? Vec3(0.4, 1.0, 0.0) : Vec3(3.0, -2.0, 5.0)};
+      const float c[1] = {seen ? 1.0f : 0.05f};
+      f.filter(i / 30.0, p, c);
+      out = p[0];
+    }
+    return out;
+  };
+  EXPECT_LT((run(0.5) - Vec3(0.4, 1.0, 0.0)).norm(), 1e-12);  // started on the first seen sample
+  EXPECT_GT((run(0.0) - Vec3(0.4, 1.0, 0.0)).norm(), 0.005);  // the bogus start pulls it ~1 cm away
+}
+
 TEST(OneEuro, ValidateNamesTheField) {
   OneEuroPartParams p;
   p.hand.beta = -1.0;

@@ -258,7 +258,7 @@ TEST(FeetAndDepth, JumpsStillLeaveTheGround) {
   }
 }
 
-TEST(FeetAndDepth, JointLimitsStopABackwardKnee) {
+TEST(FeetAndDepth, JointLimitsHoldEveryLimitedJointOnABackwardKnee) {
   KeypointClip clip = cmu_walk_h36m();
   const int hip = clip.find("left_hip"), knee = clip.find("left_knee"), ankle = clip.find("left_ankle");
   const int rhip = clip.find("right_hip");

@@ -62,6 +62,7 @@ struct PoseArgs {
   std::string units;
   std::string up;
   std::string model_up = "+y";  // up axis of a .bvh MODEL
+  std::string model_units;      // units of a .bvh MODEL; empty: --units when given, else guessed
   // Empty: the default for the input (docs/feet-and-depth.md).
   std::string depth;  // auto | none | SCALE
   std::string feet;   // lock | free

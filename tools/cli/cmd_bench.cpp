@@ -31,7 +31,9 @@ double thread_cpu_seconds() {
 Result<skeleton::Skeleton> load_rig(const BenchArgs& a) {
   if (a.pose.model.empty()) return skeleton::build_skeleton(demo::build_humanoid_desc());
   if (io::file_extension(a.pose.model) == ".bvh") {
-    auto b = read_bvh_in_units(a.pose.model, a.pose.units);  // as `keyrig pose` reads a BVH rig
+    // As `keyrig pose` reads a BVH rig.
+    auto b = read_bvh_in_units(a.pose.model, a.pose.model_units.empty() ? a.pose.units : a.pose.model_units,
+                               a.pose.model_up);
     if (!b) return b.error();
     return std::move(b->skeleton);
   }
@@ -47,8 +49,18 @@ Result<skeleton::Skeleton> load_rig(const BenchArgs& a) {
 // to time.
 struct FrameFilter {
   FrameFilter(const std::string& mode, const skeleton::Skeleton& rig, const keypoints::KeypointClip& clip,
-              const std::vector<int>& driven)
-      : stream(mode == "stream"), cleanup(clip.names), rotations(rig, driven), joints(driven), scratch(driven.size()) {}
+              const std::vector<int>& driven, double min_confidence)
+      : stream(mode == "stream"),
+        cleanup(clip.names, cleanup_params(min_confidence)),
+        rotations(rig, driven),
+        joints(driven),
+        scratch(driven.size()) {}
+  static filter::CleanupParams cleanup_params(double min_confidence) {
+    filter::CleanupParams p;  // as pose_clip sets them: points the solver ignores are missing
+    p.outliers.min_confidence = min_confidence;
+    p.zero_phase.min_confidence = min_confidence;
+    return p;
+  }
   bool active() const { return stream; }
   void reset() {
     cleanup.reset();
@@ -94,7 +106,7 @@ int run_bench(const BenchArgs& a) {
   const auto nf = static_cast<size_t>(clip->frame_count());
   solve::SolveWorkspace ws(*rig);
   skeleton::Pose pose = skeleton::rest_pose(*rig);
-  FrameFilter filter(a.filter, *rig, *clip, plan->driven_joints);
+  FrameFilter filter(a.filter, *rig, *clip, plan->driven_joints, params.min_confidence);
   std::vector<math::Vec3> points(np);
   std::vector<float> conf(np);
   solve::FrameReport totals;

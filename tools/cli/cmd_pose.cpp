@@ -31,7 +31,7 @@ Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Ske
   if (ext == ".bvh") {
     // A BVH clip as a keypoint source: joint names when they match the rig, else (humanoid to
     // humanoid) its joints as Human3.6M-17 points.
-    auto bvh = read_bvh_in_units(a.keypoints, a.units);
+    auto bvh = read_bvh_in_units(a.keypoints, a.units, a.up.empty() ? "+y" : a.up);
     if (!bvh) return bvh.error();
     if (a.fps) bvh->frame_time_s = 1.0 / *a.fps;
     keypoints::KeypointClip clip = io::bvh_to_keypoints(*bvh);
@@ -114,7 +114,7 @@ int run_pose(const PoseArgs& a) {
   if (io::file_extension(a.model) == ".bvh") {
     if (out_ext != ".bvh")
       return report(make_error(ErrorCode::InvalidArgument, "a BVH model can only be written as .bvh", a.output));
-    auto b = read_bvh_in_units(a.model, a.units, a.model_up);
+    auto b = read_bvh_in_units(a.model, a.model_units.empty() ? a.units : a.model_units, a.model_up);
     if (!b) return report(b.error());
     bvh_rig = std::move(b->skeleton);
   } else {

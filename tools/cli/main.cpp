@@ -28,10 +28,12 @@ int main(int argc, char** argv) {
   p->add_option("--up", pose.up, "Up axis of a .npy, .csv or .trc file (default +y) or a .c3d lab (default +z)")
       ->check(CLI::IsMember({"+y", "+z"}));
   p->add_option("--model-up", pose.model_up, "Up axis of a .bvh MODEL")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  p->add_option("--model-units", pose.model_units,
+                "Units of a .bvh MODEL (default: --units when given, else guessed from its leg length and printed)");
   p->add_option("--depth", pose.depth,
                 "Monocular depth: auto (restore bone lengths, level the floor), none, or a factor for camera depth "
-                "(default: auto for MediaPipe/H36M/COCO keypoints, none for BVH and other clips)");
-  p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock on humanoids)")
+                "(default: auto for MediaPipe/H36M/COCO/BODY_25 keypoints, none for BVH, C3D/TRC and other clips)");
+  p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock with the built-in humanoid maps, free with the identity map and --map files)")
       ->check(CLI::IsMember({"lock", "free"}));
   p->add_flag("--joint-limits,!--no-joint-limits", pose.joint_limits,
               "Apply the humanoid joint limits while solving (off by default; docs/feet-and-depth.md)");

@@ -38,7 +38,7 @@ struct JointLimits {
 
 // Presets for the canonical bones found on `skel`, built from the rig's rest pose and its body
 // axes (columns left, up, forward; world; keypoints::humanoid_body_axes). Knees bend towards the
-// back, elbows towards the front, each from −3° (hyper-extension) to about 150°; hips, shoulders,
+// back, elbows towards the front, each from −4° (hyper-extension) to about 150°; hips, shoulders,
 // spine, neck, head, hands, feet and toes get wide anatomical cones and twist ranges (see the
 // table in joint_limits.cpp and docs/feet-and-depth.md). The hips (root) are not limited.
 JointLimits humanoid_joint_limits(const skeleton::Skeleton& skel, const keypoints::HumanoidMatch& match,

@@ -76,7 +76,13 @@ class OneEuroFilter {
 
   void reset();  // forget all state: the next frame initialises every point again
 
+  // Samples with confidence below this neither start a point's filter nor steer it (weight 0: the
+  // output holds); default 0. A tracker's made-up position for an unseen point (e.g. an off-screen
+  // wrist at visibility 0.05) would otherwise become the filter's starting state.
+  void set_min_confidence(double min_confidence) { min_confidence_ = min_confidence; }
+
  private:
+  double min_confidence_ = 0.0;
   struct State {
     math::Vec3 x = math::Vec3::Zero();
     math::Vec3 dx = math::Vec3::Zero();

@@ -58,6 +58,9 @@ struct PoseOptions {
   // and gaps held, One Euro on keypoints, One Euro on swing/twist after the solve. Offline
   // (default, for files): may look ahead: gaps interpolated, zero-phase low-pass on keypoints and
   // on swing/twist. Both repair left/right swaps and gate teleporting points first.
+  // Stream makes the cleaning causal only: depth Auto (bone lengths, floor) and foot lock still
+  // look at the whole clip here; live use runs the frame-by-frame classes instead
+  // (StreamCleanup, RotationFilter, FootContactDetector, FootLocker, repair_depth_frame).
   filter::FilterMode filter = filter::FilterMode::Offline;
   filter::CleanupParams cleanup;          // keypoint stages (outliers, One Euro, zero-phase)
   bool filter_rotations = true;           // the rotation stage after the solve (not in None)

@@ -130,11 +130,14 @@ Status Reader::parse_parameters(std::size_t start) {
         return fail(ErrorCode::Format, where,
                     "parameter '" + rec_name + "' has type " + std::to_string(prm.type) + " (expected -1, 1, 2 or 4)");
       q += 2;
+      if (nd > 7)
+        return fail(ErrorCode::Format, where,
+                    "parameter '" + rec_name + "' has " + std::to_string(nd) + " dimensions (at most 7)");
       if (q + nd > end) return fail(ErrorCode::Parse, where, "parameter '" + rec_name + "' dimensions cut off");
       prm.count = 1;
       for (std::size_t d = 0; d < nd; ++d) {
         prm.dims.push_back(b_[q + d]);
-        prm.count *= b_[q + d];  // ≤ 255^7 < 2^56: no overflow
+        prm.count *= b_[q + d];  // nd ≤ 7: ≤ 255^7 < 2^56, no overflow
       }
       q += nd;
       const auto elem = static_cast<std::size_t>(std::abs(prm.type));
