@@ -41,7 +41,7 @@ Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string
   auto raw = io::read_bvh(path, bo);
   if (!raw) return raw.error();
   const BvhUnitsGuess g = guess_bvh_units(raw->skeleton);
-  if (note) *note = path + ": BVH units not given: " + g.reason;
+  if (note) *note = path + ": BVH units not given (--units): " + g.reason;
   bo.metres_per_unit = g.metres_per_unit;
   return io::read_bvh(path, bo);
 }

@@ -114,6 +114,28 @@ struct OffscreenRenderer::Impl {
   }
 };
 
+namespace {
+
+// The finished frame as top-to-bottom RGB (OSMesa's buffer has row 0 at the bottom).
+Image read_back(int width, int height, const std::vector<std::uint8_t>& rgba) {
+  Image out;
+  out.width = width;
+  out.height = height;
+  out.rgb.resize(static_cast<size_t>(width) * static_cast<size_t>(height) * 3);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const size_t s = (static_cast<size_t>(height - 1 - y) * static_cast<size_t>(width) +
+                        static_cast<size_t>(x)) *
+                       4;
+      const size_t d =
+          (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 3;
+      out.rgb[d] = rgba[s], out.rgb[d + 1] = rgba[s + 1], out.rgb[d + 2] = rgba[s + 2];
+    }
+  return out;
+}
+
+}  // namespace
+
 OffscreenRenderer::OffscreenRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 OffscreenRenderer::OffscreenRenderer(OffscreenRenderer&&) noexcept = default;
 OffscreenRenderer& OffscreenRenderer::operator=(OffscreenRenderer&&) noexcept = default;
@@ -259,21 +281,7 @@ Image OffscreenRenderer::render(const Scene& scene, const Framing& framing) {
   }
   glFinish();
 
-  // OSMesa's buffer has row 0 at the bottom.
-  Image out;
-  out.width = im.width;
-  out.height = im.height;
-  out.rgb.resize(static_cast<size_t>(im.width) * static_cast<size_t>(im.height) * 3);
-  for (int y = 0; y < im.height; ++y)
-    for (int x = 0; x < im.width; ++x) {
-      const size_t s = (static_cast<size_t>(im.height - 1 - y) * static_cast<size_t>(im.width) +
-                        static_cast<size_t>(x)) *
-                       4;
-      const size_t d =
-          (static_cast<size_t>(y) * static_cast<size_t>(im.width) + static_cast<size_t>(x)) * 3;
-      out.rgb[d] = im.rgba[s], out.rgb[d + 1] = im.rgba[s + 1], out.rgb[d + 2] = im.rgba[s + 2];
-    }
-  return out;
+  return read_back(im.width, im.height, im.rgba);
 }
 
 namespace {
@@ -400,20 +408,7 @@ Image OffscreenRenderer::chart(const std::vector<double>& times_s,
   }
   text("time (s)", left + pw / 2 - text_width("time (s)", ts) / 2, H - 12 * ts, ts, ink);
   glFinish();
-  Image out;
-  out.width = im.width;
-  out.height = im.height;
-  out.rgb.resize(static_cast<size_t>(im.width) * static_cast<size_t>(im.height) * 3);
-  for (int y = 0; y < im.height; ++y)
-    for (int x = 0; x < im.width; ++x) {
-      const size_t s = (static_cast<size_t>(im.height - 1 - y) * static_cast<size_t>(im.width) +
-                        static_cast<size_t>(x)) *
-                       4;
-      const size_t d =
-          (static_cast<size_t>(y) * static_cast<size_t>(im.width) + static_cast<size_t>(x)) * 3;
-      out.rgb[d] = im.rgba[s], out.rgb[d + 1] = im.rgba[s + 1], out.rgb[d + 2] = im.rgba[s + 2];
-    }
-  return out;
+  return read_back(im.width, im.height, im.rgba);
 }
 
 Image contact_sheet(std::span<const Image> images, int columns) {

@@ -9,6 +9,7 @@
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/keypoints/keypoint_clip.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/pipeline/rig_file.hpp"
 #include "keyrig/skeleton/skeleton.hpp"
 
 namespace keyrig::cli {
@@ -43,12 +44,12 @@ class Progress {
   bool printed_ = false;
 };
 
-// Metres per unit from --units (m, cm, mm or a positive number); `fallback` when empty.
-Result<double> parse_units(const std::string& units, double fallback);
-
-// A BVH file in --units `units`; when empty, in the unit pipeline::guess_bvh_units picks from its
-// skeleton, printed on stderr ("keyrig: FILE: BVH units not given (--units): ..."). `up`: the
+// pipeline::read_bvh_in_units with its unit guess (when --units is empty) printed on stderr ("keyrig: FILE: BVH units not given (--units): ..."). `up`: the
 // file's up axis, "+y" or "+z" (io::BvhReadOptions::up).
+// pipeline::read_rig_file for a MODEL/ANIMATED argument: a bad unit is reported as --model-units
+// and the BVH unit guess, if one was made, is printed on stderr.
+Result<pipeline::RigFile> read_model_file(const std::string& path, const pipeline::RigFileOptions& options);
+
 Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units,
                                       const std::string& up = "+y");
 

@@ -5,7 +5,7 @@
 #include <cstdlib>
 
 #include "cli.hpp"
-#include "keyrig/pipeline/bvh_units.hpp"
+#include "keyrig/pipeline/keypoint_source.hpp"
 
 namespace keyrig::cli {
 
@@ -37,37 +37,19 @@ void Progress::operator()(int done, int total) {
   std::fflush(stderr);
 }
 
-// Metres per unit from --units; `fallback` when the option was not given.
-Result<double> parse_units(const std::string& units, double fallback) {
-  if (units.empty()) return fallback;
-  if (units == "m") return 1.0;
-  if (units == "cm") return 0.01;
-  if (units == "mm") return 0.001;
-  char* end = nullptr;
-  const double v = std::strtod(units.c_str(), &end);
-  if (end == units.c_str() || *end != '\0' || !(v > 0.0))
-    return make_error(ErrorCode::InvalidArgument, "expected m, cm, mm or a positive number, got '" + units + "'",
-                      "--units");
-  return v;
+Result<pipeline::RigFile> read_model_file(const std::string& path, const pipeline::RigFileOptions& options) {
+  if (auto mpu = pipeline::parse_units(options.bvh_units, 0.01); !mpu)
+    return make_error(mpu.error().code, mpu.error().message, "--model-units");
+  auto model = pipeline::read_rig_file(path, options);
+  if (model && !model->note.empty()) std::fprintf(stderr, "keyrig: %s\n", model->note.c_str());
+  return model;
 }
 
 Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units, const std::string& up) {
-  io::BvhReadOptions bo;
-  bo.up = up;
-  if (!units.empty()) {
-    auto mpu = parse_units(units, 0.01);
-    if (!mpu) return mpu.error();
-    bo.metres_per_unit = *mpu;
-    return io::read_bvh(path, bo);
-  }
-  // No --units: measure the skeleton in file units and say what was chosen.
-  bo.metres_per_unit = 1.0;
-  auto raw = io::read_bvh(path, bo);
-  if (!raw) return raw.error();
-  const pipeline::BvhUnitsGuess g = pipeline::guess_bvh_units(raw->skeleton);
-  std::fprintf(stderr, "keyrig: %s: BVH units not given (--units): %s\n", path.c_str(), g.reason.c_str());
-  bo.metres_per_unit = g.metres_per_unit;
-  return io::read_bvh(path, bo);
+  std::string note;
+  auto clip = pipeline::read_bvh_in_units(path, units, up, &note);
+  if (!note.empty()) std::fprintf(stderr, "keyrig: %s\n", note.c_str());
+  return clip;
 }
 
 }  // namespace keyrig::cli

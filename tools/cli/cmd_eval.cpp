@@ -102,14 +102,9 @@ int run_eval(const EvalArgs& a) {
   if (auto s = eo.params.validate(); !s)
     return report(make_error(s.error().code, s.error().message, "--confidence"));
 
-  pipeline::RigFileOptions ro;
-  if (auto mpu = pipeline::parse_units(a.model_units, 0.01); !mpu)
-    return report(make_error(mpu.error().code, mpu.error().message, "--model-units"));
-  ro.bvh_units = a.model_units;
-  ro.bvh_up = a.model_up;
-  auto model = pipeline::read_rig_file(a.model, ro);
+  const pipeline::RigFileOptions ro{.bvh_units = a.model_units, .bvh_up = a.model_up};
+  auto model = read_model_file(a.model, ro);
   if (!model) return report(model.error());
-  if (!model->note.empty()) std::fprintf(stderr, "keyrig: %s\n", model->note.c_str());
   auto animated = a.animated == a.model ? model : pipeline::read_rig_file(a.animated, ro);
   if (!animated) return report(animated.error());
 

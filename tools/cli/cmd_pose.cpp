@@ -7,51 +7,13 @@
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
-#include "keyrig/io/keypoints_io.hpp"
-#include "keyrig/io/npy_io.hpp"
+#include "keyrig/pipeline/keypoint_source.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
-#include "keyrig/pipeline/skeleton_source.hpp"
 
 namespace keyrig::cli {
 
 namespace {
 
-Result<keypoints::KeypointClip> read_clip(const PoseArgs& a, const skeleton::Skeleton& rig) {
-  const std::string ext = io::file_extension(a.keypoints);
-  if (ext == ".npy") {
-    auto mpu = parse_units(a.units, 1.0);
-    if (!mpu) return mpu.error();
-    io::NpyKeypointOptions no;
-    no.layout = *keypoints::layout_from_id(a.layout);
-    no.metres_per_unit = *mpu;
-    no.up = a.up.empty() ? "+y" : a.up;
-    no.fps = a.fps.value_or(30.0);
-    return io::read_npy_keypoints(a.keypoints, no);
-  }
-  if (ext == ".bvh") {
-    // A BVH clip as a keypoint source: joint names when they match the rig, else (humanoid to
-    // humanoid) its joints as Human3.6M-17 points.
-    auto bvh = read_bvh_in_units(a.keypoints, a.units, a.up.empty() ? "+y" : a.up);
-    if (!bvh) return bvh.error();
-    if (a.fps) bvh->frame_time_s = 1.0 / *a.fps;
-    keypoints::KeypointClip clip = io::bvh_to_keypoints(*bvh);
-    if (!pipeline::names_match(rig, clip.names)) {
-      const auto match = keypoints::match_humanoid(bvh->skeleton);
-      if (match.has_core_bones())
-        clip = pipeline::humanoid_as_h36m(bvh->skeleton, match, io::bvh_frame_poses(*bvh), bvh->frame_time_s);
-    }
-    clip.source = a.keypoints;
-    return clip;
-  }
-  auto mpu = parse_units(a.units, 1.0);
-  if (!mpu) return mpu.error();
-  io::KeypointReadOptions ro;
-  ro.fps = a.fps;
-  ro.csv_metres_per_unit = *mpu;
-  ro.csv_up = a.up.empty() ? "+y" : a.up;
-  ro.marker_up = a.up;  // .c3d/.trc: empty = the format's default
-  return io::read_keypoints(a.keypoints, ro);
-}
 
 
 const char* depth_name(pipeline::DepthMode m) {
@@ -94,7 +56,15 @@ Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
 }
 
 Result<keypoints::KeypointClip> read_pose_clip(const PoseArgs& a, const skeleton::Skeleton& rig) {
-  return read_clip(a, rig);
+  pipeline::KeypointSourceOptions o;
+  o.layout = a.layout;
+  o.units = a.units;
+  o.up = a.up;
+  o.fps = a.fps;
+  std::string note;
+  auto clip = pipeline::read_keypoint_source(a.keypoints, o, rig, &note);
+  if (!note.empty()) std::fprintf(stderr, "keyrig: %s\n", note.c_str());
+  return clip;
 }
 
 int run_pose(const PoseArgs& a) {
@@ -123,7 +93,7 @@ int run_pose(const PoseArgs& a) {
     gltf = std::move(*m);
   }
   const skeleton::Skeleton& rig = gltf ? gltf->skeleton : *bvh_rig;
-  auto clip = read_clip(a, rig);
+  auto clip = read_pose_clip(a, rig);
   if (!clip) return report(clip.error());
 
   Progress progress("solving");

@@ -66,14 +66,9 @@ int run_render(const RenderArgs& a) {
 #else
   if (io::file_extension(a.output) != ".png")
     return report(make_error(ErrorCode::InvalidArgument, "the output must end in .png", a.output));
-  pipeline::RigFileOptions ro;
-  if (auto mpu = pipeline::parse_units(a.model_units, 0.01); !mpu)
-    return report(make_error(mpu.error().code, mpu.error().message, "--model-units"));
-  ro.bvh_units = a.model_units;
-  ro.bvh_up = a.model_up;
-  auto model = pipeline::read_rig_file(a.model, ro);
+  const pipeline::RigFileOptions ro{.bvh_units = a.model_units, .bvh_up = a.model_up};
+  auto model = read_model_file(a.model, ro);
   if (!model) return report(model.error());
-  if (!model->note.empty()) std::fprintf(stderr, "keyrig: %s\n", model->note.c_str());
   const skeleton::Skeleton& rig = model->skeleton;
   std::optional<pipeline::RigFile> animated;
   if (!a.animated.empty()) {
