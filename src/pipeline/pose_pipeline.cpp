@@ -83,19 +83,24 @@ Status PoseOptions::validate() const {
 namespace {
 
 // Depth handling before the solve (filter/depth_repair.hpp, filter/ground.hpp).
-Result<keypoints::KeypointClip> prepare_depth(const keypoints::KeypointClip& clip, DepthMode mode, double scale,
-                                              double min_confidence) {
+// In place: `clip` is replaced only when a depth stage runs (no copy of a long clip otherwise).
+Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale, double min_confidence) {
   const auto layout = keypoints::layout_from_id(clip.layout);
   const std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
-  if (mode == DepthMode::Scale) return filter::scale_depth(clip, parents, scale);
-  if (mode != DepthMode::Auto || parents.size() != static_cast<size_t>(clip.point_count())) return clip;
+  if (mode == DepthMode::Scale) {
+    auto scaled = filter::scale_depth(clip, parents, scale);
+    if (!scaled) return scaled.error();
+    clip = std::move(*scaled);
+    return Ok{};
+  }
+  if (mode != DepthMode::Auto || parents.size() != static_cast<size_t>(clip.point_count())) return Ok{};
   auto repaired = filter::repair_depth(clip, parents, {.min_confidence = min_confidence},
                                        {.min_confidence = min_confidence, .quantile = 0.6});
   if (!repaired) return repaired.error();
   const filter::Ground ground =
       filter::estimate_ground(*repaired, filter::layout_foot_points(*repaired), {.min_confidence = min_confidence});
-  if (!ground.tilt_fitted) return repaired;
-  return filter::level_ground(*repaired, ground);
+  clip = ground.tilt_fitted ? filter::level_ground(*repaired, ground) : std::move(*repaired);
+  return Ok{};
 }
 
 // Foot lock on the solved poses; rotations written back (joints it moves that the solve did not
@@ -151,9 +156,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   if (!cleaned) return cleaned.error();
   DepthMode depth = options.depth;
   if (depth == DepthMode::Default) depth = monocular_layout(raw_clip.layout) ? DepthMode::Auto : DepthMode::None;
-  auto prepared = prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence);
-  if (!prepared) return prepared.error();
-  const keypoints::KeypointClip& clip = *prepared;
+  KEYRIG_TRY_STATUS(prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence));
+  const keypoints::KeypointClip& clip = cleaned_clip;
   auto choice = choose_map(skel, clip, map_path);
   if (!choice) return choice.error();
   if (keypoints::has_marker_clusters(choice->map)) {
@@ -205,7 +209,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   if (!has_legs) result.feet = FeetMode::Free;
   result.joint_limits = limits_on;
   KEYRIG_TRY_STATUS(post_process(skel, result.map, result.feet == FeetMode::Lock, result.solved, result.contact));
-  result.prepared = std::move(*prepared);
+  result.prepared = std::move(cleaned_clip);
   return result;
 }
 
