@@ -22,6 +22,9 @@ std::optional<FilterMode> filter_mode_from_id(std::string_view id) {
 
 Status CleanupParams::validate() const {
   KEYRIG_TRY_STATUS(outliers.validate());
+  if (stream_smoother != StreamSmoother::Kalman && stream_smoother != StreamSmoother::OneEuro)
+    return make_error(ErrorCode::InvalidArgument, "CleanupParams::stream_smoother: unknown smoother");
+  KEYRIG_TRY_STATUS(kalman.validate());
   KEYRIG_TRY_STATUS(one_euro.validate());
   return zero_phase.validate();
 }
@@ -32,23 +35,34 @@ std::string CleanupReport::summary() const {
   std::string s = std::string(filter_mode_id(mode)) + " cleaning: " + std::to_string(o.swaps_repaired) +
                   " left/right swaps repaired, " + std::to_string(o.gated) + " teleporting points gated, " +
                   std::to_string(o.filled) + " missing points interpolated, " + std::to_string(o.held) + " held; ";
-  s += mode == FilterMode::Stream ? "One Euro smoothing" : "zero-phase smoothing";
+  if (mode == FilterMode::Stream)
+    s += smoother == StreamSmoother::Kalman ? "Kalman smoothing" : "One Euro smoothing";
+  else
+    s += "zero-phase smoothing";
   s += " at " + std::to_string(static_cast<long>(std::lround(fps))) + " fps";
   return s;
 }
 
 StreamCleanup::StreamCleanup(const std::vector<std::string>& point_names, const CleanupParams& params)
-    : outliers_(point_names, params.outliers, /*hold_gaps=*/true), one_euro_(point_names, params.one_euro) {
+    : outliers_(point_names, params.outliers, /*hold_gaps=*/true),
+      smoother_(params.stream_smoother),
+      kalman_(point_names, params.kalman),
+      one_euro_(point_names, params.one_euro) {
+  kalman_.set_min_confidence(params.outliers.min_confidence);
   one_euro_.set_min_confidence(params.outliers.min_confidence);
 }
 
 void StreamCleanup::process(double t_s, std::span<math::Vec3> points, std::span<float> confidence) {
   outliers_.process(t_s, points, confidence);
-  one_euro_.filter(t_s, points, confidence);
+  if (smoother_ == StreamSmoother::Kalman)
+    kalman_.filter(t_s, points, confidence);
+  else
+    one_euro_.filter(t_s, points, confidence);
 }
 
 void StreamCleanup::reset() {
   outliers_.reset();
+  kalman_.reset();
   one_euro_.reset();
 }
 
@@ -57,6 +71,7 @@ Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mod
   CleanupReport report;
   report.mode = mode;
   report.fps = clip_fps(clip.times_s, clip.fps);
+  report.smoother = params.stream_smoother;
   if (mode == FilterMode::None) return report;
   if (mode == FilterMode::Offline) {
     auto o = clean_outliers(clip, params.outliers);

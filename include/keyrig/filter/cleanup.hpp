@@ -3,7 +3,8 @@
 //
 // Frames and units: keypoints in keyrig's internal frame (metres, +Y up), times in seconds.
 // Order: swaps repaired → teleports gated → gaps filled (filter/outliers.hpp) → smoothing
-// (Stream: One Euro, filter/one_euro.hpp; Offline: zero-phase Butterworth,
+// (Stream: adaptive Kalman, filter/kalman.hpp, or One Euro, filter/one_euro.hpp; Offline:
+// zero-phase Butterworth,
 // filter/zero_phase.hpp). Stream mode never looks ahead: frame f of its output depends only on
 // frames 0 … f, so cleanup_clip(Stream) equals feeding StreamCleanup frame by frame.
 #pragma once
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/filter/kalman.hpp"
 #include "keyrig/filter/one_euro.hpp"
 #include "keyrig/filter/outliers.hpp"
 #include "keyrig/filter/zero_phase.hpp"
@@ -27,9 +29,16 @@ enum class FilterMode { None, Stream, Offline };
 std::string_view filter_mode_id(FilterMode mode);                   // "none", "stream", "offline"
 std::optional<FilterMode> filter_mode_from_id(std::string_view id);
 
+// The keypoint smoother of stream mode. Kalman (the default) reaches about twice One Euro's
+// jitter reduction at the same lag (docs/filtering.md); One Euro is kept for comparison and for
+// users who tuned it.
+enum class StreamSmoother { Kalman, OneEuro };
+
 struct CleanupParams {
   OutlierParams outliers;
-  OneEuroPartParams one_euro;   // Stream
+  StreamSmoother stream_smoother = StreamSmoother::Kalman;  // Stream; default Kalman
+  KalmanPartParams kalman;      // Stream, StreamSmoother::Kalman
+  OneEuroPartParams one_euro;   // Stream, StreamSmoother::OneEuro
   ZeroPhaseParams zero_phase;   // Offline
   [[nodiscard]] Status validate() const;
 };
@@ -41,12 +50,14 @@ struct CleanupReport {
   // 0 held; zero-phase smoothing at 120 fps".
   std::string summary() const;
   double fps = 0.0;  // the rate the smoothing used (clip_fps)
+  StreamSmoother smoother = StreamSmoother::Kalman;  // Stream: the smoother used
 };
 
 // Cleans `clip` in place. None: no change. Errors: params.validate().
 Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mode, const CleanupParams& params = {});
 
-// Stream mode frame by frame: OutlierFilter (holding gaps) then OneEuroFilter.
+// Stream mode frame by frame: OutlierFilter (holding gaps) then the chosen smoother
+// (KalmanFilter or OneEuroFilter), both set up here, so process() does not allocate.
 class StreamCleanup {
  public:
   StreamCleanup(const std::vector<std::string>& point_names, const CleanupParams& params = {});
@@ -57,6 +68,8 @@ class StreamCleanup {
 
  private:
   OutlierFilter outliers_;
+  StreamSmoother smoother_;
+  KalmanFilter kalman_;
   OneEuroFilter one_euro_;
 };
 
