@@ -7,8 +7,10 @@
 #include <cstdio>
 #include <string>
 
+#include "keyrig/eval/filter_metrics.hpp"
 #include "keyrig/eval/motion_metrics.hpp"
 #include "keyrig/eval/noise_model.hpp"
+#include "keyrig/eval/step_response.hpp"
 #include "keyrig/filter/cleanup.hpp"
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/io/npy_io.hpp"
@@ -64,11 +66,19 @@ eval::NoiseParams tracker_noise() {
 
 struct Numbers {
   double jitter = 0, lag = 0, mpjpe = 0;
+  double noise_jitter = 0;  // jitter of estimate − clean
+  double position_lag = 0;  // eval::position_lag_frames
 };
 
 Numbers measure(const KeypointClip& estimate, const KeypointClip& clean) {
   Numbers n;
   n.jitter = eval::jitter(estimate).value;
+  auto nj = eval::noise_jitter(estimate, clean);
+  EXPECT_TRUE(nj);
+  if (nj) n.noise_jitter = nj->value;
+  auto pl = eval::position_lag_frames(estimate, clean);
+  EXPECT_TRUE(pl);
+  if (pl) n.position_lag = pl->value;
   auto lag = eval::lag_frames(estimate, clean, 10);
   EXPECT_TRUE(lag);
   if (lag) n.lag = lag->value;
@@ -78,74 +88,152 @@ Numbers measure(const KeypointClip& estimate, const KeypointClip& clean) {
   return n;
 }
 
-KeypointClip cleaned(const KeypointClip& noisy, FilterMode mode) {
+KeypointClip cleaned(const KeypointClip& noisy, FilterMode mode,
+                     filter::StreamSmoother smoother = filter::StreamSmoother::Kalman) {
   KeypointClip c = noisy;
-  auto r = filter::cleanup_clip(c, mode);
+  filter::CleanupParams params;
+  params.stream_smoother = smoother;
+  auto r = filter::cleanup_clip(c, mode, params);
   EXPECT_TRUE(r);
   return c;
 }
 
 void print_row(const char* clip, const char* noise, const char* mode, const Numbers& n, const Numbers& raw,
                const Numbers& clean) {
-  std::printf("measure: %-28s %-8s %-8s jitter %8.2f m/s² (clean %6.2f, ×%5.1f less)  lag %5.2f frames  MPJPE %6.2f mm\n",
-              clip, noise, mode, n.jitter, clean.jitter, raw.jitter / n.jitter, n.lag, 1000.0 * n.mpjpe);
+  std::printf("measure: %-28s %-8s %-8s jitter %8.2f m/s² (clean %6.2f, ×%5.1f less)  noise jitter %8.2f (×%5.1f less)  "
+              "lag %5.2f frames (positions %5.2f)  MPJPE %6.2f mm\n",
+              clip, noise, mode, n.jitter, clean.jitter, raw.jitter / n.jitter, n.noise_jitter,
+              raw.noise_jitter / n.noise_jitter, n.lag, n.position_lag, 1000.0 * n.mpjpe);
 }
 
-// Raw vs stream vs offline on one clip; asserts the targets.
-// Stream mode cannot reach 5× less jitter within one frame of lag and MPJPE ≤ raw on white noise
-// (docs/filtering.md shows the trade-off); it is held to lag ≤ 1 frame, MPJPE ≤ raw and the
-// jitter reduction measured with the defaults (`min_stream_ratio`, a regression floor). Offline
-// mode meets the 5× target.
+// Floors of the stream smoother's jitter reduction on one clip (total jitter and noise jitter,
+// × less than raw), set just under what the defaults measure (docs/filtering.md); One Euro, the
+// previous smoother, reaches about half of them, so they fail with the Kalman filter taken out.
+struct StreamFloors {
+  double jitter = 1.0;
+  double noise_jitter = 1.0;
+  bool velocity_lag = true;  // assert lag_frames ≤ 1 (unreliable on very slow clips, see below)
+  // Offline: 5× less total jitter (false where the clean motion's own acceleration is more than a
+  // fifth of the raw jitter, e.g. running at 30 fps); 5× less noise jitter always.
+  bool offline_total = true;
+};
+
+// Raw vs stream (Kalman, the default; One Euro printed for comparison) vs offline on one clip;
+// asserts the targets. Stream: lag in [0, 1] frame by lag_frames and by position_lag_frames,
+// MPJPE ≤ raw, the jitter floors. Offline: 5× less jitter (total and noise), |lag| ≤ 0.25 frame,
+// MPJPE ≤ raw.
 void check_keypoint_targets(const char* name, const KeypointClip& clean, const eval::NoiseParams& noise,
-                            const char* noise_name, double min_stream_ratio) {
+                            const char* noise_name, StreamFloors floors) {
   auto noisy = eval::add_noise(clean, noise);
   ASSERT_TRUE(noisy);
-  const Numbers c = {eval::jitter(clean).value, 0.0, 0.0};
+  const Numbers c = {eval::jitter(clean).value, 0.0, 0.0, 0.0, 0.0};
   const Numbers raw = measure(noisy->clip, clean);
   print_row(name, noise_name, "raw", raw, raw, c);
+  print_row(name, noise_name, "one-euro", measure(cleaned(noisy->clip, FilterMode::Stream, filter::StreamSmoother::OneEuro), clean),
+            raw, c);
   for (FilterMode mode : {FilterMode::Stream, FilterMode::Offline}) {
     const Numbers f = measure(cleaned(noisy->clip, mode), clean);
     print_row(name, noise_name, std::string(filter::filter_mode_id(mode)).c_str(), f, raw, c);
-    EXPECT_GE(raw.jitter / f.jitter, mode == FilterMode::Stream ? min_stream_ratio : 5.0)
-        << name << " " << filter::filter_mode_id(mode);
     EXPECT_LE(f.mpjpe, raw.mpjpe) << name << " " << filter::filter_mode_id(mode);
     if (mode == FilterMode::Stream) {
-      EXPECT_LE(f.lag, 1.0) << name;
-      EXPECT_GE(f.lag, 0.0) << name;  // causal: it cannot lead
+      EXPECT_GE(raw.jitter / f.jitter, floors.jitter) << name;
+      EXPECT_GE(raw.noise_jitter / f.noise_jitter, floors.noise_jitter) << name;
+      if (floors.velocity_lag) {
+        EXPECT_LE(f.lag, 1.0) << name;
+        EXPECT_GE(f.lag, 0.0) << name;  // causal: it cannot lead
+      }
+      EXPECT_LE(f.position_lag, 1.0) << name;
+      EXPECT_GE(f.position_lag, -0.1) << name;
     } else {
+      if (floors.offline_total) {
+        EXPECT_GE(raw.jitter / f.jitter, 5.0) << name;
+      }
+      EXPECT_GE(raw.noise_jitter / f.noise_jitter, 5.0) << name;
       EXPECT_LE(std::abs(f.lag), 0.25) << name;  // zero-phase
     }
   }
 }
 
+// Tuned on the two walks (CMU 02_01, Bandai walk); the other clips are the check.
 TEST(FilterMeasure, CmuWalkKeypoints) {
   const Clip c = load("bvh/cmu/02_01.bvh", kCmuUnit);
-  check_keypoint_targets("cmu/02_01 walk 120fps", c.keypoints, gaussian_noise(), "gauss", 2.3);
+  check_keypoint_targets("cmu/02_01 walk 120fps", c.keypoints, gaussian_noise(), "gauss", {5.5, 5.5});
 }
 
 TEST(FilterMeasure, CmuDanceKeypoints) {
   const Clip c = load("bvh/cmu/05_06.bvh", kCmuUnit);
-  check_keypoint_targets("cmu/05_06 dance 120fps", c.keypoints, gaussian_noise(), "gauss", 2.3);
+  check_keypoint_targets("cmu/05_06 dance 120fps", c.keypoints, gaussian_noise(), "gauss", {4.5, 4.3});
+}
+
+// A slow clip (the motion's own acceleration is 6 m/s² at 120 fps): the velocities lag_frames
+// correlates are mostly noise, and it reads 1.2 frames for both smoothers, −0.2 for the
+// offline one; the position lag is asserted instead.
+TEST(FilterMeasure, CmuSlowKeypoints) {
+  const Clip c = load("bvh/cmu/131_02.bvh", kCmuUnit);
+  check_keypoint_targets("cmu/131_02 120fps", c.keypoints, gaussian_noise(), "gauss", {6.0, 6.0, false});
 }
 
 TEST(FilterMeasure, BandaiWalkKeypoints) {
   const Clip c = load("bvh/bandai_namco/dataset-1_walk_normal_001.bvh", 0.01);
-  check_keypoint_targets("bandai walk 30fps", c.keypoints, gaussian_noise(), "gauss", 1.4);
+  check_keypoint_targets("bandai walk 30fps", c.keypoints, gaussian_noise(), "gauss", {1.9, 2.0});
 }
 
 TEST(FilterMeasure, BandaiPunchKeypoints) {
   const Clip c = load("bvh/bandai_namco/dataset-1_punch_normal_001.bvh", 0.01);
-  check_keypoint_targets("bandai punch 30fps", c.keypoints, gaussian_noise(), "gauss", 1.4);
+  check_keypoint_targets("bandai punch 30fps", c.keypoints, gaussian_noise(), "gauss", {1.9, 2.0});
+}
+
+TEST(FilterMeasure, BandaiRunKeypoints) {
+  const Clip c = load("bvh/bandai_namco/dataset-1_run_normal_001.bvh", 0.01);
+  check_keypoint_targets("bandai run 30fps", c.keypoints, gaussian_noise(), "gauss", {1.4, 1.5, true, false});
 }
 
 TEST(FilterMeasure, CmuWalkTrackerNoise) {
   const Clip c = load("bvh/cmu/02_01.bvh", kCmuUnit);
-  check_keypoint_targets("cmu/02_01 walk 120fps", c.keypoints, tracker_noise(), "tracker", 2.3);
+  check_keypoint_targets("cmu/02_01 walk 120fps", c.keypoints, tracker_noise(), "tracker", {3.2, 3.2});
 }
 
 TEST(FilterMeasure, BandaiWalkTrackerNoise) {
   const Clip c = load("bvh/bandai_namco/dataset-1_walk_normal_001.bvh", 0.01);
-  check_keypoint_targets("bandai walk 30fps", c.keypoints, tracker_noise(), "tracker", 1.4);
+  check_keypoint_targets("bandai walk 30fps", c.keypoints, tracker_noise(), "tracker", {1.8, 1.8});
+}
+
+// Step response of the stream cleaning (StreamCleanup: outlier stages, then the smoother) at rest:
+// every point of a clip steps by `size` along +X at once. Steps well outside the 1 cm noise
+// (5 and 10 cm; larger ones in one frame are teleports for the velocity gate, see
+// kalman_test.cpp for the smoother alone) are followed within a frame; overshoot reported.
+TEST(FilterMeasure, StreamStepResponse) {
+  for (double fps : {120.0, 30.0})
+    for (double size : {0.02, 0.05, 0.1})
+      for (filter::StreamSmoother smoother : {filter::StreamSmoother::Kalman, filter::StreamSmoother::OneEuro}) {
+        const std::vector<std::string> names = {"left_wrist", "pelvis", "right_ankle"};
+        KeypointClip clip;
+        clip.names = names;
+        clip.fps = fps;
+        const int frames = 120, step = 60;
+        for (int f = 0; f < frames; ++f) {
+          clip.times_s.push_back(f / fps);
+          for (size_t p = 0; p < names.size(); ++p) {
+            clip.positions.push_back(math::Vec3(f >= step ? size : 0.0, 1.0 - 0.4 * double(p), 0.0));
+            clip.confidence.push_back(1.0f);
+          }
+        }
+        filter::CleanupParams params;
+        params.stream_smoother = smoother;
+        ASSERT_TRUE(filter::cleanup_clip(clip, FilterMode::Stream, params));
+        std::vector<double> x;
+        for (int f = 0; f < frames; ++f) x.push_back(clip.position(f, 0).x());
+        auto r = eval::step_response(x, step, 0.0, size);
+        ASSERT_TRUE(r) << r.error().to_string();
+        const bool kalman = smoother == filter::StreamSmoother::Kalman;
+        std::printf("measure: step %3.0f mm at %3.0f fps, %-8s: delay %.2f frames, rise %.2f frames, overshoot %.0f %%\n",
+                    1000 * size, fps, kalman ? "kalman" : "one-euro", r->delay_frames, r->rise_frames,
+                    100 * r->overshoot);
+        if (kalman && size >= 0.05) {
+          EXPECT_LE(r->delay_frames, 1.0) << fps << " fps " << size << " m";
+          EXPECT_LT(r->overshoot, 0.3) << fps << " fps " << size << " m";
+        }
+      }
 }
 
 // Swapped frames come out on the right side, and every dropped sample is filled near the truth.
@@ -241,16 +329,20 @@ TEST(FilterMeasure, CmuWalkPosedOnItsOwnSkeleton) {
     return out;
   };
   const KeypointClip& clean = c.keypoints;
-  const Numbers cl = {eval::jitter(clean).value, 0.0, 0.0};
+  const Numbers cl = {eval::jitter(clean).value, 0.0, 0.0, 0.0, 0.0};
   const Numbers raw = measure(posed_positions(FilterMode::None), clean);
   print_row("cmu/02_01 posed rig", "gauss", "raw", raw, raw, cl);
   for (FilterMode mode : {FilterMode::Stream, FilterMode::Offline}) {
     const Numbers f = measure(posed_positions(mode), clean);
     print_row("cmu/02_01 posed rig", "gauss", std::string(filter::filter_mode_id(mode)).c_str(), f, raw, cl);
-    // Stream: the measured floor with the defaults (4.5× on 2026-12-16); offline: the 5× target.
-    EXPECT_GE(raw.jitter / f.jitter, mode == FilterMode::Stream ? 4.0 : 5.0) << filter::filter_mode_id(mode);
+    // Stream: the measured floor with the defaults (×9.1; One Euro gave ×4.5); offline: the 5× target.
+    EXPECT_GE(raw.jitter / f.jitter, mode == FilterMode::Stream ? 8.0 : 5.0) << filter::filter_mode_id(mode);
     EXPECT_LE(f.mpjpe, raw.mpjpe) << filter::filter_mode_id(mode);
-    EXPECT_LE(f.lag, mode == FilterMode::Stream ? 1.0 : 0.25) << filter::filter_mode_id(mode);
+    // Delay from positions: lag_frames is unsteady on the posed rig (its velocities are mostly the
+    // solve's noise: raw reads −0.5, and the same stream output reads 0.3 to 2.9 frames with
+    // max_lag 4, 10 or 20), so it is printed, not asserted.
+    EXPECT_LE(f.position_lag, mode == FilterMode::Stream ? 1.0 : 0.25) << filter::filter_mode_id(mode);
+    EXPECT_GE(f.position_lag, -0.25) << filter::filter_mode_id(mode);
   }
 }
 
@@ -272,7 +364,7 @@ TEST(FilterMeasure, RealLifterOutput) {
     ASSERT_TRUE(lag);
     std::printf("measure: video2bvh 3d_pose.npy 30fps %-8s jitter %.2f m/s² (raw %.2f, ×%.1f less), lag vs raw %.2f frames\n",
                 std::string(filter::filter_mode_id(mode)).c_str(), j, raw, raw / j, lag->value);
-    EXPECT_GE(raw / j, mode == FilterMode::Stream ? 1.5 : 4.0) << filter::filter_mode_id(mode);
+    EXPECT_GE(raw / j, mode == FilterMode::Stream ? 1.8 : 4.0) << filter::filter_mode_id(mode);  // stream: ×2.0 (One Euro ×1.7)
     EXPECT_LE(std::abs(lag->value), mode == FilterMode::Stream ? 1.0 : 0.25) << filter::filter_mode_id(mode);
   }
 }
