@@ -146,3 +146,26 @@ TEST(SolveAllocation, SolveFrameDoesNotAllocateOnTheHumanoidWithLowConfidencePoi
   EXPECT_GT(totals.swing, 0);
   EXPECT_GT(totals.held, 0);
 }
+
+// The stream keypoint cleaning (outlier stages + the Kalman or One Euro smoother) does not
+// allocate per frame either, on a clip with dropouts (held gaps) and confident frames.
+TEST(SolveAllocation, StreamCleanupDoesNotAllocate) {
+  keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({});
+  const auto np = static_cast<size_t>(clip.point_count());
+  for (size_t f = 10; f < 20; ++f) clip.confidence[f * np + 3] = 0.0f;
+  for (filter::StreamSmoother smoother : {filter::StreamSmoother::Kalman, filter::StreamSmoother::OneEuro}) {
+    filter::CleanupParams params;
+    params.stream_smoother = smoother;
+    filter::StreamCleanup stream(clip.names, params);
+    std::vector<math::Vec3> points(np);
+    std::vector<float> conf(np);
+    const long before = allocations();
+    for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
+      std::copy_n(clip.positions.begin() + static_cast<std::ptrdiff_t>(f * np), np, points.begin());
+      std::copy_n(clip.confidence.begin() + static_cast<std::ptrdiff_t>(f * np), np, conf.begin());
+      stream.process(clip.times_s[f], points, conf);
+    }
+    EXPECT_EQ(allocations() - before, 0) << (smoother == filter::StreamSmoother::Kalman ? "kalman" : "one-euro");
+    EXPECT_GT(stream.report().held, 0);
+  }
+}
