@@ -55,8 +55,8 @@ struct KalmanParams {
   [[nodiscard]] Status validate() const;
 };
 
-// One parameter set per body part, all equal to KalmanParams{} by default (the per-part sweep in
-// docs/filtering.md found no split that helped on every clip; the sets are there to tune).
+// One parameter set per body part, all equal to KalmanParams{} by default (only uniform settings
+// were swept, docs/filtering.md; the per-part sets are there to tune, e.g. a steadier torso).
 struct KalmanPartParams {
   KalmanParams torso, head, arm, hand, leg, foot;
 
