@@ -26,9 +26,17 @@ std::vector<LegChain> humanoid_legs(const skeleton::Skeleton& skel, const keypoi
   std::vector<LegChain> legs;
   for (const auto& [u, l, f] : {std::array{HumanBone::LeftUpperLeg, HumanBone::LeftLowerLeg, HumanBone::LeftFoot},
                                 std::array{HumanBone::RightUpperLeg, HumanBone::RightLowerLeg, HumanBone::RightFoot}}) {
-    const LegChain c{match[u], match[l], match[f]};
-    if (c.upper < 0 || c.lower < 0 || c.foot < 0 || skel.parent(c.lower) != c.upper || skel.parent(c.foot) != c.lower)
-      return {};
+    LegChain c{match[u], match[l], match[f]};
+    if (c.upper < 0 || c.lower < 0 || c.foot < 0 || skel.parent(c.lower) != c.upper) return {};
+    if (skel.parent(c.foot) != c.lower) {
+      auto below = [&](int a, int j) {  // j is a or one of its descendants
+        for (int p = j; p >= 0; p = skel.parent(p))
+          if (p == a) return true;
+        return false;
+      };
+      if (below(c.upper, c.foot) || below(c.foot, c.upper)) return {};
+      c.foot_detached = true;
+    }
     legs.push_back(c);
   }
   return legs;
@@ -93,7 +101,25 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
     auto& local = pose.local;
     local[static_cast<size_t>(leg.upper)].rotation = (parent_world.conjugate() * upper_world).normalized();
     local[static_cast<size_t>(leg.lower)].rotation = (upper_world.conjugate() * lower_world).normalized();
-    local[static_cast<size_t>(leg.foot)].rotation = (lower_world.conjugate() * foot_world).normalized();
+    if (!leg.foot_detached) {
+      local[static_cast<size_t>(leg.foot)].rotation = (lower_world.conjugate() * foot_world).normalized();
+      continue;
+    }
+    // A detached foot: its origin rides on the new lower leg (same offset in the lower leg's frame),
+    // its world orientation is kept; both expressed in its own parent's frame, which the lock does
+    // not move (neither leg bone is above the foot).
+    const math::Mat4 upper_new = (hip_parent >= 0 ? world_[static_cast<size_t>(hip_parent)]
+                                                  : skel_->world_from_root_parent(leg.upper)) *
+                                 local[static_cast<size_t>(leg.upper)].to_matrix();
+    const math::Mat4 lower_new = upper_new * local[static_cast<size_t>(leg.lower)].to_matrix();
+    const math::Vec3 foot_in_lower = math::transform_point(math::Mat4(w_lower.inverse()), foot);
+    const math::Vec3 foot_new = math::transform_point(lower_new, foot_in_lower);
+    const int foot_parent = skel_->parent(leg.foot);
+    const math::Mat4& world_from_foot_parent =
+        foot_parent >= 0 ? world_[static_cast<size_t>(foot_parent)] : skel_->world_from_root_parent(leg.foot);
+    local[static_cast<size_t>(leg.foot)].translation =
+        math::transform_point(math::Mat4(world_from_foot_parent.inverse()), foot_new);
+    local[static_cast<size_t>(leg.foot)].rotation = (rotation_of(world_from_foot_parent).conjugate() * foot_world).normalized();
   }
 }
 

@@ -193,6 +193,26 @@ HumanoidMatch match_humanoid(const skeleton::Skeleton& skel) {
                                     left ? HumanBone::LeftFoot : HumanBone::RightFoot,
                                     left ? HumanBone::LeftToes : HumanBone::RightToes};
     for (size_t k = 0; k < std::min<size_t>(4, lc.size()); ++k) set(m, leg_bones[k], lc[k]);
+    // A leg chain that ends at the lower leg: the foot may be a bone elsewhere in the tree (an IK
+    // target such as the Quaternius robot's Foot.L, a child of the armature root): the longest
+    // chain of same-side foot, ankle, toe or ball bones below the knee that neither contains nor
+    // hangs below the lower leg.
+    if (lc.size() == 2) {
+      const Side side = left ? Side::Left : Side::Right;
+      const double knee_y = math::translation_of(skel.rest_world()[static_cast<size_t>(lc[1])]).y();
+      std::vector<bool> foot(static_cast<size_t>(n), false);
+      for (int j = 0; j < n; ++j) {
+        const NameInfo& ni = info[static_cast<size_t>(j)];
+        if (ni.side != side || is_helper(ni.joined) || is_finger(ni.joined)) continue;
+        if (!(has(ni.joined, "foot") || has(ni.joined, "ankle") || has(ni.joined, "toe") || has(ni.joined, "ball")))
+          continue;
+        if (is_ancestor(skel, lc[1], j) || is_ancestor(skel, j, lc[0])) continue;
+        if (!(math::translation_of(skel.rest_world()[static_cast<size_t>(j)]).y() < knee_y)) continue;
+        foot[static_cast<size_t>(j)] = true;
+      }
+      const std::vector<int> fc = longest_chain(skel, foot);
+      for (size_t k = 0; k < std::min<size_t>(2, fc.size()); ++k) set(m, leg_bones[2 + k], fc[k]);
+    }
     auto ac = arms[static_cast<size_t>(s)];
     // Arms must hang off the body (not IK helpers or sockets elsewhere in the joint list).
     if (!ac.empty() && hips >= 0 && !is_ancestor(skel, hips, ac[0])) ac.clear();
@@ -416,7 +436,19 @@ JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match
     add(upper_leg, P("hip"),
         refs({bend_ref(upper_leg, lower_leg, BodyAxis::Backward, P("hip"), P("knee"), P("ankle"), 0.5)}));
     add(lower_leg, P("knee"));
-    if (match[foot] >= 0 && !toes_points) {
+    const bool foot_detached = match[foot] >= 0 && !is_ancestor(skel, match[lower_leg], match[foot]);
+    if (foot_detached) {
+      // A foot that is not below the shin (an IK target): the shin aims at its own bone end, the
+      // foot moves with the shin (detached_leg_bones, solve::attach_joints) and, with toe points,
+      // aims ankle → toe on top. It gets no point: its origin need not be at the ankle (the
+      // robot's is at the sole), and a mapped parent must not aim at it.
+      map.joints.back().refs = refs({joints_ref(lower_leg, false, lower_leg, true, P("knee"), P("ankle"), 1.0)});
+      if (toes_points && match[toes] >= 0 && is_ancestor(skel, match[foot], match[toes])) {
+        add(foot, std::nullopt, refs({joints_ref(foot, false, toes, false, P("ankle"), P("foot_index"), 1.0)}));
+      } else if (toes_points) {
+        add(foot, std::nullopt, refs({joints_ref(foot, false, foot, true, P("ankle"), P("foot_index"), 1.0)}));
+      }
+    } else if (match[foot] >= 0 && !toes_points) {
       add(foot, P("ankle"));  // no toe points: the foot follows the shin
     } else if (match[foot] >= 0) {
       if (match[toes] >= 0) {
@@ -454,6 +486,23 @@ JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match
   for (int b = 0; b < kHumanBoneCount; ++b)
     if (match.joint[static_cast<size_t>(b)] < 0) map.unmatched.emplace_back(human_bone_name(static_cast<HumanBone>(b)));
   return map;
+}
+
+std::vector<DetachedBone> detached_leg_bones(const skeleton::Skeleton& skel, const HumanoidMatch& match) {
+  std::vector<DetachedBone> out;
+  for (int s = 0; s < 2; ++s) {
+    const int lower = match[s == 0 ? HumanBone::LeftLowerLeg : HumanBone::RightLowerLeg];
+    const int foot = match[s == 0 ? HumanBone::LeftFoot : HumanBone::RightFoot];
+    const int toes = match[s == 0 ? HumanBone::LeftToes : HumanBone::RightToes];
+    if (lower < 0) continue;
+    auto detached = [&](int j) { return j >= 0 && !is_ancestor(skel, lower, j) && !is_ancestor(skel, j, lower); };
+    if (detached(foot)) out.push_back({foot, lower});
+    if (detached(toes)) {
+      if (foot < 0) out.push_back({toes, lower});
+      else if (!is_ancestor(skel, foot, toes) && !is_ancestor(skel, toes, foot)) out.push_back({toes, foot});
+    }
+  }
+  return out;
 }
 
 std::optional<math::Mat3> humanoid_body_axes(const skeleton::Skeleton& skel, const HumanoidMatch& match) {

@@ -130,10 +130,31 @@ Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, boo
   std::sort(joints.begin(), joints.end());
   solved.rotation_joints = joints;
   solved.rotations.resize(frames * joints.size());
-  for (size_t f = 0; f < frames; ++f)
+  const size_t nt = solved.translation_joints.size();  // feet moved with their lower legs
+  for (size_t f = 0; f < frames; ++f) {
     for (size_t k = 0; k < joints.size(); ++k)
       solved.rotations[f * joints.size() + k] = poses[f].local[static_cast<size_t>(joints[k])].rotation;
+    for (size_t k = 0; k < nt; ++k)
+      solved.translations[f * nt + k] = poses[f].local[static_cast<size_t>(solved.translation_joints[k])].translation;
+  }
   return Ok{};
+}
+
+// Attached joints (detached feet) put back on their virtual parents after the rotation filter
+// moved those: solve::follow_attachments frame by frame, written back to the solved channels.
+void follow_attachments(const skeleton::Skeleton& skel, const solve::SolvePlan& plan, solve::SolvedClip& solved) {
+  if (plan.attachments.empty()) return;
+  skeleton::Pose pose;
+  std::vector<math::Mat4> world(static_cast<size_t>(skel.joint_count()));
+  const size_t nr = solved.rotation_joints.size(), nt = solved.translation_joints.size();
+  for (size_t f = 0; f < solved.times_s.size(); ++f) {
+    solve::pose_at(skel, solved, static_cast<int>(f), pose);
+    solve::follow_attachments(skel, plan, pose, world);
+    for (size_t k = 0; k < nr; ++k)
+      solved.rotations[f * nr + k] = pose.local[static_cast<size_t>(solved.rotation_joints[k])].rotation;
+    for (size_t k = 0; k < nt; ++k)
+      solved.translations[f * nt + k] = pose.local[static_cast<size_t>(solved.translation_joints[k])].translation;
+  }
 }
 
 bool monocular_layout(const std::string& layout) {
@@ -168,6 +189,11 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
   auto plan = solve::compile_plan(skel, choice->map, clip.names, axes);
   if (!plan) return plan.error();
+  // Humanoid feet that are not below their lower legs (IK targets) move with them.
+  std::vector<std::pair<int, int>> attach;
+  for (const keypoints::DetachedBone& d : keypoints::detached_leg_bones(skel, choice->match))
+    attach.emplace_back(d.joint, d.follows);
+  KEYRIG_TRY_STATUS(solve::attach_joints(*plan, skel, attach));
   // glTF stores times and values as 32-bit floats: catch what would not survive that here, as
   // an input problem, rather than write an invalid file.
   for (size_t f = 0; f < clip.times_s.size(); ++f) {
@@ -200,6 +226,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
     for (size_t f = 0; f < solved->times_s.size(); ++f)
       rf.filter(solved->times_s[f], std::span(solved->rotations).subspan(f * k, k));
   }
+  if (options.filter_rotations && options.filter != filter::FilterMode::None)
+    follow_attachments(skel, *plan, *solved);
   PoseResult result{std::move(*choice), std::move(*plan), std::move(*solved)};
   result.depth = depth;
   result.cleanup = std::move(*cleaned);
@@ -220,10 +248,16 @@ io::NewAnimation to_new_animation(const solve::SolvedClip& solved, const std::st
   for (double t : solved.times_s) a.times_s.push_back(t - t0);
   a.rotation_joints = solved.rotation_joints;
   a.rotations = solved.rotations;
-  if (solved.root_joint >= 0) {
-    a.translation_joints = {solved.root_joint};
-    a.translations = solved.root_translations;
-  }
+  // Translations: the root's, then the attached joints' (feet that are IK targets), per frame.
+  if (solved.root_joint >= 0) a.translation_joints = {solved.root_joint};
+  a.translation_joints.insert(a.translation_joints.end(), solved.translation_joints.begin(),
+                              solved.translation_joints.end());
+  const size_t nt = solved.translation_joints.size();
+  if (!a.translation_joints.empty())
+    for (size_t f = 0; f < solved.times_s.size(); ++f) {
+      if (solved.root_joint >= 0) a.translations.push_back(solved.root_translations[f]);
+      for (size_t k = 0; k < nt; ++k) a.translations.push_back(solved.translations[f * nt + k]);
+    }
   return a;
 }
 

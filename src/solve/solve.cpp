@@ -345,6 +345,7 @@ void SolveWorkspace::reset(const skeleton::Skeleton& skel) {
   previous_local.resize(n);
   for (size_t j = 0; j < n; ++j) previous_local[j] = skel.rest_local(static_cast<int>(j)).rotation;
   previous_root_translation = Vec3::Constant(std::nan(""));
+  started = false;
   world_rotation.assign(n, Quat::Identity());
   world.assign(n, Mat4::Identity());
   from.reserve(64);
@@ -374,6 +375,85 @@ PointEval eval(const SolvePlan& plan, SolvePlan::PointSlot s, std::span<const Ve
 
 }  // namespace
 
+Status attach_joints(SolvePlan& plan, const skeleton::Skeleton& skel, std::span<const std::pair<int, int>> joint_to) {
+  const int n = skel.joint_count();
+  std::vector<SolvePlan::Attachment> attachments;
+  std::vector<int> of_joint(static_cast<size_t>(n), -1);
+  for (const auto& [j, to] : joint_to) {
+    const std::string what = "joint " + std::to_string(j) + " to joint " + std::to_string(to);
+    if (j < 0 || j >= n || to < 0 || to >= n)
+      return make_error(ErrorCode::InvalidArgument, "attachment of " + what + ": no such joint", "attach_joints");
+    if (j == to || of_joint[static_cast<size_t>(j)] >= 0)
+      return make_error(ErrorCode::InvalidArgument,
+                        "attachment of " + what + ": a joint is attached to itself or twice", "attach_joints");
+    for (int a = to; a >= 0; a = skel.parent(a))
+      if (a == j)
+        return make_error(ErrorCode::InvalidArgument,
+                          "attachment of " + skel.name(j) + " to its own descendant " + skel.name(to), "attach_joints");
+    SolvePlan::Attachment at;
+    at.joint = j;
+    at.to = to;
+    const Mat4 to_from_joint =
+        skel.rest_world()[static_cast<size_t>(to)].inverse() * skel.rest_world()[static_cast<size_t>(j)];
+    at.to_from_joint_rest.translation = math::translation_of(to_from_joint);
+    at.to_from_joint_rest.rotation = math::rotation_of(to_from_joint);
+    at.to_from_joint_rest.scale = Vec3::Constant(to_from_joint.block<3, 1>(0, 0).norm());
+    of_joint[static_cast<size_t>(j)] = static_cast<int>(attachments.size());
+    attachments.push_back(at);
+  }
+  // Solve order: a joint after its parent and after its virtual parent (Kahn, lowest index first).
+  std::vector<int> order;
+  std::vector<bool> placed(static_cast<size_t>(n), false);
+  while (order.size() < static_cast<size_t>(n)) {
+    bool progress = false;
+    for (int j = 0; j < n; ++j) {
+      if (placed[static_cast<size_t>(j)]) continue;
+      const int p = skel.parent(j);
+      const int a = of_joint[static_cast<size_t>(j)];
+      const int t = a >= 0 ? attachments[static_cast<size_t>(a)].to : -1;
+      if ((p >= 0 && !placed[static_cast<size_t>(p)]) || (t >= 0 && !placed[static_cast<size_t>(t)])) continue;
+      placed[static_cast<size_t>(j)] = true;
+      order.push_back(j);
+      progress = true;
+    }
+    if (!progress)
+      return make_error(ErrorCode::InvalidArgument, "attachments form a cycle", "attach_joints");
+  }
+  if (attachments.empty()) {
+    plan.attachments.clear();
+    plan.attachment_of_joint.clear();
+    plan.order.clear();
+    return Ok{};
+  }
+  plan.attachments = std::move(attachments);
+  plan.attachment_of_joint = std::move(of_joint);
+  plan.order = std::move(order);
+  return Ok{};
+}
+
+void follow_attachments(const skeleton::Skeleton& skel, const SolvePlan& plan, skeleton::Pose& pose,
+                        std::span<Mat4> world) {
+  if (plan.attachments.empty()) return;
+  const int n = skel.joint_count();
+  assert(static_cast<int>(pose.local.size()) == n && static_cast<int>(world.size()) == n);
+  for (int i = 0; i < n; ++i) {
+    const int j = plan.order.empty() ? i : plan.order[static_cast<size_t>(i)];
+    const auto uj = static_cast<size_t>(j);
+    const int p = skel.parent(j);
+    const Mat4& world_from_parent = p < 0 ? skel.world_from_root_parent(j) : world[static_cast<size_t>(p)];
+    const int a = plan.attachment_of_joint[uj];
+    math::Transform& local = pose.local[uj];
+    if (a >= 0) {
+      const SolvePlan::Attachment& at = plan.attachments[static_cast<size_t>(a)];
+      const Mat4 rigid = world[static_cast<size_t>(at.to)] * at.to_from_joint_rest.to_matrix();
+      local.translation = math::transform_point(Mat4(world_from_parent.inverse()), math::translation_of(rigid));
+      if (!plan.joints[uj].driven)
+        local.rotation = (math::rotation_of(world_from_parent).conjugate() * math::rotation_of(rigid)).normalized();
+    }
+    world[uj] = world_from_parent * local.to_matrix();
+  }
+}
+
 void attach_joint_limits(SolvePlan& plan, const filter::JointLimits& limits) {
   plan.limits = limits.limits;
   plan.limit_softness_rad = limits.softness_rad;
@@ -392,12 +472,22 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
   assert(points.size() == confidence.size());
   FrameReport report;
   const auto min_conf = static_cast<float>(params.min_confidence);
-  for (int j = 0; j < n; ++j) {
+  for (int i = 0; i < n; ++i) {
+    const int j = plan.order.empty() ? i : plan.order[static_cast<size_t>(i)];
     const auto uj = static_cast<size_t>(j);
     const int p = skel.parent(j);
-    const Mat4& world_from_parent = p < 0 ? skel.world_from_root_parent(j) : ws.world[static_cast<size_t>(p)];
-    const Quat world_rot_parent = p < 0 ? plan.root_parent_rotation[uj] : ws.world_rotation[static_cast<size_t>(p)];
-    math::Transform local = skel.rest_local(j);
+    const Mat4& real_world_from_parent = p < 0 ? skel.world_from_root_parent(j) : ws.world[static_cast<size_t>(p)];
+    const Quat real_world_rot_parent =
+        p < 0 ? plan.root_parent_rotation[uj] : ws.world_rotation[static_cast<size_t>(p)];
+    // An attached joint is solved in its virtual parent's frame, from its rest offset to it.
+    const int ai = plan.attachment_of_joint.empty() ? -1 : plan.attachment_of_joint[uj];
+    const SolvePlan::Attachment* at = ai >= 0 ? &plan.attachments[static_cast<size_t>(ai)] : nullptr;
+    const Mat4& world_from_parent = at ? ws.world[static_cast<size_t>(at->to)] : real_world_from_parent;
+    const Quat world_rot_parent = at ? ws.world_rotation[static_cast<size_t>(at->to)] : real_world_rot_parent;
+    const math::Transform& rest = at ? at->to_from_joint_rest : skel.rest_local(j);
+    math::Transform local = rest;
+    // The previous frame's rotation (in the frame above), or the rest rotation on the first frame.
+    const Quat& previous = at && !ws.started ? rest.rotation : ws.previous_local[uj];
 
     const SolvePlan::Joint& pj = plan.joints[uj];
     if (pj.driven) {
@@ -405,7 +495,7 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
       ws.to.clear();
       ws.weights.clear();
       const Quat parent_from_world = world_rot_parent.conjugate();
-      const Quat& rest_rot = skel.rest_local(j).rotation;
+      const Quat& rest_rot = rest.rotation;
       int strongest = -1;
       for (int r = 0; r < pj.ref_count; ++r) {
         const SolvePlan::Ref& ref = plan.refs[static_cast<size_t>(pj.ref_begin + r)];
@@ -433,7 +523,7 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
       }
       const size_t valid = ws.weights.size();
       if (valid == 0) {
-        local.rotation = ws.previous_local[uj];
+        local.rotation = previous;
         ++report.held;
       } else {
         // Rest directions in the parent's frame with the joint at its rest rotation.
@@ -451,7 +541,7 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
           const auto s = static_cast<size_t>(strongest);
           if (pj.multi) {
             // Keep the previous frame's twist: swing from the previous orientation.
-            const Quat& prev = ws.previous_local[uj];
+            const Quat& prev = previous;
             const Vec3 dir_prev = prev * (rest_rot.conjugate() * ws.from[s]);
             local.rotation = (math::swing_rotation(dir_prev, ws.to[s]) * prev).normalized();
             ++report.fallback;
@@ -461,7 +551,7 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
           }
         }
       }
-      if (!plan.limit_of_joint.empty() && plan.limit_of_joint[uj] >= 0)
+      if (!at && !plan.limit_of_joint.empty() && plan.limit_of_joint[uj] >= 0)
         filter::apply_joint_limit(plan.limits[static_cast<size_t>(plan.limit_of_joint[uj])], plan.limit_softness_rad,
                                   local.rotation);
       ws.previous_local[uj] = local.rotation;
@@ -481,10 +571,18 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
       }
     }
 
-    out_pose.local[uj] = local;
     ws.world[uj] = world_from_parent * local.to_matrix();
     ws.world_rotation[uj] = (world_rot_parent * local.rotation).normalized();
+    if (at) {
+      // Back to the real parent's frame: parent_from_joint = (world_from_parent)⁻¹ · world_from_joint.
+      math::Transform real = skel.rest_local(j);
+      real.translation = math::transform_point(Mat4(real_world_from_parent.inverse()), math::translation_of(ws.world[uj]));
+      real.rotation = (real_world_rot_parent.conjugate() * ws.world_rotation[uj]).normalized();
+      local = real;
+    }
+    out_pose.local[uj] = local;
   }
+  ws.started = true;
   return report;
 }
 
@@ -535,11 +633,20 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
   SolvedClip out;
   out.times_s = clip.times_s;
   out.rotation_joints = plan.driven_joints;
+  for (const SolvePlan::Attachment& at : plan.attachments) {
+    out.translation_joints.push_back(at.joint);
+    if (std::find(out.rotation_joints.begin(), out.rotation_joints.end(), at.joint) == out.rotation_joints.end())
+      out.rotation_joints.push_back(at.joint);
+  }
+  std::sort(out.rotation_joints.begin(), out.rotation_joints.end());
+  std::sort(out.translation_joints.begin(), out.translation_joints.end());
   out.root_joint = plan.has_root_point ? plan.root_joint : -1;
   out.root_scale = estimate_root_scale(plan, clip, params);
   const auto nf = static_cast<size_t>(clip.frame_count());
-  const size_t nd = plan.driven_joints.size();
+  const size_t nd = out.rotation_joints.size();
+  const size_t nt = out.translation_joints.size();
   out.rotations.resize(nf * nd);
+  out.translations.resize(nf * nt);
   if (out.root_joint >= 0) out.root_translations.resize(nf);
   SolveWorkspace ws(skel);
   skeleton::Pose pose = skeleton::rest_pose(skel);
@@ -555,12 +662,14 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
     out.totals.fallback += r.fallback;
     out.totals.held += r.held;
     for (size_t k = 0; k < nd; ++k) {
-      Quat q = pose.local[static_cast<size_t>(plan.driven_joints[k])].rotation;
+      Quat q = pose.local[static_cast<size_t>(out.rotation_joints[k])].rotation;
       // Sign continuity with the previous frame so that linear interpolation takes the short arc.
       if (f > 0 && q.dot(out.rotations[(f - 1) * nd + k]) < 0.0) q.coeffs() *= -1.0;
       out.rotations[f * nd + k] = q;
     }
     if (out.root_joint >= 0) out.root_translations[f] = pose.local[static_cast<size_t>(out.root_joint)].translation;
+    for (size_t k = 0; k < nt; ++k)
+      out.translations[f * nt + k] = pose.local[static_cast<size_t>(out.translation_joints[k])].translation;
     if (progress && (f % static_cast<size_t>(step) == 0 || f + 1 == nf)) progress(static_cast<int>(f + 1), static_cast<int>(nf));
   }
   return out;
@@ -574,6 +683,9 @@ void pose_at(const skeleton::Skeleton& skel, const SolvedClip& solved, int frame
     out_pose.local[static_cast<size_t>(solved.rotation_joints[k])].rotation = solved.rotations[f * nd + k];
   if (solved.root_joint >= 0)
     out_pose.local[static_cast<size_t>(solved.root_joint)].translation = solved.root_translations[f];
+  const size_t nt = solved.translation_joints.size();
+  for (size_t k = 0; k < nt; ++k)
+    out_pose.local[static_cast<size_t>(solved.translation_joints[k])].translation = solved.translations[f * nt + k];
 }
 
 }  // namespace keyrig::solve

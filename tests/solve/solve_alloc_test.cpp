@@ -12,7 +12,9 @@
 #include "keyrig/demo/synthetic_clip.hpp"
 #include "keyrig/demo/synthetic_rig.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/pipeline/rig_file.hpp"
 #include "keyrig/solve/solve.hpp"
+#include "support/data_dir.hpp"
 
 // The replacements below pair operator new with malloc and operator delete with free, which is
 // what they are; gcc's inliner cannot see that and warns about the pairing.
@@ -145,4 +147,26 @@ TEST(SolveAllocation, SolveFrameDoesNotAllocateOnTheHumanoidWithLowConfidencePoi
   EXPECT_GT(totals.wahba, 0);
   EXPECT_GT(totals.swing, 0);
   EXPECT_GT(totals.held, 0);
+}
+
+TEST(SolveAllocation, SolveFrameDoesNotAllocateWithAttachedFeet) {
+  // The Quaternius robot's feet are IK targets (children of the armature root): solved as
+  // attachments to the lower legs, aimed at the MediaPipe toe points.
+  auto rig = pipeline::read_rig_file(test::require_data_file("models/gltf/robot_quaternius.glb"));
+  ASSERT_TRUE(rig) << rig.error().to_string();
+  const skeleton::Skeleton& skel = rig->skeleton;
+  const keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({});
+  auto choice = pipeline::choose_map(skel, clip);
+  ASSERT_TRUE(choice) << choice.error().to_string();
+  auto plan = solve::compile_plan(skel, choice->map, clip.names, choice->body_axes ? &*choice->body_axes : nullptr);
+  ASSERT_TRUE(plan) << plan.error().to_string();
+  std::vector<std::pair<int, int>> attach;
+  for (const keypoints::DetachedBone& d : keypoints::detached_leg_bones(skel, choice->match))
+    attach.emplace_back(d.joint, d.follows);
+  ASSERT_EQ(attach.size(), 2u);
+  ASSERT_TRUE(solve::attach_joints(*plan, skel, attach));
+  ASSERT_TRUE(plan->joints[static_cast<size_t>(skel.find("Foot.L"))].driven);
+  solve::FrameReport totals;
+  EXPECT_EQ(allocations_while_solving(skel, *plan, clip, totals), 0);
+  EXPECT_GT(totals.swing, 0);
 }

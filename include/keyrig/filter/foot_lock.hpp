@@ -23,10 +23,14 @@ namespace keyrig::filter {
 
 struct LegChain {
   int upper = -1, lower = -1, foot = -1;  // joints: hip (upper leg), knee (lower leg), ankle (foot)
+  // The foot is not below the lower leg (an IK target, keypoints::detached_leg_bones) but moves
+  // with it rigidly: the lock moves its origin with the lower leg (local translation) too.
+  bool foot_detached = false;
 };
 
 // Both legs of a humanoid (left, right) when upper leg, lower leg and foot were all found, the
-// lower leg a child of the upper leg and the foot a child of the lower leg. Else empty.
+// lower leg a child of the upper leg and the foot a child of the lower leg or detached from it
+// (neither below the upper leg nor above it). Else empty.
 std::vector<LegChain> humanoid_legs(const skeleton::Skeleton& skel, const keypoints::HumanoidMatch& match);
 
 struct FootLockParams {
@@ -37,7 +41,8 @@ struct FootLockParams {
 
 // Frame-by-frame lock: feed each frame's pose and each leg's contact flag (from a
 // FootContactDetector, or from detect_contacts offline). `pose` is edited in place (the legs'
-// upper, lower and foot local rotations). Allocates only in the constructor.
+// upper, lower and foot local rotations; a detached foot's local translation). Allocates only in
+// the constructor.
 class FootLocker {
  public:
   FootLocker(const skeleton::Skeleton& skel, std::vector<LegChain> legs, int release_frames);

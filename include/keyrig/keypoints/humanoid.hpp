@@ -60,6 +60,21 @@ HumanoidMatch match_humanoid(const skeleton::Skeleton& skel);
 // Point names are the layout's (keypoints/layouts.hpp). Custom: an empty map.
 JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match, Layout layout);
 
+// A humanoid bone that is not a descendant of the bone it anatomically hangs from, e.g. a foot
+// that is a Blender IK target (the Quaternius robot's Foot.L, a child of the armature root, while
+// the leg chain ends at LowerLeg.L). `follows` is the bone it should move with as if it were its
+// child: the lower leg for a foot, the foot (else the lower leg) for toes.
+struct DetachedBone {
+  int joint = -1;
+  int follows = -1;
+};
+
+// The matched feet and toes that are neither descendants nor ancestors of their lower leg (toes
+// below their foot follow it by the tree already and are not listed). match_humanoid finds such
+// a foot when a side's leg chain ends at the lower leg: the longest chain of that side's foot,
+// ankle, toe or ball bones below the knee outside the leg.
+std::vector<DetachedBone> detached_leg_bones(const skeleton::Skeleton& skel, const HumanoidMatch& match);
+
 // The rig's rest body frame as columns (left, up, forward), orthonormal, world frame: left from
 // the right to the left upper leg (or upper arm), up from the hips to the neck/head, forward =
 // left × up. Empty when the match lacks those bones.

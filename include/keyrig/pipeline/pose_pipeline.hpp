@@ -94,7 +94,8 @@ struct PoseResult {
 // and the map against the rig, and solves the clip. `progress(done, total)` as solve_clip.
 // In order: keypoint cleaning (options.filter: swaps → velocity gate → gaps → smoothing) → depth
 // (options.depth) → solve, with joint limits applied joint by joint when on → rotation filtering
-// → foot lock (options.feet). The solver's root scale comes from the prepared clip's bone
+// → feet that are not below their lower legs put back on them (solve::follow_attachments) → foot
+// lock (options.feet). The solver's root scale comes from the prepared clip's bone
 // lengths, which depth repair calibrates.
 // Errors: those of params.validate() and options.validate(), of the map and of the solve.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
@@ -102,7 +103,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
                              const std::function<void(int, int)>& progress = {}, const PoseOptions& options = {});
 
 // The solved clip as an animation to append: rotation channels for every driven joint and a
-// translation channel for the root. Times are shifted to start at 0.
+// translation channel for the root and for each attached joint (a foot that is an IK target, moved
+// with its lower leg: solve::attach_joints). Times are shifted to start at 0.
 io::NewAnimation to_new_animation(const solve::SolvedClip& solved, const std::string& name);
 
 }  // namespace keyrig::pipeline

@@ -13,14 +13,21 @@
 //     (rest on the first frame).
 // Local translations and scales keep their rest values, except the root joint's translation,
 // which puts the rig's root point (JointMap::root_point_on_rig, by default the root joint's
-// origin) at `root_scale × point(root)` in the world (metres). Joints above the root
-// and joints the map does not drive keep their rest local transforms.
+// origin) at `root_scale × point(root)` in the world (metres), and attached joints' (below). Joints
+// above the root and joints the map does not drive keep their rest local transforms.
+// Attached joints (attach_joints; e.g. a foot that is an IK target, not a child of its lower
+// leg) are solved as if they were children of the joint they are attached to, with their rest
+// offset to it as rest local transform: world_from_joint = world_from_to · (rest world_from_to)⁻¹ ·
+// (rest world_from_joint), and their references (if any) swing/twist them on top relative to that
+// virtual parent. The result is expressed in the joint's real parent frame: local rotation and
+// translation both change (scale stays at rest).
 // Frames: keypoints in keyrig's internal frame (metres, +Y up); poses are parent_from_joint.
 #pragma once
 
 #include <functional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "keyrig/core/result.hpp"
@@ -82,7 +89,30 @@ struct SolvePlan {
   std::vector<filter::JointLimit> limits;
   std::vector<int> limit_of_joint;  // per joint: index into `limits` or −1
   double limit_softness_rad = 0.0;
+  // Joints solved as children of another joint (attach_joints). Empty: none.
+  struct Attachment {
+    int joint = -1;                      // the attached joint
+    int to = -1;                         // its virtual parent
+    math::Transform to_from_joint_rest;  // (rest world_from_to)⁻¹ · rest world_from_joint
+  };
+  std::vector<Attachment> attachments;
+  std::vector<int> attachment_of_joint;  // per joint: index into `attachments` or −1 (or empty)
+  // Joints in solve order, parents and virtual parents first; empty: skeleton order.
+  std::vector<int> order;
 };
+
+// Makes solve_frame place `joint` as if it were a child of `to` (see the file comment), for each
+// pair. Errors (InvalidArgument): a joint index out of range, a joint attached twice or to
+// itself, an attachment to one of its own descendants or a cycle (where "attach_joints").
+Status attach_joints(SolvePlan& plan, const skeleton::Skeleton& skel,
+                     std::span<const std::pair<int, int>> joint_to);
+
+// Moves the attached joints of `pose` with their virtual parents as the pose now stands (after
+// rotation filtering or IK changed the chain): origin at the rest offset from the virtual parent;
+// orientation kept in the real parent's frame for joints the plan drives, the rest offset's for
+// the others. `world` is scratch with joint_count entries. Does not allocate.
+void follow_attachments(const skeleton::Skeleton& skel, const SolvePlan& plan, skeleton::Pose& pose,
+                        std::span<math::Mat4> world);
 
 // Makes solve_frame apply `limits` (filter/joint_limits.hpp) joint by joint while solving.
 void attach_joint_limits(SolvePlan& plan, const filter::JointLimits& limits);
@@ -108,6 +138,7 @@ struct SolveWorkspace {
   std::vector<math::Mat4> world;           // scratch: world_from_joint
   std::vector<math::Vec3> from, to;        // scratch for Wahba
   std::vector<double> weights;
+  bool started = false;  // a frame was solved since reset
 };
 
 struct FrameReport {
@@ -129,14 +160,16 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan,
 double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip& clip,
                            const SolveParams& params);
 
-// A whole clip, solved: per frame one local rotation per driven joint and the root's local
-// translation.
+// A whole clip, solved: per frame one local rotation per driven or attached joint, the root's
+// local translation and the attached joints' local translations.
 struct SolvedClip {
   std::vector<double> times_s;
-  std::vector<int> rotation_joints;        // = plan.driven_joints
+  std::vector<int> rotation_joints;        // plan.driven_joints ∪ attached joints, in skeleton order
   std::vector<math::Quat> rotations;       // [frame * rotation_joints.size() + k]
   int root_joint = -1;
   std::vector<math::Vec3> root_translations;  // [frame], parent_from_joint translation
+  std::vector<int> translation_joints;        // non-root joints with translations: the attached ones
+  std::vector<math::Vec3> translations;       // [frame * translation_joints.size() + k], parent_from_joint
   double root_scale = 1.0;
   FrameReport totals;
 };
