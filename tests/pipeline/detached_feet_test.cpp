@@ -18,6 +18,7 @@
 #include "keyrig/skeleton/fk.hpp"
 #include "support/data_dir.hpp"
 #include "support/gltf_validator.hpp"
+#include "support/run_cli.hpp"
 
 using namespace keyrig;
 using math::Mat4;
@@ -172,8 +173,10 @@ TEST(DetachedFeet, BvhWrittenFromTheRobotGivesTheFeetPositionChannels) {
   const skeleton::Skeleton& skel = r.rig.skeleton;
   auto posed = pipeline::pose_clip(skel, r.clip, {});
   ASSERT_TRUE(posed) << posed.error().to_string();
-  std::vector<skeleton::Pose> poses(60);
-  for (size_t f = 0; f < poses.size(); ++f) solve::pose_at(skel, posed->solved, static_cast<int>(f * 10), poses[f]);
+  const size_t frames = posed->solved.times_s.size();
+  ASSERT_GE(frames, 300u);
+  std::vector<skeleton::Pose> poses(60);  // every 5th frame of the walk
+  for (size_t f = 0; f < poses.size(); ++f) solve::pose_at(skel, posed->solved, static_cast<int>(f * 5), poses[f]);
   io::BvhWriteOptions wo;
   wo.metres_per_unit = 0.01;
   auto text = io::format_bvh(skel, 1.0 / 12.0, poses, wo);
@@ -197,4 +200,23 @@ TEST(DetachedFeet, BvhWrittenFromTheRobotGivesTheFeetPositionChannels) {
           skeleton::joint_positions(back->skeleton, read_poses[f])[static_cast<size_t>(back->skeleton.find(foot))];
       EXPECT_LT((want - got).norm(), 1e-5) << foot << " frame " << f;
     }
+}
+
+TEST(DetachedFeet, CliPosesTheRobotFromABvhClipWithMovingFeet) {
+  const std::string robot = test::require_data_file("models/gltf/robot_quaternius.glb");
+  const test::CliResult info = test::run_cli({"info", robot});
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("Foot.L is not below LowerLeg.L"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("leftFoot       Foot.L"), std::string::npos) << info.output;
+  const std::string out = test::scratch_dir("detached_feet") + "/cli_walk.bvh";
+  const test::CliResult pose = test::run_cli({"pose", robot, test::require_data_file("bvh/cmu/02_01.bvh"), "-o", out});
+  ASSERT_EQ(pose.exit_code, 0) << pose.output;
+  auto bvh = io::read_bvh(out);
+  ASSERT_TRUE(bvh) << bvh.error().to_string();
+  const int foot = bvh->skeleton.find("Foot.L");
+  ASSERT_GE(foot, 0);
+  const std::vector<skeleton::Pose> poses = io::bvh_frame_poses(*bvh);
+  const Vec3 first = skeleton::joint_positions(bvh->skeleton, poses.front())[static_cast<size_t>(foot)];
+  const Vec3 last = skeleton::joint_positions(bvh->skeleton, poses.back())[static_cast<size_t>(foot)];
+  EXPECT_GT((last - first).norm(), 0.5);
 }

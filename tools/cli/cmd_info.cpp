@@ -35,6 +35,9 @@ int run_info(const std::string& path) {
     std::printf("  %-14s %s\n", std::string(keypoints::human_bone_name(static_cast<keypoints::HumanBone>(b))).c_str(),
                 j >= 0 ? skel.name(j).c_str() : "-");
   }
+  for (const keypoints::DetachedBone& d : keypoints::detached_leg_bones(skel, m))
+    std::printf("  %s is not below %s (an IK target?): keyrig pose moves it with %s\n", skel.name(d.joint).c_str(),
+                skel.name(d.follows).c_str(), skel.name(d.follows).c_str());
   return kExitOk;
 }
 
