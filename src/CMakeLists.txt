@@ -15,7 +15,8 @@ target_include_directories(keyrig_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(keyrig_core PUBLIC cxx_std_20)
-target_link_libraries(keyrig_core PUBLIC Eigen3::Eigen PRIVATE keyrig_warnings)
+find_package(Threads REQUIRED)  # core/parallel.cpp (std::thread)
+target_link_libraries(keyrig_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE keyrig_warnings)
 
 add_library(keyrig_io ${KEYRIG_IO_SOURCES})
 add_library(keyrig::io ALIAS keyrig_io)

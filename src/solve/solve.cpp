@@ -1,11 +1,13 @@
 #include "keyrig/solve/solve.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <set>
 #include <unordered_map>
 
+#include "keyrig/core/parallel.hpp"
 #include "keyrig/math/rotation.hpp"
 
 namespace keyrig::solve {
@@ -26,6 +28,9 @@ Status SolveParams::validate() const {
   if (!(min_bend_sine >= 0.0 && min_bend_sine < 1.0))
     return make_error(ErrorCode::InvalidArgument,
                       "min_bend_sine must be in [0, 1), got " + std::to_string(min_bend_sine));
+  if (threads < 0)
+    return make_error(ErrorCode::InvalidArgument,
+                      "threads must be >= 0 (0 = one per hardware thread), got " + std::to_string(threads));
   return Ok{};
 }
 
@@ -520,6 +525,26 @@ double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip&
   return rig / subject;
 }
 
+namespace {
+
+// True when solving frame `f` from a fresh workspace gives what any workspace state would: no
+// driven joint held or falling back on the previous frame's rotation, and the root translation
+// (when the plan places the root) taken from this frame's points. Then the state after `f` is
+// the serial solve's too, so a frame range can start there.
+bool starts_fresh(const skeleton::Skeleton& skel, const SolvePlan& plan, const SolveParams& params,
+                  double root_scale, const keypoints::KeypointClip& clip, size_t f, SolveWorkspace& ws,
+                  skeleton::Pose& pose) {
+  const auto np = static_cast<size_t>(clip.point_count());
+  ws.reset(skel);
+  const FrameReport r = solve_frame(skel, plan, params, root_scale,
+                                    std::span<const Vec3>(clip.positions.data() + f * np, np),
+                                    std::span<const float>(clip.confidence.data() + f * np, np), ws, pose);
+  const bool places_root = plan.has_root_point && plan.root_joint >= 0;
+  return r.held == 0 && r.fallback == 0 && (!places_root || ws.previous_root_translation.allFinite());
+}
+
+}  // namespace
+
 Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& plan,
                               const keypoints::KeypointClip& clip, const SolveParams& params,
                               const std::function<void(int, int)>& progress) {
@@ -541,28 +566,74 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
   const size_t nd = plan.driven_joints.size();
   out.rotations.resize(nf * nd);
   if (out.root_joint >= 0) out.root_translations.resize(nf);
-  SolveWorkspace ws(skel);
-  skeleton::Pose pose = skeleton::rest_pose(skel);
-  const int step = std::max(1, clip.frame_count() / 100);
-  for (size_t f = 0; f < nf; ++f) {
-    const size_t base = f * static_cast<size_t>(np);
-    const FrameReport r = solve_frame(
-        skel, plan, params, out.root_scale,
-        std::span<const Vec3>(clip.positions.data() + base, static_cast<size_t>(np)),
-        std::span<const float>(clip.confidence.data() + base, static_cast<size_t>(np)), ws, pose);
-    out.totals.wahba += r.wahba;
-    out.totals.swing += r.swing;
-    out.totals.fallback += r.fallback;
-    out.totals.held += r.held;
-    for (size_t k = 0; k < nd; ++k) {
-      Quat q = pose.local[static_cast<size_t>(plan.driven_joints[k])].rotation;
-      // Sign continuity with the previous frame so that linear interpolation takes the short arc.
-      if (f > 0 && q.dot(out.rotations[(f - 1) * nd + k]) < 0.0) q.coeffs() *= -1.0;
-      out.rotations[f * nd + k] = q;
+
+  // Frame ranges, one per thread. solve_frame carries state from frame to frame (held joints,
+  // twist fallbacks, the last root translation), so a range starts only at a frame that
+  // starts_fresh(), searched from its even share onwards (a few frames at most on normal clips);
+  // where none is found the range joins the previous one. Each range is then solved exactly as
+  // the serial loop would, and the result does not depend on the thread count.
+  constexpr size_t kMinFramesPerThread = 2048;
+  constexpr size_t kMaxSearch = 4096;  // frames tried per split before giving up on it
+  const size_t want = std::min(static_cast<size_t>(resolve_threads(params.threads)),
+                               std::max<size_t>(1, nf / kMinFramesPerThread));
+  std::vector<size_t> starts{0};
+  if (want > 1) {
+    SolveWorkspace probe(skel);
+    skeleton::Pose pose = skeleton::rest_pose(skel);
+    for (size_t t = 1; t < want; ++t) {
+      const size_t nominal = t * nf / want, limit = std::min((t + 1) * nf / want, nominal + kMaxSearch);
+      for (size_t f = std::max(nominal, starts.back() + 1); f < limit; ++f)
+        if (starts_fresh(skel, plan, params, out.root_scale, clip, f, probe, pose)) {
+          starts.push_back(f);
+          break;
+        }
     }
-    if (out.root_joint >= 0) out.root_translations[f] = pose.local[static_cast<size_t>(out.root_joint)].translation;
-    if (progress && (f % static_cast<size_t>(step) == 0 || f + 1 == nf)) progress(static_cast<int>(f + 1), static_cast<int>(nf));
   }
+  starts.push_back(nf);
+  const size_t ranges = starts.size() - 1;
+
+  std::vector<FrameReport> totals(ranges);
+  std::atomic<size_t> done{0};
+  const size_t step = std::max<size_t>(1, nf / 100);
+  parallel_for(ranges, static_cast<int>(ranges), [&](size_t r_begin, size_t r_end) {
+    SolveWorkspace ws(skel);
+    skeleton::Pose pose = skeleton::rest_pose(skel);
+    for (size_t r = r_begin; r < r_end; ++r) {
+      for (size_t f = starts[r]; f < starts[r + 1]; ++f) {
+        const size_t base = f * static_cast<size_t>(np);
+        const FrameReport rep = solve_frame(
+            skel, plan, params, out.root_scale,
+            std::span<const Vec3>(clip.positions.data() + base, static_cast<size_t>(np)),
+            std::span<const float>(clip.confidence.data() + base, static_cast<size_t>(np)), ws, pose);
+        FrameReport& t = totals[r];
+        t.wahba += rep.wahba;
+        t.swing += rep.swing;
+        t.fallback += rep.fallback;
+        t.held += rep.held;
+        for (size_t k = 0; k < nd; ++k)
+          out.rotations[f * nd + k] = pose.local[static_cast<size_t>(plan.driven_joints[k])].rotation;
+        if (out.root_joint >= 0)
+          out.root_translations[f] = pose.local[static_cast<size_t>(out.root_joint)].translation;
+        const size_t d = done.fetch_add(1, std::memory_order_relaxed) + 1;
+        // Only the caller's thread (range 0) reports; the last call comes after the join.
+        if (progress && r == 0 && d % step == 0 && d < nf) progress(static_cast<int>(d), static_cast<int>(nf));
+      }
+    }
+  });
+  for (const FrameReport& t : totals) {
+    out.totals.wahba += t.wahba;
+    out.totals.swing += t.swing;
+    out.totals.fallback += t.fallback;
+    out.totals.held += t.held;
+  }
+  // Sign continuity with the previous frame so that linear interpolation takes the short arc
+  // (one serial pass: each frame's choice depends on the previous frame's final sign).
+  for (size_t f = 1; f < nf; ++f)
+    for (size_t k = 0; k < nd; ++k) {
+      Quat& q = out.rotations[f * nd + k];
+      if (q.dot(out.rotations[(f - 1) * nd + k]) < 0.0) q.coeffs() *= -1.0;
+    }
+  if (progress && nf > 0) progress(static_cast<int>(nf), static_cast<int>(nf));
   return out;
 }
 

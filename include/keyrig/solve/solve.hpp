@@ -42,9 +42,13 @@ struct SolveParams {
   double root_scale = 0.0;
   // Minimum sine of a bend angle for a bend reference to count (weights scale with the sine).
   double min_bend_sine = 0.08;
+  // Threads solve_clip may use (0: one per hardware thread; default 1). Frame ranges are solved
+  // in parallel only where the result is the serial one exactly (see solve_clip); solve_frame
+  // ignores it.
+  int threads = 1;
 
   // Errors (InvalidArgument): min_confidence outside [0, 1], negative or non-finite root_scale,
-  // min_bend_sine outside [0, 1).
+  // min_bend_sine outside [0, 1), negative threads.
   [[nodiscard]] Status validate() const;
 };
 
@@ -141,7 +145,12 @@ struct SolvedClip {
   FrameReport totals;
 };
 
-// Solves every frame of `clip`. `progress(done, total)` is called now and then when set.
+// Solves every frame of `clip`. `progress(done, total)` is called now and then when set, always
+// on the calling thread. With params.threads != 1, frame ranges are solved on several threads:
+// a range starts only at a frame whose solve does not depend on the previous frames (no joint
+// held or falling back on the previous twist, root placed from the frame's points), so the
+// result equals the single-threaded one bit for bit; a clip with no such frame is solved on one
+// thread. Allocates the output and, with threads, one workspace per thread.
 // Errors: those of params.validate(), InvalidArgument when the clip's point count differs from
 // the plan's.
 Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& plan,

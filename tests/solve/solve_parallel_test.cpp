@@ -1,0 +1,125 @@
+// solve_clip on several threads gives the single-threaded result bit for bit, including when a
+// nominal split point falls inside frames whose solve depends on the previous frames (held and
+// fallback joints), and on a clip that never allows a split.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <thread>
+
+#include "keyrig/demo/humanoid_character.hpp"
+#include "keyrig/demo/synthetic_clip.hpp"
+#include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/solve/solve.hpp"
+
+namespace keyrig {
+namespace {
+
+struct HumanoidRig {
+  skeleton::Skeleton skel;
+  solve::SolvePlan plan;
+};
+
+HumanoidRig humanoid_setup(const keypoints::KeypointClip& clip) {
+  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
+  EXPECT_TRUE(skel);
+  auto choice = pipeline::choose_map(*skel, clip);
+  EXPECT_TRUE(choice);
+  auto plan = solve::compile_plan(*skel, choice->map, clip.names, choice->body_axes ? &*choice->body_axes : nullptr);
+  EXPECT_TRUE(plan);
+  return {*skel, *plan};
+}
+
+// Bitwise comparison: "equal within rounding" is not the claim.
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+void expect_identical(const solve::SolvedClip& a, const solve::SolvedClip& b, const char* what) {
+  EXPECT_TRUE(same_bits(a.rotations, b.rotations)) << what;
+  EXPECT_TRUE(same_bits(a.root_translations, b.root_translations)) << what;
+  EXPECT_EQ(a.root_scale, b.root_scale) << what;
+  EXPECT_EQ(a.totals.wahba, b.totals.wahba) << what;
+  EXPECT_EQ(a.totals.swing, b.totals.swing) << what;
+  EXPECT_EQ(a.totals.fallback, b.totals.fallback) << what;
+  EXPECT_EQ(a.totals.held, b.totals.held) << what;
+}
+
+// The demo motion over 400 s at 30 fps (12,001 frames): its right wrist is below the confidence
+// threshold for 0.375 ≤ t/duration < 0.45, i.e. frames 4500–5399, which holds or falls back on
+// the right arm. With 5 threads the nominal split at frame 4800 lies inside that window.
+keypoints::KeypointClip long_demo_clip() {
+  return demo::synthesize_mediapipe_clip({.duration_s = 400.0, .fps = 30.0});
+}
+
+TEST(SolveParallel, ThreadCountsGiveTheSerialResultBitForBit) {
+  keypoints::KeypointClip clip = long_demo_clip();
+  // Whole frames missing (every joint held) around the 2-thread split (frame 6000) as well.
+  const auto np = static_cast<size_t>(clip.point_count());
+  for (size_t f = 5990; f < 6010; ++f)
+    for (size_t k = 0; k < np; ++k) clip.confidence[f * np + k] = 0.0f;
+  const HumanoidRig s = humanoid_setup(clip);
+  solve::SolveParams serial;
+  auto one = solve::solve_clip(s.skel, s.plan, clip, serial);
+  ASSERT_TRUE(one) << one.error().to_string();
+  ASSERT_GT(one->totals.held + one->totals.fallback, 0);  // the clip exercises the stateful paths
+  for (int threads : {2, 3, 5, 7, 0}) {
+    solve::SolveParams p;
+    p.threads = threads;
+    auto many = solve::solve_clip(s.skel, s.plan, clip, p);
+    ASSERT_TRUE(many) << many.error().to_string();
+    expect_identical(*one, *many, ("threads " + std::to_string(threads)).c_str());
+  }
+}
+
+TEST(SolveParallel, ClipWhereEveryFrameDependsOnThePreviousOneIsStillExact) {
+  keypoints::KeypointClip clip = long_demo_clip();
+  // The right wrist missing throughout: the right forearm is held or falls back in every frame,
+  // so no frame can start a range and the solve runs on one thread.
+  const int wrist = clip.find("right_wrist");
+  ASSERT_GE(wrist, 0);
+  for (int f = 0; f < clip.frame_count(); ++f)
+    clip.confidence[static_cast<size_t>(f) * static_cast<size_t>(clip.point_count()) + static_cast<size_t>(wrist)] = 0.0f;
+  const HumanoidRig s = humanoid_setup(clip);
+  auto one = solve::solve_clip(s.skel, s.plan, clip, {});
+  ASSERT_TRUE(one);
+  ASSERT_GE(one->totals.held + one->totals.fallback, clip.frame_count());
+  solve::SolveParams p;
+  p.threads = 4;
+  auto many = solve::solve_clip(s.skel, s.plan, clip, p);
+  ASSERT_TRUE(many);
+  expect_identical(*one, *many, "threads 4");
+}
+
+TEST(SolveParallel, ProgressIsReportedOnTheCallingThreadAndEndsAtTheTotal) {
+  const keypoints::KeypointClip clip = long_demo_clip();
+  const HumanoidRig s = humanoid_setup(clip);
+  solve::SolveParams p;
+  p.threads = 3;
+  const auto caller = std::this_thread::get_id();
+  int last_done = 0, calls = 0;
+  bool other_thread = false, decreasing = false;
+  auto r = solve::solve_clip(s.skel, s.plan, clip, p, [&](int done, int total) {
+    other_thread |= std::this_thread::get_id() != caller;
+    decreasing |= done < last_done;
+    EXPECT_EQ(total, clip.frame_count());
+    last_done = done;
+    ++calls;
+  });
+  ASSERT_TRUE(r);
+  EXPECT_FALSE(other_thread);
+  EXPECT_FALSE(decreasing);
+  EXPECT_GT(calls, 1);
+  EXPECT_EQ(last_done, clip.frame_count());
+}
+
+TEST(SolveParallel, NegativeThreadCountIsRejected) {
+  solve::SolveParams p;
+  p.threads = -1;
+  const Status st = p.validate();
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().code, ErrorCode::InvalidArgument);
+}
+
+}  // namespace
+}  // namespace keyrig
