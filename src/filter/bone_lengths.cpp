@@ -5,16 +5,24 @@
 #include <cmath>
 #include <limits>
 
+#include "keyrig/core/parallel.hpp"
+
 namespace keyrig::filter {
 
 namespace {
 
-double quantile_of_sorted(const std::vector<double>& v, double q) {
+// The q-quantile (linear interpolation between order statistics, as of a sorted copy) of `v`,
+// reordering `v`: the same value as sorting and interpolating, found with nth_element.
+double quantile_of(std::vector<double>& v, double q) {
   const double pos = q * static_cast<double>(v.size() - 1);
   const size_t lo = static_cast<size_t>(std::floor(pos));
   const size_t hi = std::min(lo + 1, v.size() - 1);
   const double t = pos - static_cast<double>(lo);
-  return v[lo] * (1.0 - t) + v[hi] * t;
+  const auto lo_it = v.begin() + static_cast<std::ptrdiff_t>(lo);
+  std::nth_element(v.begin(), lo_it, v.end());
+  const double v_lo = *lo_it;
+  const double v_hi = hi == lo ? v_lo : *std::min_element(lo_it + 1, v.end());
+  return v_lo * (1.0 - t) + v_hi * t;
 }
 
 }  // namespace
@@ -26,6 +34,7 @@ Status BoneLengthParams::validate() const {
     return make_error(ErrorCode::InvalidArgument, "mad_k must be positive", "BoneLengthParams");
   if (!(quantile >= 0.0 && quantile <= 1.0))
     return make_error(ErrorCode::InvalidArgument, "quantile must be in [0, 1]", "BoneLengthParams");
+  if (threads < 0) return make_error(ErrorCode::InvalidArgument, "threads must be >= 0", "BoneLengthParams");
   return Ok{};
 }
 
@@ -34,32 +43,32 @@ BoneLengths calibrate_bone_lengths(const keypoints::KeypointClip& clip,
                                    const BoneLengthParams& params) {
   BoneLengths out;
   out.bones = bones;
-  std::vector<double> lengths, deviations;
-  for (const auto& [a, b] : bones) {
-    assert(a >= 0 && b >= 0 && a < clip.point_count() && b < clip.point_count());
-    lengths.clear();
-    for (int f = 0; f < clip.frame_count(); ++f) {
-      if (clip.conf(f, a) < params.min_confidence || clip.conf(f, b) < params.min_confidence) continue;
-      const double l = (clip.position(f, b) - clip.position(f, a)).norm();
-      if (std::isfinite(l)) lengths.push_back(l);
+  out.length_m.assign(bones.size(), std::numeric_limits<double>::quiet_NaN());
+  out.samples.assign(bones.size(), 0);
+  // Bones are independent: each range of bones is calibrated with its own scratch.
+  parallel_for(bones.size(), params.threads, [&](size_t begin, size_t end) {
+    std::vector<double> lengths, deviations;
+    for (size_t i = begin; i < end; ++i) {
+      const auto [a, b] = bones[i];
+      assert(a >= 0 && b >= 0 && a < clip.point_count() && b < clip.point_count());
+      lengths.clear();
+      for (int f = 0; f < clip.frame_count(); ++f) {
+        if (clip.conf(f, a) < params.min_confidence || clip.conf(f, b) < params.min_confidence) continue;
+        const double l = (clip.position(f, b) - clip.position(f, a)).norm();
+        if (std::isfinite(l)) lengths.push_back(l);
+      }
+      if (lengths.empty()) continue;  // NaN, 0 samples
+      const double median = quantile_of(lengths, 0.5);
+      deviations.clear();
+      for (double l : lengths) deviations.push_back(std::abs(l - median));
+      const double mad = quantile_of(deviations, 0.5);
+      const double limit = params.mad_k * 1.4826 * mad;
+      std::erase_if(lengths, [&](double l) { return std::abs(l - median) > limit; });
+      if (lengths.empty()) lengths.push_back(median);  // MAD 0 with outliers only: keep the median
+      out.samples[i] = static_cast<int>(lengths.size());
+      out.length_m[i] = quantile_of(lengths, params.quantile);
     }
-    if (lengths.empty()) {
-      out.length_m.push_back(std::numeric_limits<double>::quiet_NaN());
-      out.samples.push_back(0);
-      continue;
-    }
-    std::sort(lengths.begin(), lengths.end());
-    const double median = quantile_of_sorted(lengths, 0.5);
-    deviations.clear();
-    for (double l : lengths) deviations.push_back(std::abs(l - median));
-    std::sort(deviations.begin(), deviations.end());
-    const double mad = quantile_of_sorted(deviations, 0.5);
-    const double limit = params.mad_k * 1.4826 * mad;
-    std::erase_if(lengths, [&](double l) { return std::abs(l - median) > limit; });
-    if (lengths.empty()) lengths.push_back(median);  // MAD 0 with outliers only: keep the median
-    out.length_m.push_back(quantile_of_sorted(lengths, params.quantile));
-    out.samples.push_back(static_cast<int>(lengths.size()));
-  }
+  });
   return out;
 }
 

@@ -90,23 +90,29 @@ Status check_tree(const keypoints::KeypointClip& clip, const std::vector<int>& p
 
 }  // namespace
 
-Result<keypoints::KeypointClip> repair_depth(const keypoints::KeypointClip& clip, const std::vector<int>& parents,
-                                             const DepthRepairParams& params,
-                                             const BoneLengthParams& length_params) {
+Status repair_depth_in_place(keypoints::KeypointClip& clip, const std::vector<int>& parents,
+                             const DepthRepairParams& params, const BoneLengthParams& length_params) {
   KEYRIG_TRY_STATUS(params.validate());
   KEYRIG_TRY_STATUS(length_params.validate());
   KEYRIG_TRY_STATUS(check_tree(clip, parents));
   const DepthModel model =
       make_depth_model(parents, calibrate_bone_lengths(clip, keypoints::point_tree_bones(parents), length_params));
-  keypoints::KeypointClip out = clip;
   const size_t n = static_cast<size_t>(clip.point_count());
   for (int f = 0; f < clip.frame_count(); ++f) {
     const size_t base = static_cast<size_t>(f) * n;
     const std::span<const math::Vec3> previous =
-        f > 0 ? std::span<const math::Vec3>(out.positions).subspan(base - n, n) : std::span<const math::Vec3>{};
-    repair_depth_frame(model, params, std::span<const float>(out.confidence).subspan(base, n),
-                       std::span<math::Vec3>(out.positions).subspan(base, n), previous);
+        f > 0 ? std::span<const math::Vec3>(clip.positions).subspan(base - n, n) : std::span<const math::Vec3>{};
+    repair_depth_frame(model, params, std::span<const float>(clip.confidence).subspan(base, n),
+                       std::span<math::Vec3>(clip.positions).subspan(base, n), previous);
   }
+  return Ok{};
+}
+
+Result<keypoints::KeypointClip> repair_depth(const keypoints::KeypointClip& clip, const std::vector<int>& parents,
+                                             const DepthRepairParams& params,
+                                             const BoneLengthParams& length_params) {
+  keypoints::KeypointClip out = clip;
+  KEYRIG_TRY_STATUS(repair_depth_in_place(out, parents, params, length_params));
   return out;
 }
 

@@ -127,11 +127,15 @@ math::Transform level_transform(const Ground& ground) {
 }
 
 keypoints::KeypointClip level_ground(const keypoints::KeypointClip& clip, const Ground& ground) {
+  keypoints::KeypointClip out = clip;
+  level_ground_in_place(out, ground);
+  return out;
+}
+
+void level_ground_in_place(keypoints::KeypointClip& clip, const Ground& ground) {
   const math::Transform t = level_transform(ground);
   const math::Mat3 r = t.rotation.toRotationMatrix();
-  keypoints::KeypointClip out = clip;
-  for (math::Vec3& p : out.positions) p = r * p + t.translation;
-  return out;
+  for (math::Vec3& p : clip.positions) p = r * p + t.translation;
 }
 
 std::vector<int> layout_foot_points(const keypoints::KeypointClip& clip) {

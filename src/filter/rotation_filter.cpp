@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "keyrig/core/parallel.hpp"
 #include "keyrig/filter/zero_phase.hpp"
 
 namespace keyrig::filter {
@@ -50,6 +51,7 @@ Status RotationFilterParams::validate() const {
     if (!std::isfinite(s) || s < 0.0)
       return make_error(ErrorCode::InvalidArgument,
                         "RotationFilterParams::strength of '" + name + "': expected a finite value ≥ 0");
+  if (threads < 0) return make_error(ErrorCode::InvalidArgument, "RotationFilterParams::threads: expected a value ≥ 0");
   return Ok{};
 }
 
@@ -137,37 +139,40 @@ Status smooth_rotations_zero_phase(const skeleton::Skeleton& skel, std::span<con
                                                       std::to_string(rotations.size()));
   if (frames < 2) return Ok{};
   const double fps = clip_fps(times_s);
-  std::vector<double> sw[4], tw(frames);
-  for (auto& v : sw) v.resize(frames);
-  for (size_t k = 0; k < nj; ++k) {
-    const int j = joints[k];
-    const double strength = params.strength_of(skel.name(j));
-    if (strength <= 0.0) continue;
-    const math::Vec3 axis = bone_axis(skel, j);
-    math::Quat previous = math::Quat::Identity();
-    math::Vec4 previous_swing = math::Vec4::Zero();
-    for (size_t f = 0; f < frames; ++f) {
-      math::Quat q = rotations[f * nj + k];
-      if (f > 0 && q.coeffs().dot(previous.coeffs()) < 0.0) q.coeffs() = -q.coeffs();
-      rotations[f * nj + k] = q;
-      previous = q;
-      const SwingTwist st = swing_twist(q, axis);
-      math::Vec4 s = coeffs(st.swing);
-      if (f > 0 && s.dot(previous_swing) < 0.0) s = -s;
-      previous_swing = s;
-      for (int c = 0; c < 4; ++c) sw[c][f] = s[c];
-      const double a = twist_angle(st.twist, axis);
-      tw[f] = f > 0 ? unwrap(a, tw[f - 1]) : a;
+  // Joints are independent: each range of joints is filtered with its own scratch.
+  parallel_for(nj, params.threads, [&](size_t k_begin, size_t k_end) {
+    std::vector<double> sw[4], tw(frames), scratch;
+    for (auto& v : sw) v.resize(frames);
+    for (size_t k = k_begin; k < k_end; ++k) {
+      const int j = joints[k];
+      const double strength = params.strength_of(skel.name(j));
+      if (strength <= 0.0) continue;
+      const math::Vec3 axis = bone_axis(skel, j);
+      math::Quat previous = math::Quat::Identity();
+      math::Vec4 previous_swing = math::Vec4::Zero();
+      for (size_t f = 0; f < frames; ++f) {
+        math::Quat q = rotations[f * nj + k];
+        if (f > 0 && q.coeffs().dot(previous.coeffs()) < 0.0) q.coeffs() = -q.coeffs();
+        rotations[f * nj + k] = q;
+        previous = q;
+        const SwingTwist st = swing_twist(q, axis);
+        math::Vec4 s = coeffs(st.swing);
+        if (f > 0 && s.dot(previous_swing) < 0.0) s = -s;
+        previous_swing = s;
+        for (int c = 0; c < 4; ++c) sw[c][f] = s[c];
+        const double a = twist_angle(st.twist, axis);
+        tw[f] = f > 0 ? unwrap(a, tw[f - 1]) : a;
+      }
+      for (auto& v : sw) filtfilt_lowpass(v, params.offline_swing_hz / strength, fps, scratch);
+      filtfilt_lowpass(tw, params.offline_twist_hz / strength, fps, scratch);
+      for (size_t f = 0; f < frames; ++f) {
+        math::Quat out = (from_coeffs(math::Vec4(sw[0][f], sw[1][f], sw[2][f], sw[3][f])) * twist_quat(axis, tw[f]))
+                             .normalized();
+        if (out.coeffs().dot(rotations[f * nj + k].coeffs()) < 0.0) out.coeffs() = -out.coeffs();
+        rotations[f * nj + k] = out;
+      }
     }
-    for (auto& v : sw) filtfilt_lowpass(v, params.offline_swing_hz / strength, fps);
-    filtfilt_lowpass(tw, params.offline_twist_hz / strength, fps);
-    for (size_t f = 0; f < frames; ++f) {
-      math::Quat out =
-          (from_coeffs(math::Vec4(sw[0][f], sw[1][f], sw[2][f], sw[3][f])) * twist_quat(axis, tw[f])).normalized();
-      if (out.coeffs().dot(rotations[f * nj + k].coeffs()) < 0.0) out.coeffs() = -out.coeffs();
-      rotations[f * nj + k] = out;
-    }
-  }
+  });
   return Ok{};
 }
 

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <string>
 
+#include "keyrig/core/parallel.hpp"
+
 namespace keyrig::filter {
 
 namespace {
@@ -35,6 +37,21 @@ void run(const Biquad& f, std::vector<double>& x) {
   }
 }
 
+// The same pass over x read from its end (what reversing, running and reversing back gives,
+// without the two reversals).
+void run_backward(const Biquad& f, std::vector<double>& x) {
+  if (x.empty()) return;
+  double z2 = (f.b2 - f.a2) * x.back();
+  double z1 = (f.b1 - f.a1) * x.back() + z2;
+  for (auto it = x.rbegin(); it != x.rend(); ++it) {
+    const double in = *it;
+    const double y = f.b0 * in + z1;
+    z1 = f.b1 * in - f.a1 * y + z2;
+    z2 = f.b2 * in - f.a2 * y;
+    *it = y;
+  }
+}
+
 }  // namespace
 
 double ZeroPhaseParams::cutoff_hz(keypoints::BodyPart part) const {
@@ -59,6 +76,7 @@ Status ZeroPhaseParams::validate() const {
                         std::string("ZeroPhaseParams::") + name + ": expected a finite cut-off > 0 Hz");
   if (!(min_confidence >= 0.0 && min_confidence <= 1.0))
     return make_error(ErrorCode::InvalidArgument, "ZeroPhaseParams::min_confidence: expected a value in [0, 1]");
+  if (threads < 0) return make_error(ErrorCode::InvalidArgument, "ZeroPhaseParams::threads: expected a value >= 0");
   return Ok{};
 }
 
@@ -72,23 +90,26 @@ double clip_fps(std::span<const double> times_s, double fallback) {
   return median > 0.0 && std::isfinite(median) ? 1.0 / median : fallback;
 }
 
-void filtfilt_lowpass(std::span<double> signal, double cutoff_hz, double fps) {
+void filtfilt_lowpass(std::span<double> signal, double cutoff_hz, double fps, std::vector<double>& x) {
   const size_t n = signal.size();
   if (n < 2) return;
   const double fc = std::min(cutoff_hz, 0.45 * fps);
   const Biquad f = butterworth2(fc, fps);
   const size_t pad = std::min(n - 1, std::max<size_t>(3, static_cast<size_t>(std::ceil(3.0 * fps / fc))));
-  std::vector<double> x;
+  x.clear();
   x.reserve(n + 2 * pad);
   for (size_t k = pad; k >= 1; --k) x.push_back(2.0 * signal[0] - signal[k]);
   x.insert(x.end(), signal.begin(), signal.end());
   for (size_t k = 1; k <= pad; ++k) x.push_back(2.0 * signal[n - 1] - signal[n - 1 - k]);
   run(f, x);
-  std::reverse(x.begin(), x.end());
-  run(f, x);
-  std::reverse(x.begin(), x.end());
+  run_backward(f, x);
   std::copy(x.begin() + static_cast<std::ptrdiff_t>(pad), x.begin() + static_cast<std::ptrdiff_t>(pad + n),
             signal.begin());
+}
+
+void filtfilt_lowpass(std::span<double> signal, double cutoff_hz, double fps) {
+  std::vector<double> scratch;
+  filtfilt_lowpass(signal, cutoff_hz, fps, scratch);
 }
 
 Status smooth_clip_zero_phase(keypoints::KeypointClip& clip, const ZeroPhaseParams& params) {
@@ -97,34 +118,38 @@ Status smooth_clip_zero_phase(keypoints::KeypointClip& clip, const ZeroPhasePara
   const int points = clip.point_count();
   if (frames < 2) return Ok{};
   const double fps = clip_fps(clip.times_s, clip.fps);
-  std::vector<double> s(static_cast<size_t>(frames));
   auto at = [&](int f, int p) {
     return static_cast<size_t>(f) * static_cast<size_t>(points) + static_cast<size_t>(p);
   };
-  for (int p = 0; p < points; ++p) {
+  // Points are independent: each range of points is filtered with its own scratch.
+  parallel_for(static_cast<size_t>(points), params.threads, [&](size_t p_begin, size_t p_end) {
+    std::vector<double> s(static_cast<size_t>(frames)), scratch;
     std::vector<int> good;
-    for (int f = 0; f < frames; ++f)
-      if (clip.confidence[at(f, p)] >= params.min_confidence) good.push_back(f);
-    if (good.empty()) continue;
-    const double fc = params.cutoff_hz(keypoints::body_part_of(clip.names[static_cast<size_t>(p)]));
-    for (int axis = 0; axis < 3; ++axis) {
-      // Bridge unconfident samples: hold before the first and after the last, interpolate between.
-      size_t g = 0;
-      for (int f = 0; f < frames; ++f) {
-        while (g + 1 < good.size() && good[g + 1] <= f) ++g;
-        const int a = good[g];
-        double v = clip.positions[at(a, p)][axis];
-        if (f > a && g + 1 < good.size()) {
-          const int b = good[g + 1];
-          const double u = static_cast<double>(f - a) / static_cast<double>(b - a);
-          v += u * (clip.positions[at(b, p)][axis] - v);
+    for (int p = static_cast<int>(p_begin); p < static_cast<int>(p_end); ++p) {
+      good.clear();
+      for (int f = 0; f < frames; ++f)
+        if (clip.confidence[at(f, p)] >= params.min_confidence) good.push_back(f);
+      if (good.empty()) continue;
+      const double fc = params.cutoff_hz(keypoints::body_part_of(clip.names[static_cast<size_t>(p)]));
+      for (int axis = 0; axis < 3; ++axis) {
+        // Bridge unconfident samples: hold before the first and after the last, interpolate between.
+        size_t g = 0;
+        for (int f = 0; f < frames; ++f) {
+          while (g + 1 < good.size() && good[g + 1] <= f) ++g;
+          const int a = good[g];
+          double v = clip.positions[at(a, p)][axis];
+          if (f > a && g + 1 < good.size()) {
+            const int b = good[g + 1];
+            const double u = static_cast<double>(f - a) / static_cast<double>(b - a);
+            v += u * (clip.positions[at(b, p)][axis] - v);
+          }
+          s[static_cast<size_t>(f)] = f < good.front() ? clip.positions[at(good.front(), p)][axis] : v;
         }
-        s[static_cast<size_t>(f)] = f < good.front() ? clip.positions[at(good.front(), p)][axis] : v;
+        filtfilt_lowpass(s, fc, fps, scratch);
+        for (int f = 0; f < frames; ++f) clip.positions[at(f, p)][axis] = s[static_cast<size_t>(f)];
       }
-      filtfilt_lowpass(s, fc, fps);
-      for (int f = 0; f < frames; ++f) clip.positions[at(f, p)][axis] = s[static_cast<size_t>(f)];
     }
-  }
+  });
   return Ok{};
 }
 

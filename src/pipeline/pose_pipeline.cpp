@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "keyrig/core/parallel.hpp"
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_lock.hpp"
 #include "keyrig/filter/ground.hpp"
@@ -73,6 +74,9 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
 }
 
 Status PoseOptions::validate() const {
+  if (threads < 0)
+    return make_error(ErrorCode::InvalidArgument,
+                      "threads must be >= 0 (0 = one per hardware thread), got " + std::to_string(threads), "--threads");
   if (depth == DepthMode::Scale && (!(depth_scale > 0.0) || !std::isfinite(depth_scale)))
     return make_error(ErrorCode::InvalidArgument,
                       "depth scale must be a positive number, got " + std::to_string(depth_scale), "--depth");
@@ -84,7 +88,8 @@ namespace {
 
 // Depth handling before the solve (filter/depth_repair.hpp, filter/ground.hpp).
 // In place: `clip` is replaced only when a depth stage runs (no copy of a long clip otherwise).
-Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale, double min_confidence) {
+Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale, double min_confidence,
+                     int threads) {
   const auto layout = keypoints::layout_from_id(clip.layout);
   const std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
   if (mode == DepthMode::Scale) {
@@ -94,45 +99,122 @@ Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale
     return Ok{};
   }
   if (mode != DepthMode::Auto || parents.size() != static_cast<size_t>(clip.point_count())) return Ok{};
-  auto repaired = filter::repair_depth(clip, parents, {.min_confidence = min_confidence},
-                                       {.min_confidence = min_confidence, .quantile = 0.6});
-  if (!repaired) return repaired.error();
+  KEYRIG_TRY_STATUS(filter::repair_depth_in_place(clip, parents, {.min_confidence = min_confidence},
+                                                  {.min_confidence = min_confidence, .quantile = 0.6, .threads = threads}));
   const filter::Ground ground =
-      filter::estimate_ground(*repaired, filter::layout_foot_points(*repaired), {.min_confidence = min_confidence});
-  clip = ground.tilt_fitted ? filter::level_ground(*repaired, ground) : std::move(*repaired);
+      filter::estimate_ground(clip, filter::layout_foot_points(clip), {.min_confidence = min_confidence});
+  if (ground.tilt_fitted) filter::level_ground_in_place(clip, ground);
   return Ok{};
 }
 
-// Foot lock on the solved poses; rotations written back (joints it moves that the solve did not
-// drive, e.g. a foot without toe points, are added to the channels).
-Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, bool lock, solve::SolvedClip& solved,
-                    std::vector<std::vector<bool>>& out_contact) {
-  const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, choice.match);
-  if (legs.empty()) lock = false;
-  if (!lock) return Ok{};
-  const size_t frames = solved.times_s.size();
-  std::vector<skeleton::Pose> poses(frames);
-  for (size_t f = 0; f < frames; ++f) solve::pose_at(skel, solved, static_cast<int>(f), poses[f]);
-  std::vector<int> joints = solved.rotation_joints;
-  auto add = [&](int j) {
-    if (std::find(joints.begin(), joints.end(), j) == joints.end()) joints.push_back(j);
-  };
-  if (lock) {
-    auto report = filter::lock_feet(skel, legs, solved.times_s, poses);
-    if (!report) return report.error();
-    out_contact = std::move(report->contact);
-    for (const filter::LegChain& l : legs) {
-      add(l.upper);
-      add(l.lower);
-      add(l.foot);
-    }
+// The part of `skel` the foot lock works on: every ancestor of each leg's upper joint and each
+// upper leg's whole subtree (feet, toes), in `skel`'s order. Joint i of the result is
+// `joints[i]` of `skel`; parents and the scene transform above the roots are kept, so world
+// transforms of these joints are computed exactly as on the full skeleton.
+struct LegSkeleton {
+  skeleton::Skeleton skel;
+  std::vector<int> joints;
+  std::vector<filter::LegChain> legs;
+};
+
+Result<LegSkeleton> leg_skeleton(const skeleton::Skeleton& skel, const std::vector<filter::LegChain>& legs) {
+  const auto n = static_cast<size_t>(skel.joint_count());
+  std::vector<bool> below(n, false), keep(n, false);
+  for (const filter::LegChain& l : legs) {
+    below[static_cast<size_t>(l.upper)] = true;
+    for (int j = l.upper; j >= 0; j = skel.parent(j)) keep[static_cast<size_t>(j)] = true;
   }
+  for (size_t i = 0; i < n; ++i) {  // parents come first: one pass marks whole subtrees
+    const int p = skel.parent(static_cast<int>(i));
+    if (p >= 0 && below[static_cast<size_t>(p)]) below[i] = true;
+    if (below[i]) keep[i] = true;
+  }
+  LegSkeleton out;
+  std::vector<int> sub_of(n, -1);
+  skeleton::SkeletonDesc desc;
+  desc.where = "foot lock legs";
+  for (size_t i = 0; i < n; ++i) {
+    if (!keep[i]) continue;
+    const int j = static_cast<int>(i);
+    sub_of[i] = static_cast<int>(out.joints.size());
+    out.joints.push_back(j);
+    skeleton::JointDesc d;
+    d.name = skel.name(j);
+    d.parent = skel.parent(j) < 0 ? -1 : sub_of[static_cast<size_t>(skel.parent(j))];
+    d.rest_local = skel.rest_local(j);
+    d.joint_from_bind = skel.joint_from_bind(j);
+    d.world_from_root_parent = skel.world_from_root_parent(j);
+    d.tail_local = skel.tail_local(j);
+    d.source_index = skel.source_index(j);
+    desc.joints.push_back(std::move(d));
+  }
+  auto built = skeleton::build_skeleton(desc);
+  if (!built) return built.error();
+  out.skel = std::move(*built);
+  for (const filter::LegChain& l : legs)
+    out.legs.push_back({sub_of[static_cast<size_t>(l.upper)], sub_of[static_cast<size_t>(l.lower)],
+                        sub_of[static_cast<size_t>(l.foot)]});
+  return out;
+}
+
+// Foot lock on the solved poses; rotations written back (joints it moves that the solve did not
+// drive, e.g. a foot without toe points, are added to the channels). The poses handed to
+// filter::lock_feet hold only the leg skeleton's joints (leg_skeleton): the foot lock reads and
+// writes nothing else, and 216,000 full poses would take hundreds of megabytes.
+Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, bool lock, int threads,
+                    solve::SolvedClip& solved, std::vector<std::vector<bool>>& out_contact) {
+  const std::vector<filter::LegChain> full_legs = filter::humanoid_legs(skel, choice.match);
+  if (full_legs.empty()) lock = false;
+  if (!lock) return Ok{};
+  auto sub = leg_skeleton(skel, full_legs);
+  if (!sub) return sub.error();
+  const size_t frames = solved.times_s.size();
+  const size_t nd = solved.rotation_joints.size();
+  // Where each leg-skeleton joint takes its solved value from (as solve::pose_at does).
+  std::vector<int> channel_of(sub->joints.size(), -1);
+  int root_sub = -1;
+  for (size_t i = 0; i < sub->joints.size(); ++i) {
+    for (size_t k = 0; k < nd; ++k)
+      if (solved.rotation_joints[k] == sub->joints[i]) channel_of[i] = static_cast<int>(k);
+    if (sub->joints[i] == solved.root_joint) root_sub = static_cast<int>(i);
+  }
+  std::vector<math::Transform> rest;  // the full skeleton's rest values, bit for bit
+  for (int j : sub->joints) rest.push_back(skel.rest_local(j));
+  std::vector<skeleton::Pose> poses(frames);
+  parallel_for(frames, threads, [&](size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      std::vector<math::Transform>& local = poses[f].local;
+      local = rest;
+      for (size_t i = 0; i < local.size(); ++i)
+        if (channel_of[i] >= 0) local[i].rotation = solved.rotations[f * nd + static_cast<size_t>(channel_of[i])];
+      if (root_sub >= 0) local[static_cast<size_t>(root_sub)].translation = solved.root_translations[f];
+    }
+  });
+  auto report = filter::lock_feet(sub->skel, sub->legs, solved.times_s, poses);
+  if (!report) return report.error();
+  out_contact = std::move(report->contact);
+  std::vector<int> joints = solved.rotation_joints;
+  for (const filter::LegChain& l : full_legs)
+    for (int j : {l.upper, l.lower, l.foot})
+      if (std::find(joints.begin(), joints.end(), j) == joints.end()) joints.push_back(j);
   std::sort(joints.begin(), joints.end());
+  // Per new channel: the leg-skeleton joint that holds it, or the old channel.
+  const size_t nj = joints.size();
+  std::vector<int> from_sub(nj, -1), from_old(nj, -1);
+  for (size_t k = 0; k < nj; ++k) {
+    for (size_t i = 0; i < sub->joints.size(); ++i)
+      if (sub->joints[i] == joints[k]) from_sub[k] = static_cast<int>(i);
+    for (size_t c = 0; c < nd; ++c)
+      if (solved.rotation_joints[c] == joints[k]) from_old[k] = static_cast<int>(c);
+  }
+  // In place, last frame first: channel k of frame f lands at or after where it was read from
+  // (joints only get added, in sorted order), never over a value still to be read.
+  solved.rotations.resize(frames * nj);
+  for (size_t f = frames; f-- > 0;)
+    for (size_t k = nj; k-- > 0;)
+      solved.rotations[f * nj + k] = from_sub[k] >= 0 ? poses[f].local[static_cast<size_t>(from_sub[k])].rotation
+                                                      : solved.rotations[f * nd + static_cast<size_t>(from_old[k])];
   solved.rotation_joints = joints;
-  solved.rotations.resize(frames * joints.size());
-  for (size_t f = 0; f < frames; ++f)
-    for (size_t k = 0; k < joints.size(); ++k)
-      solved.rotations[f * joints.size() + k] = poses[f].local[static_cast<size_t>(joints[k])].rotation;
   return Ok{};
 }
 
@@ -147,16 +229,29 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
                              const std::function<void(int, int)>& progress, const PoseOptions& options) {
   KEYRIG_TRY_STATUS(params.validate());
   KEYRIG_TRY_STATUS(options.validate());
-  keypoints::KeypointClip cleaned_clip = raw_clip;
+  return pose_clip(skel, keypoints::KeypointClip(raw_clip), params, map_path, progress, options);
+}
+
+Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::KeypointClip&& raw_clip,
+                             const solve::SolveParams& solve_params, const std::string& map_path,
+                             const std::function<void(int, int)>& progress, const PoseOptions& options) {
+  KEYRIG_TRY_STATUS(solve_params.validate());
+  KEYRIG_TRY_STATUS(options.validate());
+  const int threads = resolve_threads(options.threads);
+  solve::SolveParams params = solve_params;
+  params.threads = threads;
+  // Cleaned in place: the caller's clip was copied (const& overload) or handed over.
+  keypoints::KeypointClip cleaned_clip = std::move(raw_clip);
   filter::CleanupParams cleanup = options.cleanup;
   // Points the solver ignores are missing to the cleaning stages too.
   cleanup.outliers.min_confidence = params.min_confidence;
   cleanup.zero_phase.min_confidence = params.min_confidence;
+  cleanup.zero_phase.threads = threads;
   auto cleaned = filter::cleanup_clip(cleaned_clip, options.filter, cleanup);
   if (!cleaned) return cleaned.error();
   DepthMode depth = options.depth;
-  if (depth == DepthMode::Default) depth = monocular_layout(raw_clip.layout) ? DepthMode::Auto : DepthMode::None;
-  KEYRIG_TRY_STATUS(prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence));
+  if (depth == DepthMode::Default) depth = monocular_layout(cleaned_clip.layout) ? DepthMode::Auto : DepthMode::None;
+  KEYRIG_TRY_STATUS(prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence, threads));
   const keypoints::KeypointClip& clip = cleaned_clip;
   auto choice = choose_map(skel, clip, map_path);
   if (!choice) return choice.error();
@@ -192,8 +287,10 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
                             ": the root would move beyond 32-bit float range (are the keypoint units right?)",
                         clip.source);
   if (options.filter_rotations && options.filter == filter::FilterMode::Offline) {
+    filter::RotationFilterParams rotation = options.rotation;
+    rotation.threads = threads;
     KEYRIG_TRY_STATUS(filter::smooth_rotations_zero_phase(skel, solved->rotation_joints, solved->times_s,
-                                                          solved->rotations, options.rotation));
+                                                          solved->rotations, rotation));
   } else if (options.filter_rotations && options.filter == filter::FilterMode::Stream) {
     filter::RotationFilter rf(skel, solved->rotation_joints, options.rotation);
     const size_t k = solved->rotation_joints.size();
@@ -208,7 +305,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   result.feet = options.feet == FeetMode::Default ? (builtin ? FeetMode::Lock : FeetMode::Free) : options.feet;
   if (!has_legs) result.feet = FeetMode::Free;
   result.joint_limits = limits_on;
-  KEYRIG_TRY_STATUS(post_process(skel, result.map, result.feet == FeetMode::Lock, result.solved, result.contact));
+  KEYRIG_TRY_STATUS(post_process(skel, result.map, result.feet == FeetMode::Lock, threads, result.solved,
+                                 result.contact));
   result.prepared = std::move(cleaned_clip);
   return result;
 }

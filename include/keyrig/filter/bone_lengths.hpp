@@ -24,7 +24,10 @@ struct BoneLengthParams {
   double mad_k = 3.0;
   // Quantile of the kept lengths used as the estimate; [0, 1]. Default 0.5 (the median).
   double quantile = 0.5;
-  // Errors (InvalidArgument): a value outside its range.
+  // Threads calibrating bones in parallel (0: one per hardware thread); default 1. The result does
+  // not depend on it.
+  int threads = 1;
+  // Errors (InvalidArgument): a value outside its range, threads negative.
   [[nodiscard]] Status validate() const;
 };
 

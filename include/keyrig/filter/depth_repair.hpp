@@ -79,5 +79,9 @@ Result<keypoints::KeypointClip> repair_depth(const keypoints::KeypointClip& clip
                                              const BoneLengthParams& length_params = {.quantile = 0.6});
 Result<keypoints::KeypointClip> scale_depth(const keypoints::KeypointClip& clip, const std::vector<int>& parents,
                                             double scale, const math::Vec3& depth_axis = math::Vec3::UnitZ());
+// repair_depth without the copy: `clip` repaired in place (unchanged on error).
+Status repair_depth_in_place(keypoints::KeypointClip& clip, const std::vector<int>& parents,
+                             const DepthRepairParams& params = {},
+                             const BoneLengthParams& length_params = {.quantile = 0.6});
 
 }  // namespace keyrig::filter

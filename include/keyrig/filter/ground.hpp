@@ -49,6 +49,8 @@ math::Transform level_transform(const Ground& ground);
 
 // Applies level_transform(ground) to every point of every frame (a copy).
 keypoints::KeypointClip level_ground(const keypoints::KeypointClip& clip, const Ground& ground);
+// The same, in place.
+void level_ground_in_place(keypoints::KeypointClip& clip, const Ground& ground);
 
 // The foot points of a built-in layout: ankles, heels and toes where it has them.
 std::vector<int> layout_foot_points(const keypoints::KeypointClip& clip);

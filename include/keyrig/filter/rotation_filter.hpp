@@ -39,9 +39,12 @@ struct RotationFilterParams {
   double offline_twist_hz = 3.0;
   double default_strength = 1.0;                             // ≥ 0
   std::vector<std::pair<std::string, double>> strength;      // joint name → strength ≥ 0
+  // Offline only: threads filtering joints in parallel (0: one per hardware thread); default 1.
+  // The result does not depend on it.
+  int threads = 1;
 
   double strength_of(const std::string& joint_name) const;
-  // InvalidArgument naming the field (cut-offs finite > 0, strengths finite ≥ 0).
+  // InvalidArgument naming the field (cut-offs finite > 0, strengths finite ≥ 0, threads ≥ 0).
   [[nodiscard]] Status validate() const;
 };
 

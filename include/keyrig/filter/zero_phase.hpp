@@ -39,9 +39,13 @@ struct ZeroPhaseParams {
   double leg_hz = 4.0;
   double foot_hz = 5.0;
   double min_confidence = 0.5;  // samples below are bridged, [0, 1]
+  // Threads filtering points in parallel (0: one per hardware thread); default 1. The result
+  // does not depend on it.
+  int threads = 1;
 
   double cutoff_hz(keypoints::BodyPart part) const;
-  // InvalidArgument naming the field: a cut-off not finite and > 0, min_confidence outside [0, 1].
+  // InvalidArgument naming the field: a cut-off not finite and > 0, min_confidence outside [0, 1],
+  // threads negative.
   [[nodiscard]] Status validate() const;
 };
 
@@ -52,6 +56,9 @@ double clip_fps(std::span<const double> times_s, double fallback = 30.0);
 // Zero-phase low-pass of one uniformly sampled signal, in place. No-op for fewer than 2 samples.
 // Allocates scratch of about n + 2·pad samples.
 void filtfilt_lowpass(std::span<double> signal, double cutoff_hz, double fps);
+// The same with caller-owned scratch, reused from call to call (no allocation once it has grown
+// to n + 2·pad samples).
+void filtfilt_lowpass(std::span<double> signal, double cutoff_hz, double fps, std::vector<double>& scratch);
 
 // Filters every point of the clip in place with its body part's cut-off, at clip_fps(times).
 // Errors: those of params.validate().

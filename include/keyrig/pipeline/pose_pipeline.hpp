@@ -72,8 +72,12 @@ struct PoseOptions {
   // recognised humanoid rig. Default (empty): off — measured to clamp real motion on clean mocap
   // where a thigh's twist is ill-defined (docs/feet-and-depth.md), so it is opt-in for now.
   std::optional<bool> joint_limits;
-  // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"); those of
-  // the nested validate()s.
+  // Threads for the whole-clip stages (cleaning, bone lengths, solve, rotation smoothing, foot
+  // lock input); 0 (default): one per hardware thread. Results do not depend on it (bit for
+  // bit; core/parallel.hpp). Overrides the stages' own `threads` fields.
+  int threads = 0;
+  // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"), threads
+  // negative; those of the nested validate()s.
   [[nodiscard]] Status validate() const;
 };
 
@@ -98,6 +102,11 @@ struct PoseResult {
 // lengths, which depth repair calibrates.
 // Errors: those of params.validate() and options.validate(), of the map and of the solve.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
+                             const solve::SolveParams& params, const std::string& map_path = {},
+                             const std::function<void(int, int)>& progress = {}, const PoseOptions& options = {});
+
+// The same, taking the clip over instead of copying it (a long clip is cleaned in place).
+Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::KeypointClip&& clip,
                              const solve::SolveParams& params, const std::string& map_path = {},
                              const std::function<void(int, int)>& progress = {}, const PoseOptions& options = {});
 
