@@ -487,7 +487,9 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
     }
 
     out_pose.local[uj] = local;
-    ws.world[uj] = world_from_parent * local.to_matrix();
+    // World matrices are read only for the root joint's parent (the root translation above), and
+    // its ancestors come before it (parents first): other joints skip the 4×4 products.
+    if (j < plan.root_joint) ws.world[uj] = world_from_parent * local.to_matrix();
     ws.world_rotation[uj] = (world_rot_parent * local.rotation).normalized();
   }
   return report;

@@ -27,13 +27,15 @@ struct Job {
   std::string summary;
 };
 
-void run_job(const BatchArgs& a, const io::GltfModel& model, const solve::SolveParams& params, Job& job) {
+void run_job(const BatchArgs& a, const io::GltfModel& model, const solve::SolveParams& params, int threads,
+             Job& job) {
   PoseArgs pa = a.options;
   pa.keypoints = job.clip;
   auto clip = read_pose_clip(pa, model.skeleton);
   if (!clip) return void(job.error = clip.error());
   auto options = parse_pose_options(pa);
   if (!options) return void(job.error = options.error());
+  options->threads = threads;
   auto result = pipeline::pose_clip(model.skeleton, *clip, params, pa.map, {}, *options);
   if (!result) return void(job.error = result.error());
   const io::NewAnimation anim = pipeline::to_new_animation(result->solved, io::file_stem(job.clip));
@@ -76,9 +78,11 @@ int run_batch(const BatchArgs& a) {
 
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
   const size_t workers = std::min(jobs.size(), static_cast<size_t>(a.jobs > 0 ? static_cast<unsigned>(a.jobs) : hw));
+  // The cores left over when there are fewer clips than cores go to each clip's own stages.
+  const int per_clip = static_cast<int>(std::max<size_t>(1, hw / std::max<size_t>(1, workers)));
   std::atomic<size_t> next{0};
   auto work = [&] {
-    for (size_t k; (k = next.fetch_add(1)) < jobs.size();) run_job(a, *model, params, jobs[k]);
+    for (size_t k; (k = next.fetch_add(1)) < jobs.size();) run_job(a, *model, params, per_clip, jobs[k]);
   };
   std::vector<std::thread> threads;
   for (size_t t = 1; t < workers; ++t) threads.emplace_back(work);

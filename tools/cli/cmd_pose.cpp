@@ -97,9 +97,11 @@ int run_pose(const PoseArgs& a) {
   if (!clip) return report(clip.error());
 
   Progress progress("solving");
-  auto result = pipeline::pose_clip(rig, *clip, params, a.map, [&](int done, int total) { progress(done, total); },
-                                    *options);
+  // The clip is handed over (cleaned in place, no copy); what it became is result->prepared.
+  auto result = pipeline::pose_clip(rig, std::move(*clip), params, a.map,
+                                    [&](int done, int total) { progress(done, total); }, *options);
   if (!result) return report(result.error());
+  *clip = std::move(result->prepared);
   const auto& s = result->solved;
   const std::string name = io::file_stem(a.keypoints);
   if (out_ext == ".bvh") {

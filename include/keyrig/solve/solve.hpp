@@ -109,7 +109,7 @@ struct SolveWorkspace {
   std::vector<math::Quat> previous_local;  // last solved local rotation per joint
   math::Vec3 previous_root_translation = math::Vec3::Zero();
   std::vector<math::Quat> world_rotation;  // scratch
-  std::vector<math::Mat4> world;           // scratch: world_from_joint
+  std::vector<math::Mat4> world;           // scratch: world_from_joint, joints before the root joint only
   std::vector<math::Vec3> from, to;        // scratch for Wahba
   std::vector<double> weights;
 };
