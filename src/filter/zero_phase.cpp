@@ -121,32 +121,47 @@ Status smooth_clip_zero_phase(keypoints::KeypointClip& clip, const ZeroPhasePara
   auto at = [&](int f, int p) {
     return static_cast<size_t>(f) * static_cast<size_t>(points) + static_cast<size_t>(p);
   };
-  // Points are independent: each range of points is filtered with its own scratch.
+  // Points are independent: each range of points is filtered with its own scratch. A point's
+  // three coordinates are gathered in one pass over the (frame-major) clip and scattered back in
+  // one, rather than one strided pass per coordinate.
   parallel_for(static_cast<size_t>(points), params.threads, [&](size_t p_begin, size_t p_end) {
-    std::vector<double> s(static_cast<size_t>(frames)), scratch;
+    const auto n = static_cast<size_t>(frames);
+    std::vector<double> raw[3], out[3], scratch;
+    for (int axis = 0; axis < 3; ++axis) {
+      raw[axis].resize(n);
+      out[axis].resize(n);
+    }
     std::vector<int> good;
     for (int p = static_cast<int>(p_begin); p < static_cast<int>(p_end); ++p) {
       good.clear();
-      for (int f = 0; f < frames; ++f)
-        if (clip.confidence[at(f, p)] >= params.min_confidence) good.push_back(f);
+      for (int f = 0; f < frames; ++f) {
+        const size_t i = at(f, p);
+        for (int axis = 0; axis < 3; ++axis) raw[axis][static_cast<size_t>(f)] = clip.positions[i][axis];
+        if (clip.confidence[i] >= params.min_confidence) good.push_back(f);
+      }
       if (good.empty()) continue;
       const double fc = params.cutoff_hz(keypoints::body_part_of(clip.names[static_cast<size_t>(p)]));
       for (int axis = 0; axis < 3; ++axis) {
+        const std::vector<double>& x = raw[axis];
+        std::vector<double>& s = out[axis];
         // Bridge unconfident samples: hold before the first and after the last, interpolate between.
         size_t g = 0;
         for (int f = 0; f < frames; ++f) {
           while (g + 1 < good.size() && good[g + 1] <= f) ++g;
           const int a = good[g];
-          double v = clip.positions[at(a, p)][axis];
+          double v = x[static_cast<size_t>(a)];
           if (f > a && g + 1 < good.size()) {
             const int b = good[g + 1];
             const double u = static_cast<double>(f - a) / static_cast<double>(b - a);
-            v += u * (clip.positions[at(b, p)][axis] - v);
+            v += u * (x[static_cast<size_t>(b)] - v);
           }
-          s[static_cast<size_t>(f)] = f < good.front() ? clip.positions[at(good.front(), p)][axis] : v;
+          s[static_cast<size_t>(f)] = f < good.front() ? x[static_cast<size_t>(good.front())] : v;
         }
         filtfilt_lowpass(s, fc, fps, scratch);
-        for (int f = 0; f < frames; ++f) clip.positions[at(f, p)][axis] = s[static_cast<size_t>(f)];
+      }
+      for (int f = 0; f < frames; ++f) {
+        math::Vec3& q = clip.positions[at(f, p)];
+        for (int axis = 0; axis < 3; ++axis) q[axis] = out[axis][static_cast<size_t>(f)];
       }
     }
   });
