@@ -19,7 +19,8 @@ int resolve_threads(int requested);
 // Calls fn(begin, end) on up to `threads` (resolved as above) contiguous, non-empty ranges
 // that together cover [0, n) exactly once, each on its own thread (the first on the caller's),
 // and returns when all have returned. Runs fn(0, n) on the caller's thread alone when one
-// thread is asked for or n < 2. `fn` must not throw. Allocates the worker threads.
+// thread is asked for or n < 2. `fn` must not throw. Allocates the worker threads; when the
+// system refuses to start one, its ranges run on the caller's thread (nothing is thrown).
 void parallel_for(size_t n, int threads, const std::function<void(size_t begin, size_t end)>& fn);
 
 }  // namespace keyrig

@@ -210,6 +210,8 @@ Status export_impl(const GltfModel& model, const NewAnimation& anim, const std::
   };
 
   const std::size_t n = anim.times_s.size();
+  // Room for every float appended below at once (a long clip's buffer is tens of megabytes).
+  buf0.reserve(buf0.size() + 4 * (n + 4 * anim.rotations.size() + 3 * anim.translations.size()));
   const std::size_t input = add_block(anim.times_s, "SCALAR", n, true);
   json samplers = json::array(), channels = json::array();
   const std::size_t nr = anim.rotation_joints.size(), nt = anim.translation_joints.size();
