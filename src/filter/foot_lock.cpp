@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "keyrig/skeleton/fk.hpp"
 #include "keyrig/solve/two_bone_ik.hpp"
@@ -18,6 +19,21 @@ math::Quat rotation_of(const math::Mat4& m) {
 }
 
 math::Vec3 origin_of(const math::Mat4& m) { return m.block<3, 1>(0, 3); }
+
+// A locked target the straight leg cannot reach (late stance: the rig's leg is shorter than the
+// subject's stride makes it) is lifted straight up (+Y) onto the leg's reach, as a heel rises at
+// push-off, instead of being approached along the hip–target line, which drags the foot
+// horizontally towards the hip: that drag was the foot skating left under the lock. A target
+// horizontally beyond reach is left to the IK (straight leg towards it).
+math::Vec3 reachable_target(const math::Vec3& hip, double reach, const math::Vec3& target) {
+  const math::Vec3 d = target - hip;
+  if (d.squaredNorm() <= reach * reach) return target;
+  const double horizontal2 = d.x() * d.x() + d.z() * d.z();
+  if (horizontal2 >= reach * reach) return target;
+  math::Vec3 lifted = target;
+  lifted.y() = hip.y() + (d.y() < 0.0 ? -1.0 : 1.0) * std::sqrt(reach * reach - horizontal2);
+  return lifted;
+}
 
 }  // namespace
 
@@ -38,13 +54,17 @@ Status FootLockParams::validate() const {
   KEYRIG_TRY_STATUS(contact.validate());
   if (release_frames < 0)
     return make_error(ErrorCode::InvalidArgument, "release_frames must be >= 0", "FootLockParams");
+  if (!(max_release_speed_mps >= 0.0) || !std::isfinite(max_release_speed_mps))
+    return make_error(ErrorCode::InvalidArgument, "max_release_speed_mps must be >= 0", "FootLockParams");
   return Ok{};
 }
 
-FootLocker::FootLocker(const skeleton::Skeleton& skel, std::vector<LegChain> legs, int release_frames)
+FootLocker::FootLocker(const skeleton::Skeleton& skel, std::vector<LegChain> legs, int release_frames,
+                       double max_release_step_m)
     : skel_(&skel),
       legs_(std::move(legs)),
       release_frames_(release_frames),
+      max_release_step_m_(max_release_step_m),
       state_(legs_.size()),
       world_(static_cast<size_t>(skel.joint_count())),
       solved_feet_(legs_.size(), math::Vec3::Zero()) {}
@@ -65,21 +85,29 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
     } else {
       if (s.locked) {
         s.locked = false;
-        s.release_offset = s.target - foot;
-        s.release_left = release_frames_;
+        s.release_offset = s.applied - foot;  // what the foot last showed, not an out-of-reach target
+        // Smoothstep's steepest slope is 1.5 per unit of t: over n + 1 steps the fade adds at most
+        // 1.5·|offset|/(n + 1) per frame, so a long offset gets a longer fade (no pop).
+        s.release_count = release_frames_;
+        if (max_release_step_m_ > 0.0)
+          s.release_count = std::max(
+              release_frames_, static_cast<int>(std::ceil(1.5 * s.release_offset.norm() / max_release_step_m_)) - 1);
+        s.release_left = s.release_count;
       }
       if (s.release_left > 0) {
-        const double t = static_cast<double>(s.release_left) / static_cast<double>(release_frames_ + 1);
+        const double t = static_cast<double>(s.release_left) / static_cast<double>(s.release_count + 1);
         const double w = t * t * (3.0 - 2.0 * t);  // smoothstep from ~1 down to 0
         target = foot + w * s.release_offset;
         --s.release_left;
       }
     }
-    if ((target - foot).squaredNorm() < 1e-14) continue;
     const math::Mat4& w_upper = world_[static_cast<size_t>(leg.upper)];
     const math::Mat4& w_lower = world_[static_cast<size_t>(leg.lower)];
     const math::Mat4& w_foot = world_[static_cast<size_t>(leg.foot)];
     const math::Vec3 hip = origin_of(w_upper), knee = origin_of(w_lower);
+    target = reachable_target(hip, (knee - hip).norm() + (foot - knee).norm(), target);
+    s.applied = target;
+    if ((target - foot).squaredNorm() < 1e-14) continue;
     // Only used when the leg is exactly straight: the upper leg frame's X axis as the hinge.
     const math::Vec3 hint = w_upper.block<3, 1>(0, 0).normalized();
     const solve::TwoBoneIk ik = solve::solve_two_bone_ik(hip, knee, foot, target, hint);
@@ -112,7 +140,14 @@ Result<FootLockReport> lock_feet(const skeleton::Skeleton& skel, const std::vect
   }
   for (size_t k = 0; k < legs.size(); ++k)
     report.contact.push_back(detect_contacts(tracks[k], times_s, params.contact, floor_height_of(tracks[k])));
-  FootLocker locker(skel, legs, params.release_frames);
+  std::vector<double> steps;
+  for (size_t f = 1; f < times_s.size(); ++f) steps.push_back(times_s[f] - times_s[f - 1]);
+  double dt = 0.0;
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+    dt = steps[steps.size() / 2];
+  }
+  FootLocker locker(skel, legs, params.release_frames, params.max_release_speed_mps * dt);
   std::vector<bool> flags(legs.size());
   for (size_t f = 0; f < poses.size(); ++f) {
     for (size_t k = 0; k < legs.size(); ++k) flags[k] = report.contact[k][f];

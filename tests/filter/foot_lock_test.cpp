@@ -94,6 +94,58 @@ TEST(FootLock, ReleaseBlendsBackOverTheReleaseFrames) {
   }
 }
 
+// Late stance: the body walks on past a planted foot until the straight leg cannot reach it. The
+// foot keeps its horizontal place and rises (the heel lifting) instead of being dragged.
+TEST(FootLock, AnOutOfReachTargetIsLiftedNotDragged) {
+  const Rig r = demo_rig();
+  FootLocker locker(r.skel, r.legs, 4);
+  skeleton::Pose p0 = crouch(r, Vec3::Zero());
+  locker.apply({true, false}, p0);
+  const Vec3 planted = foot_of(r, p0, 0);
+  const auto rest = skeleton::joint_positions(r.skel, skeleton::rest_pose(r.skel));
+  const LegChain& leg = r.legs[0];
+  const double reach = (rest[static_cast<size_t>(leg.lower)] - rest[static_cast<size_t>(leg.upper)]).norm() +
+                       (rest[static_cast<size_t>(leg.foot)] - rest[static_cast<size_t>(leg.lower)]).norm();
+  bool beyond = false;
+  for (int f = 1; f <= 20; ++f) {
+    skeleton::Pose p = crouch(r, Vec3(0.0, 0.0, 0.02 * f));  // 40 cm forward: out of reach at the end
+    const Vec3 hip = skeleton::joint_positions(r.skel, p)[static_cast<size_t>(leg.upper)];
+    beyond = beyond || (planted - hip).norm() > reach + 0.01;
+    locker.apply({true, false}, p);
+    const Vec3 foot = foot_of(r, p, 0);
+    EXPECT_LT(Eigen::Vector2d(foot.x() - planted.x(), foot.z() - planted.z()).norm(), 1e-6) << f;
+    EXPECT_GE(foot.y(), planted.y() - 1e-9) << f;
+    EXPECT_LE((foot - hip).norm(), reach + 1e-6) << f;
+  }
+  EXPECT_TRUE(beyond) << "the test must take the foot out of reach";
+}
+
+// The fade after release adds at most max_release_step_m per frame, however far the lock held
+// the foot from its solved place.
+TEST(FootLock, ReleaseOfALargeOffsetIsSpreadOverMoreFrames) {
+  const Rig r = demo_rig();
+  const double cap = 0.004;
+  FootLocker locker(r.skel, r.legs, 4, cap);
+  skeleton::Pose p0 = crouch(r, Vec3::Zero());
+  locker.apply({true, true}, p0);
+  const Vec3 slide(0.06, 0.0, 0.06);  // 8.5 cm away: the 4-frame fade would step ~2.5 cm per frame
+  Vec3 previous = foot_of(r, p0, 0);
+  int frames_off = 0;
+  for (int f = 0; f < 60; ++f) {
+    skeleton::Pose p = crouch(r, slide);
+    const Vec3 solved = foot_of(r, p, 0);
+    locker.apply({false, false}, p);
+    const Vec3 foot = foot_of(r, p, 0);
+    if (f > 0) {
+      EXPECT_LE((foot - previous).norm(), cap * 1.05) << f;  // the solved foot stands still
+    }
+    if ((foot - solved).norm() > 1e-9) frames_off = f + 1;
+    previous = foot;
+  }
+  EXPECT_GT(frames_off, 20);
+  EXPECT_LT(frames_off, 40);
+}
+
 TEST(FootLock, OfflineLockRemovesSlowSkating) {
   const Rig r = demo_rig();
   std::vector<skeleton::Pose> poses;

@@ -100,6 +100,30 @@ SkatingResult skating(const KeypointClip& feet, const KeypointClip& clean) {
   return out;
 }
 
+// Release smoothness: the largest per-frame step of a foot from 2 frames before to 8 frames after
+// each release of its lock (metres per frame), for the locked result and for the free solve over
+// the same frames. A pop shows as a locked step well above the free one.
+struct ReleaseSteps {
+  double locked_m = 0, free_m = 0;
+  int releases = 0;
+};
+ReleaseSteps release_steps(const KeypointClip& locked, const KeypointClip& free_feet,
+                           const std::vector<std::vector<bool>>& contact) {
+  ReleaseSteps out;
+  for (int foot = 0; foot < 2; ++foot) {
+    const std::vector<bool>& c = contact[static_cast<size_t>(foot)];
+    for (int f = 1; f < locked.frame_count(); ++f) {
+      if (!(c[static_cast<size_t>(f - 1)] && !c[static_cast<size_t>(f)])) continue;
+      ++out.releases;
+      for (int g = std::max(1, f - 2); g < std::min(locked.frame_count(), f + 9); ++g) {
+        out.locked_m = std::max(out.locked_m, (locked.position(g, foot) - locked.position(g - 1, foot)).norm());
+        out.free_m = std::max(out.free_m, (free_feet.position(g, foot) - free_feet.position(g - 1, foot)).norm());
+      }
+    }
+  }
+  return out;
+}
+
 io::GltfModel cesium() {
   auto m = io::load_gltf(test::require_data_file("models/gltf/CesiumMan.glb"));
   EXPECT_TRUE(m.ok());
@@ -232,6 +256,17 @@ TEST(FeetAndDepth, FootLockKeepsPlantedFeetWithinOneCentimetre) {
   EXPECT_LE(s_lock.mean_m, 0.01);
   EXPECT_GT(s_free.mean_m, 2.0 * s_lock.mean_m);
   EXPECT_LE(c_lock.mean_m, 0.01);
+  // The worst segment too (it was 18.5 mm while a locked foot out of the leg's reach was dragged
+  // towards the hip in late stance).
+  EXPECT_LE(s_lock.max_m, 0.01);
+  EXPECT_LE(c_lock.max_m, 0.01);
+  // No pop at release: the fade adds at most 0.5 m/s (4.2 mm per frame at 120 fps) to the foot.
+  const ReleaseSteps rs = release_steps(rig_feet(rig.skeleton, *lock_r), rig_feet(rig.skeleton, *free_r),
+                                        lock_r->contact);
+  std::printf("[feet] release smoothness: largest foot step around %d releases: locked %.1f mm/frame, free %.1f "
+              "mm/frame\n", rs.releases, 1000 * rs.locked_m, 1000 * rs.free_m);
+  EXPECT_GE(rs.releases, 4);
+  EXPECT_LE(rs.locked_m, rs.free_m + 0.006);
 }
 
 TEST(FeetAndDepth, JumpsStillLeaveTheGround) {

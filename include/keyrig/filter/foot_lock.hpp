@@ -4,9 +4,11 @@
 // During contact the foot joint's world position is held at the position it had on the first
 // contact frame; the upper and lower leg rotate (knee on the leg's current bend plane) and the
 // foot keeps its world orientation. After release, the remaining offset to the locked position
-// fades out over `release_frames` frames (smoothstep), so the foot does not pop. A target out of
-// reach is approached as far as the leg allows (straight leg); the foot then rises with the body,
-// which is how jumps leave the ground.
+// fades out over `release_frames` frames or more (smoothstep, longer for a larger offset: at most
+// `max_release_step_m` added per frame), so the foot does not pop. A target out of
+// the straight leg's reach is lifted straight up (+Y) onto it, keeping its horizontal place (the
+// heel rising at push-off; when even that is out of reach, the straight leg points at it); the
+// foot then rises with the body, which is how jumps leave the ground.
 // Poses are parent_from_joint (metres, keyrig frame); FK from the skeleton.
 #pragma once
 
@@ -31,7 +33,10 @@ std::vector<LegChain> humanoid_legs(const skeleton::Skeleton& skel, const keypoi
 
 struct FootLockParams {
   FootContactParams contact;
-  int release_frames = 6;  // frames over which a released foot returns to its solved position
+  int release_frames = 6;  // at least this many frames for a released foot to return to its solved position
+  // Default 0.5 m/s: the fade after release adds at most this speed to the foot (a longer fade for
+  // a larger offset, so the foot does not pop); 0 = always release_frames.
+  double max_release_speed_mps = 0.5;
   [[nodiscard]] Status validate() const;
 };
 
@@ -40,7 +45,10 @@ struct FootLockParams {
 // upper, lower and foot local rotations). Allocates only in the constructor.
 class FootLocker {
  public:
-  FootLocker(const skeleton::Skeleton& skel, std::vector<LegChain> legs, int release_frames);
+  // `max_release_step_m`: the most the release fade may add to the foot's step per frame (metres;
+  // lock_feet passes max_release_speed_mps × the frame time); 0 = fade over release_frames always.
+  FootLocker(const skeleton::Skeleton& skel, std::vector<LegChain> legs, int release_frames,
+             double max_release_step_m = 0.0);
   // `contact` has one flag per leg (asserted); reuse it between frames to avoid allocating.
   void apply(const std::vector<bool>& contact, skeleton::Pose& pose);
   // Foot world positions of the last pose given to apply, before locking (per leg).
@@ -50,12 +58,15 @@ class FootLocker {
   struct LegState {
     bool locked = false;
     math::Vec3 target = math::Vec3::Zero();
+    math::Vec3 applied = math::Vec3::Zero();  // the target actually given to the IK last frame
     math::Vec3 release_offset = math::Vec3::Zero();
     int release_left = 0;
+    int release_count = 0;  // frames of the current fade
   };
   const skeleton::Skeleton* skel_;
   std::vector<LegChain> legs_;
   int release_frames_;
+  double max_release_step_m_ = 0.0;
   std::vector<LegState> state_;
   std::vector<math::Mat4> world_;
   std::vector<math::Vec3> solved_feet_;
