@@ -48,10 +48,13 @@ struct Preset {
   double half_angle_deg, twist_min_deg, twist_max_deg;
 };
 
-// Hinges: the straight limb sits kHingeSlackDeg inside the cone's edge, the cone's far edge is at
-// 2·half − slack of flexion. Ranges are generous: limits are there to stop impossible poses, not
-// to second-guess the tracker.
-constexpr double kHingeSlackDeg = 4.0;
+// Hinges: the straight limb sits slack inside the cone's edge, the cone's far edge is at
+// 2·half − slack of flexion. Elbows keep 4° of (soft) hyper-extension, which many people have;
+// a knee's straight leg is its edge, a hard stop (no soft zone, which would either bend straight
+// legs or let the knee pass straight), so a knee never reads bent backwards. Ranges are generous:
+// limits are there to stop impossible poses, not to second-guess the tracker.
+constexpr double kElbowSlackDeg = 4.0;
+constexpr double kKneeSlackDeg = 0.0;
 constexpr Preset kPresets[] = {
     {keypoints::HumanBone::Spine, 0, 50, -45, 45},          {keypoints::HumanBone::Chest, 0, 50, -45, 45},
     {keypoints::HumanBone::Neck, 0, 60, -70, 70},           {keypoints::HumanBone::Head, 0, 55, -70, 70},
@@ -60,7 +63,7 @@ constexpr Preset kPresets[] = {
     {keypoints::HumanBone::LeftLowerArm, +1, 77, -100, 100}, {keypoints::HumanBone::RightLowerArm, +1, 77, -100, 100},
     {keypoints::HumanBone::LeftHand, 0, 80, -60, 60},       {keypoints::HumanBone::RightHand, 0, 80, -60, 60},
     {keypoints::HumanBone::LeftUpperLeg, 0, 110, -50, 50},  {keypoints::HumanBone::RightUpperLeg, 0, 110, -50, 50},
-    {keypoints::HumanBone::LeftLowerLeg, -1, 77, -30, 30},  {keypoints::HumanBone::RightLowerLeg, -1, 77, -30, 30},
+    {keypoints::HumanBone::LeftLowerLeg, -1, 75, -30, 30},  {keypoints::HumanBone::RightLowerLeg, -1, 75, -30, 30},
     {keypoints::HumanBone::LeftFoot, 0, 65, -35, 35},       {keypoints::HumanBone::RightFoot, 0, 65, -35, 35},
     {keypoints::HumanBone::LeftToes, 0, 60, -20, 20},       {keypoints::HumanBone::RightToes, 0, 60, -20, 20},
 };
@@ -95,7 +98,9 @@ JointLimits humanoid_joint_limits(const skeleton::Skeleton& skel, const keypoint
       flex -= flex.dot(straight) * straight;
       if (flex.norm() > 1e-6) {
         flex.normalize();
-        const double offset = (p.half_angle_deg - kHingeSlackDeg) * kDeg;
+        const bool knee = p.flexion < 0;
+        const double offset = (p.half_angle_deg - (knee ? kKneeSlackDeg : kElbowSlackDeg)) * kDeg;
+        l.hard_cone = knee;
         l.cone_axis = (std::cos(offset) * straight + std::sin(offset) * flex).normalized();
       }
     }
@@ -123,7 +128,7 @@ void apply_joint_limit(const JointLimit& l, double softness_rad, math::Quat& q) 
   const double tau = twist_about(twist, r);
   const double tau_new = soft_range(tau, l.twist_min_rad, l.twist_max_rad, softness_rad);
   const double theta = std::acos(std::clamp(d.dot(l.cone_axis), -1.0, 1.0));
-  const double theta_new = soft_upper(theta, l.cone_half_angle_rad, softness_rad);
+  const double theta_new = soft_upper(theta, l.cone_half_angle_rad, l.hard_cone ? 0.0 : softness_rad);
   if (tau_new == tau && theta_new == theta) return;
   math::Vec3 d_new = d;
   if (theta_new != theta) {

@@ -173,10 +173,14 @@ HumanoidMatch match_humanoid(const skeleton::Skeleton& skel) {
     auto& lc = legs[static_cast<size_t>(s)];
     // CMU's LHipJoint, greenman's hip_L: a pelvis-to-hip bone before the thigh, named so or
     // lying sideways (a thigh hangs down at rest).
+    // A bone as long as the next one is a thigh whatever its rest direction: Bandai Namco's BVH
+    // rest pose lays every bone along X, and dropping its UpperLeg shifted the whole leg by one
+    // joint (the "hip" keypoint at the knee, knees bending backwards).
     if (lc.size() >= 2) {
-      const math::Vec3 d = math::translation_of(skel.rest_world()[static_cast<size_t>(lc[1])]) -
-                           math::translation_of(skel.rest_world()[static_cast<size_t>(lc[0])]);
-      const bool sideways = d.norm() > 1e-9 && std::abs(d.normalized().y()) < 0.5;
+      auto at = [&](size_t k) { return math::translation_of(skel.rest_world()[static_cast<size_t>(lc[k])]); };
+      const math::Vec3 d = at(1) - at(0);
+      const bool short_bone = lc.size() < 3 || d.norm() < 0.6 * (at(2) - at(1)).norm();
+      const bool sideways = d.norm() > 1e-9 && std::abs(d.normalized().y()) < 0.5 && short_bone;
       if ((lc.size() >= 3 && has(info[static_cast<size_t>(lc[0])].joined, "hipjoint")) || sideways)
         lc.erase(lc.begin());
     }

@@ -181,7 +181,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   }
   // Joint limits act inside the solve, joint by joint, so that each child is solved against its
   // limited parent (clamping afterwards would swing every descendant with its parent).
-  const bool limits_on = options.joint_limits.value_or(false) && choice->body_axes.has_value();
+  const bool limits_on = options.joint_limits.value_or(choice->builtin_humanoid) && choice->body_axes.has_value();
   if (limits_on) solve::attach_joint_limits(*plan, filter::humanoid_joint_limits(skel, choice->match, *choice->body_axes));
   auto solved = solve::solve_clip(skel, *plan, clip, params, progress);
   if (!solved) return solved.error();

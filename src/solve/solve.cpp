@@ -190,6 +190,17 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
         auto cc = c.slot(ref.points.c, what);
         if (!cc) return cc.error();
         out.bend = true;
+        if (ref.rig.kind == keypoints::RigVector::Kind::Bend) {
+          auto from = c.joint(ref.rig.from, what);
+          if (!from) return from.error();
+          auto to = c.joint(ref.rig.to, what);
+          if (!to) return to.error();
+          const Vec3 bone = c.rest_end(*to, false) - c.rest_end(*from, ref.rig.from_tail);
+          if (bone.norm() > 1e-9) {
+            out.bend_sign_check = true;
+            out.bend_bone_local = rest_world_rot.conjugate() * bone.normalized();
+          }
+        }
         out.from = *a;
         out.to = *b;
         out.c = *cc;
@@ -424,6 +435,15 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
           const double sine = target.norm();
           if (sine < params.min_bend_sine) continue;
           w *= sine;
+          if (ref.bend_sign_check) {
+            // The rig's hinge with the bone swung (no twist) from rest onto the subject's bone, in
+            // the posed parent's frame: a subject normal pointing away from it (more than 90° of
+            // twist) is a limb bent the other way, not a twisted bone (docs/feet-and-depth.md).
+            const Vec3 bone_rest = rest_rot * ref.bend_bone_local;
+            const Vec3 hinge_rest = rest_rot * ref.rest_dir_local;
+            const Vec3 expected = math::swing_rotation(bone_rest, parent_from_world * u) * hinge_rest;
+            if ((parent_from_world * target).dot(expected) < 0.0) target = -target;
+          }
         }
         if (!(target.norm() > 1e-9) || !target.allFinite() || !(w > 0.0)) continue;
         if (strongest < 0 || w > ws.weights[static_cast<size_t>(strongest)]) strongest = static_cast<int>(ws.weights.size());

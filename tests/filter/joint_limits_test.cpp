@@ -59,8 +59,8 @@ TEST(JointLimits, KneesNeverBendBackwards) {
   EXPECT_NEAR(flexion_deg(r, pose, knee), -40.0, 1e-6);
   apply_joint_limits(limits, pose);
   const double after = flexion_deg(r, pose, knee);
-  EXPECT_GE(after, -4.0 - 1e-6);
-  EXPECT_LT(after, 0.0);  // pushed to the edge, not reflected forward
+  EXPECT_GE(after, -1e-6);  // pushed to the edge (straight), never bent backwards
+  EXPECT_LT(after, 1e-6);   // not reflected forward
 }
 
 TEST(JointLimits, NormalBendsAndStraightLegsPassUnchanged) {

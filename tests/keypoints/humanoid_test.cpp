@@ -2,6 +2,9 @@
 
 #include "keyrig/keypoints/humanoid.hpp"
 
+#include "keyrig/io/bvh.hpp"
+#include "support/data_dir.hpp"
+
 using namespace keyrig;
 using namespace keyrig::keypoints;
 
@@ -91,6 +94,27 @@ TEST(Humanoid, MatchesBandaiAndVrmNames) {
                               {"J_Bip_R_Shoulder", "J_Bip_R_UpperArm", "J_Bip_R_LowerArm", "J_Bip_R_Hand",
                                "J_Bip_R_UpperLeg", "J_Bip_R_LowerLeg", "J_Bip_R_Foot", "J_Bip_R_ToeBase"}));
   expect_full_match(v, "J_Bip_L_UpperArm", "J_Bip_R_ToeBase");
+}
+
+// Bandai Namco's BVH rest pose lays every bone along its parent's X axis: the thigh lies sideways
+// at rest, like a pelvis-to-hip bone (CMU's LHipJoint), but as long as the shin. It is the upper
+// leg; dropping it shifted the leg by one joint (hip keypoint at the knee, knees bending back).
+TEST(Humanoid, ASidewaysRestThighAsLongAsTheShinIsTheUpperLeg) {
+  auto bvh = io::read_bvh(test::require_data_file("bvh/bandai_namco/dataset-1_walk_normal_001.bvh"), {});
+  ASSERT_TRUE(bvh) << bvh.error().to_string();
+  const HumanoidMatch m = match_humanoid(bvh->skeleton);
+  for (const auto& [bone, name] : {std::pair{HumanBone::LeftUpperLeg, "UpperLeg_L"}, std::pair{HumanBone::LeftLowerLeg, "LowerLeg_L"},
+                                   std::pair{HumanBone::LeftFoot, "Foot_L"}, std::pair{HumanBone::RightUpperLeg, "UpperLeg_R"},
+                                   std::pair{HumanBone::RightToes, "Toes_R"}}) {
+    ASSERT_GE(m[bone], 0) << name;
+    EXPECT_EQ(bvh->skeleton.name(m[bone]), name);
+  }
+  // CMU's short sideways LHipJoint is still skipped.
+  auto cmu = io::read_bvh(test::require_data_file("bvh/cmu/02_01.bvh"), {});
+  ASSERT_TRUE(cmu) << cmu.error().to_string();
+  const HumanoidMatch c = match_humanoid(cmu->skeleton);
+  ASSERT_GE(c[HumanBone::LeftUpperLeg], 0);
+  EXPECT_EQ(cmu->skeleton.name(c[HumanBone::LeftUpperLeg]), "LeftUpLeg");
 }
 
 TEST(Humanoid, LeftAndRightAreNotSwapped) {

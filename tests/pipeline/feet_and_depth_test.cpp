@@ -333,6 +333,9 @@ TEST(FeetAndDepth, JointLimitsHoldEveryLimitedJointOnABackwardKnee) {
   std::printf("[limits] left knee bent 40 deg backwards: worst rig knee flexion without limits %.1f deg, with %.1f deg\n",
               f_off, f_on);
   EXPECT_LT(f_off, -30.0);
+  // The knee reads straight, not bent backwards: the thigh keeps its twist (its bend reference is
+  // sign-checked against the rig's hinge, solve.cpp) and the knee's cone stops at straight.
+  EXPECT_GE(f_on, -0.01);
   // What the limits guarantee here: the backward bend flips the thigh's twist (it follows the
   // bend plane) far outside its range without limits; with them every limited joint stays inside
   // its cone and twist range on every frame. In the body's sagittal plane the knee can still look

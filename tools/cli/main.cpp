@@ -35,8 +35,9 @@ int main(int argc, char** argv) {
                 "(default: auto for MediaPipe/H36M/COCO/BODY_25 keypoints, none for BVH, C3D/TRC and other clips)");
   p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock with the built-in humanoid maps, free with the identity map and --map files)")
       ->check(CLI::IsMember({"lock", "free"}));
-  p->add_flag("--joint-limits,!--no-joint-limits", pose.joint_limits,
-              "Apply the humanoid joint limits while solving (off by default; docs/feet-and-depth.md)");
+  // A function flag: CLI11 gives a std::optional<bool> flag a value even when it is not given.
+  p->add_flag_function("--joint-limits,!--no-joint-limits", [&pose](std::int64_t n) { pose.joint_limits = n > 0; },
+              "Humanoid joint limits while solving (default: on with the built-in humanoid maps, off with the identity map and --map files; docs/feet-and-depth.md)");
   p->add_option("--filter", pose.filter,
                 "Motion cleaning: none, stream (causal, frame by frame, as live use) or offline (looks ahead; "
                 "zero-phase); both repair left/right swaps, gate teleports and fill gaps (docs/filtering.md)")
@@ -80,7 +81,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "stream", "offline"}))->capture_default_str();
   bt->add_option("--depth", batch.options.depth, "Monocular depth, as for pose: auto, none or a factor");
   bt->add_option("--feet", batch.options.feet, "Foot contact, as for pose")->check(CLI::IsMember({"lock", "free"}));
-  bt->add_flag("--joint-limits,!--no-joint-limits", batch.options.joint_limits, "Joint limits, as for pose (off by default)");
+  bt->add_flag_function("--joint-limits,!--no-joint-limits",
+                        [&batch](std::int64_t n) { batch.options.joint_limits = n > 0; }, "Joint limits, as for pose");
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");

@@ -29,6 +29,7 @@ struct JointLimit {
   math::Vec3 cone_axis = math::Vec3::UnitY();         // unit, parent frame
   double cone_half_angle_rad = 3.14159265358979;
   double twist_min_rad = -3.14159265358979, twist_max_rad = 3.14159265358979;
+  bool hard_cone = false;  // the cone's edge is a hard stop (no soft zone); default false
 };
 
 struct JointLimits {
@@ -38,7 +39,8 @@ struct JointLimits {
 
 // Presets for the canonical bones found on `skel`, built from the rig's rest pose and its body
 // axes (columns left, up, forward; world; keypoints::humanoid_body_axes). Knees bend towards the
-// back, elbows towards the front, each from −4° (hyper-extension) to about 150°; hips, shoulders,
+// back from straight (a hard stop: never bent backwards) to 150°, elbows towards the front from
+// −4° (soft hyper-extension) to about 150°; hips, shoulders,
 // spine, neck, head, hands, feet and toes get wide anatomical cones and twist ranges (see the
 // table in joint_limits.cpp and docs/feet-and-depth.md). The hips (root) are not limited.
 JointLimits humanoid_joint_limits(const skeleton::Skeleton& skel, const keypoints::HumanoidMatch& match,

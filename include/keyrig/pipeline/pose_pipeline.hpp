@@ -69,8 +69,8 @@ struct PoseOptions {
   double depth_scale = 1.0;              // Scale mode only; > 0
   FeetMode feet = FeetMode::Default;     // default: see FeetMode::Default
   // Humanoid presets (filter/joint_limits.hpp), applied inside the solve joint by joint; needs a
-  // recognised humanoid rig. Default (empty): off — measured to clamp real motion on clean mocap
-  // where a thigh's twist is ill-defined (docs/feet-and-depth.md), so it is opt-in for now.
+  // recognised humanoid rig. Default (empty): on with the built-in humanoid maps (they change no
+  // clean mocap retarget: docs/feet-and-depth.md), off with the identity map and map files.
   std::optional<bool> joint_limits;
   // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"); those of
   // the nested validate()s.

@@ -55,6 +55,12 @@ struct SolvePlan {
   struct Ref {
     math::Vec3 rest_dir_local = math::Vec3::UnitY();  // unit, in the joint's own frame
     bool bend = false;
+    // Bend references whose rig side is a hinge (RigVector::Kind::Bend): the rest bone direction
+    // from → to in the joint's frame (unit). The subject's bend normal is sign-checked against the
+    // rig's hinge carried by the bone's swing from rest in the posed parent (body) frame, so that a
+    // limb bent the wrong way (a backward knee) is seen as such instead of twisting the bone 180°.
+    bool bend_sign_check = false;
+    math::Vec3 bend_bone_local = math::Vec3::UnitY();
     PointSlot from, to, c;                            // Points: to − from; Bend: cross(to−from, c−to)
     double weight = 1.0;
     std::string label;                                // for `keyrig info`
