@@ -10,6 +10,7 @@
 #include "keyrig/io/joint_map_io.hpp"
 #include "keyrig/keypoints/marker_cluster.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
+#include "keyrig/pipeline/stream_pose.hpp"
 
 namespace keyrig::pipeline {
 
@@ -145,6 +146,9 @@ bool monocular_layout(const std::string& layout) {
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& raw_clip,
                              const solve::SolveParams& params, const std::string& map_path,
                              const std::function<void(int, int)>& progress, const PoseOptions& options) {
+  // Stream: every stage causal, frame by frame (pipeline/stream_pose.hpp).
+  if (options.filter == filter::FilterMode::Stream)
+    return pose_clip_stream(skel, raw_clip, params, map_path, progress, options);
   KEYRIG_TRY_STATUS(params.validate());
   KEYRIG_TRY_STATUS(options.validate());
   keypoints::KeypointClip cleaned_clip = raw_clip;
@@ -181,7 +185,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   }
   // Joint limits act inside the solve, joint by joint, so that each child is solved against its
   // limited parent (clamping afterwards would swing every descendant with its parent).
-  const bool limits_on = options.joint_limits.value_or(choice->builtin_humanoid) && choice->body_axes.has_value();
+  const bool limits_on = options.joint_limits.value_or(false) && choice->body_axes.has_value();
   if (limits_on) solve::attach_joint_limits(*plan, filter::humanoid_joint_limits(skel, choice->match, *choice->body_axes));
   auto solved = solve::solve_clip(skel, *plan, clip, params, progress);
   if (!solved) return solved.error();
@@ -194,11 +198,6 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
   if (options.filter_rotations && options.filter == filter::FilterMode::Offline) {
     KEYRIG_TRY_STATUS(filter::smooth_rotations_zero_phase(skel, solved->rotation_joints, solved->times_s,
                                                           solved->rotations, options.rotation));
-  } else if (options.filter_rotations && options.filter == filter::FilterMode::Stream) {
-    filter::RotationFilter rf(skel, solved->rotation_joints, options.rotation);
-    const size_t k = solved->rotation_joints.size();
-    for (size_t f = 0; f < solved->times_s.size(); ++f)
-      rf.filter(solved->times_s[f], std::span(solved->rotations).subspan(f * k, k));
   }
   PoseResult result{std::move(*choice), std::move(*plan), std::move(*solved)};
   result.depth = depth;

@@ -21,7 +21,7 @@ TEST(CliFeetDepth, DefaultsFollowTheInputAndFlagsOverrideThem) {
   const test::CliResult d = with({}, "default.glb");
   ASSERT_EQ(d.exit_code, 0) << d.output;
   EXPECT_NE(d.output.find("depth auto; feet locked ("), std::string::npos) << d.output;
-  EXPECT_NE(d.output.find("joint limits on"), std::string::npos) << d.output;  // default with the built-in map
+  EXPECT_NE(d.output.find("joint limits off"), std::string::npos) << d.output;  // opt-in
   const test::CliResult l = with({"--joint-limits"}, "limits.glb");
   ASSERT_EQ(l.exit_code, 0) << l.output;
   EXPECT_NE(l.output.find("joint limits on"), std::string::npos) << l.output;

@@ -267,6 +267,23 @@ TEST(FeetAndDepth, FootLockKeepsPlantedFeetWithinOneCentimetre) {
               "mm/frame\n", rs.releases, 1000 * rs.locked_m, 1000 * rs.free_m);
   EXPECT_GE(rs.releases, 4);
   EXPECT_LE(rs.locked_m, rs.free_m + 0.006);
+  // Stream mode (causal detection on a running floor, One Euro instead of zero-phase smoothing).
+  pipeline::PoseOptions stream_lock = lock_opts, stream_free = free_opts;
+  stream_lock.filter = stream_free.filter = filter::FilterMode::Stream;
+  auto st_lock = pipeline::pose_clip(rig.skeleton, noisy, {}, {}, {}, stream_lock);
+  auto st_free = pipeline::pose_clip(rig.skeleton, noisy, {}, {}, {}, stream_free);
+  ASSERT_TRUE(st_lock.ok() && st_free.ok());
+  const SkatingResult t_lock = skating(rig_feet(rig.skeleton, *st_lock), clean);
+  const SkatingResult t_free = skating(rig_feet(rig.skeleton, *st_free), clean);
+  const ReleaseSteps ts = release_steps(rig_feet(rig.skeleton, *st_lock), rig_feet(rig.skeleton, *st_free),
+                                        st_lock->contact);
+  std::printf("[feet] stream mode, noisy 1 cm: free %.1f / %.1f mm, locked %.1f / %.1f mm; release step locked %.1f, "
+              "free %.1f mm/frame\n", 1000 * t_free.mean_m, 1000 * t_free.max_m, 1000 * t_lock.mean_m,
+              1000 * t_lock.max_m, 1000 * ts.locked_m, 1000 * ts.free_m);
+  // Not the 1 cm target yet: the causal detector engages 9–12 frames (75–100 ms) into a contact
+  // (trailing speed window on the noisier One Euro output) and those frames skate.
+  EXPECT_LT(t_lock.mean_m, 0.5 * t_free.mean_m);
+  EXPECT_LE(ts.locked_m, ts.free_m + 0.006);
 }
 
 TEST(FeetAndDepth, JumpsStillLeaveTheGround) {
@@ -336,10 +353,8 @@ TEST(FeetAndDepth, JointLimitsHoldEveryLimitedJointOnABackwardKnee) {
   // The knee reads straight, not bent backwards: the thigh keeps its twist (its bend reference is
   // sign-checked against the rig's hinge, solve.cpp) and the knee's cone stops at straight.
   EXPECT_GE(f_on, -0.01);
-  // What the limits guarantee here: the backward bend flips the thigh's twist (it follows the
-  // bend plane) far outside its range without limits; with them every limited joint stays inside
-  // its cone and twist range on every frame. In the body's sagittal plane the knee can still look
-  // bent backwards (f_on, printed above; docs/feet-and-depth.md, Joint limits).
+  // And every limited joint stays inside its cone and twist range on every frame with them; without
+  // them the backward knee itself is outside its cone.
   const filter::JointLimits presets = filter::humanoid_joint_limits(rig.skeleton, r_on->map.match, *r_on->map.body_axes);
   auto worst_outside = [&](const pipeline::PoseResult& r) {
     double worst = -1e9;

@@ -67,7 +67,7 @@ struct PoseArgs {
   // Empty: the default for the input (docs/feet-and-depth.md).
   std::string depth;  // auto | none | SCALE
   std::string feet;   // lock | free
-  std::optional<bool> joint_limits;  // empty: the default (on with the built-in humanoid maps)
+  std::optional<bool> joint_limits;  // empty: the pipeline's default (off)
   std::string filter = "offline";  // none | stream | offline (filter/cleanup.hpp)
 };
 int run_pose(const PoseArgs& a);

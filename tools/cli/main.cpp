@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lock", "free"}));
   // A function flag: CLI11 gives a std::optional<bool> flag a value even when it is not given.
   p->add_flag_function("--joint-limits,!--no-joint-limits", [&pose](std::int64_t n) { pose.joint_limits = n > 0; },
-              "Humanoid joint limits while solving (default: on with the built-in humanoid maps, off with the identity map and --map files; docs/feet-and-depth.md)");
+              "Apply the humanoid joint limits while solving (off by default; docs/feet-and-depth.md)");
   p->add_option("--filter", pose.filter,
                 "Motion cleaning: none, stream (causal, frame by frame, as live use) or offline (looks ahead; "
                 "zero-phase); both repair left/right swaps, gate teleports and fill gaps (docs/filtering.md)")

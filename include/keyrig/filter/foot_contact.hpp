@@ -45,6 +45,8 @@ class FootContactDetector {
   // Feeds the foot position at `time_s` (increasing) and returns whether it is in contact.
   bool update(double time_s, const math::Vec3& position);
   bool in_contact() const { return contact_; }
+  // Moves the floor (metres, +Y), e.g. to a running estimate from the frames seen so far.
+  void set_floor(double floor_height_m) { floor_ = floor_height_m; }
 
  private:
   static constexpr int kHistory = 64;

@@ -58,9 +58,8 @@ struct PoseOptions {
   // and gaps held, One Euro on keypoints, One Euro on swing/twist after the solve. Offline
   // (default, for files): may look ahead: gaps interpolated, zero-phase low-pass on keypoints and
   // on swing/twist. Both repair left/right swaps and gate teleporting points first.
-  // Stream makes the cleaning causal only: depth Auto (bone lengths, floor) and foot lock still
-  // look at the whole clip here; live use runs the frame-by-frame classes instead
-  // (StreamCleanup, RotationFilter, FootContactDetector, FootLocker, repair_depth_frame).
+  // Stream runs every stage causally, frame by frame (pipeline/stream_pose.hpp: bone lengths,
+  // floor, root scale and foot floors are running estimates from the frames so far).
   filter::FilterMode filter = filter::FilterMode::Offline;
   filter::CleanupParams cleanup;          // keypoint stages (outliers, One Euro, zero-phase)
   bool filter_rotations = true;           // the rotation stage after the solve (not in None)
@@ -69,8 +68,8 @@ struct PoseOptions {
   double depth_scale = 1.0;              // Scale mode only; > 0
   FeetMode feet = FeetMode::Default;     // default: see FeetMode::Default
   // Humanoid presets (filter/joint_limits.hpp), applied inside the solve joint by joint; needs a
-  // recognised humanoid rig. Default (empty): on with the built-in humanoid maps (they change no
-  // clean mocap retarget: docs/feet-and-depth.md), off with the identity map and map files.
+  // recognised humanoid rig. Default (empty): off. They change no clean-mocap retarget, but clamp
+  // rigs whose rest pose is not neutral (video2bvh's cxk.bvh head: docs/feet-and-depth.md).
   std::optional<bool> joint_limits;
   // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"); those of
   // the nested validate()s.

@@ -1,0 +1,107 @@
+// keyrig/pipeline/stream_pose.hpp — `keyrig pose --filter stream` as live use runs it: every stage
+// causal, frame by frame, each frame's output fixed by that frame and the ones before it.
+//
+// Per frame, in pose_clip's order: keypoint cleaning (filter::StreamCleanup) → depth (Scale: per
+// frame; Auto: bone lengths = running 0.6-quantile of each bone's confident lengths so far, then
+// filter::repair_depth_frame, then the floor levelled with filter::estimate_ground fitted on the
+// frames so far, refitted whenever their count doubles) → solve_frame with the root scale from the
+// running medians of the map's scale chains → filter::RotationFilter → foot lock
+// (filter::FootContactDetector per foot with the running 5th percentile of its height as floor,
+// then filter::FootLocker). Early frames therefore see estimates from few frames; they settle as
+// the stream goes on.
+// Frames and units as solve/solve.hpp: keypoints in keyrig's frame (metres, +Y up); poses are
+// parent_from_joint.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "keyrig/filter/cleanup.hpp"
+#include "keyrig/filter/depth_repair.hpp"
+#include "keyrig/filter/foot_lock.hpp"
+#include "keyrig/filter/ground.hpp"
+#include "keyrig/filter/rotation_filter.hpp"
+#include "keyrig/filter/running_quantile.hpp"
+#include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/solve/solve.hpp"
+
+namespace keyrig::pipeline {
+
+struct StreamPoseConfig {
+  std::vector<std::string> point_names;  // the plan's point names, in order
+  std::vector<int> point_parents;        // the layout's point tree (depth Auto); empty: no Auto
+  bool clean = true;                     // StreamCleanup on keypoints
+  filter::CleanupParams cleanup;
+  DepthMode depth = DepthMode::None;     // None, Scale or Auto (Default is resolved by the caller)
+  double depth_scale = 1.0;
+  bool filter_rotations = true;
+  filter::RotationFilterParams rotation;
+  std::vector<filter::LegChain> legs;    // non-empty: foot lock on these legs
+  filter::FootLockParams lock;
+  double frame_time_s = 1.0 / 30.0;      // nominal, for the release fade's per-frame cap
+};
+
+class StreamPoser {
+ public:
+  // `skel` and `plan` must outlive the poser. Allocates here; per frame only while the running
+  // estimates grow.
+  StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan& plan, const solve::SolveParams& params,
+              StreamPoseConfig config);
+  // One frame at `t_s` (increasing): `points` / `confidence` (one per point name, asserted) are
+  // cleaned and depth-prepared in place (what the solver saw); `out_pose.local` (joint_count
+  // entries, asserted) receives the pose.
+  void push(double t_s, std::span<math::Vec3> points, std::span<float> confidence, skeleton::Pose& out_pose);
+  // Per leg: in contact on the last frame pushed.
+  const std::vector<bool>& contact() const { return contact_; }
+  double root_scale() const { return root_scale_; }
+  const solve::FrameReport& totals() const { return totals_; }
+  const filter::OutlierReport& cleanup_report() const { return cleanup_.report(); }
+
+ private:
+  void prepare_depth(double t_s, std::span<math::Vec3> points, std::span<const float> confidence);
+  double update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence);
+
+  const skeleton::Skeleton* skel_;
+  const solve::SolvePlan* plan_;
+  solve::SolveParams params_;
+  StreamPoseConfig config_;
+  filter::StreamCleanup cleanup_;
+  // Depth Auto.
+  filter::DepthModel depth_model_;
+  std::vector<std::pair<int, int>> bones_;
+  std::vector<filter::RunningQuantile> bone_quantiles_;
+  std::vector<math::Vec3> previous_points_;
+  bool have_previous_ = false;
+  keypoints::KeypointClip ground_history_;  // the foot points of the repaired frames so far
+  std::vector<int> feet_in_clip_;  // foot points (indices into the frame)
+  std::vector<int> foot_points_;   // the same, as indices into ground_history_
+  filter::Ground ground_;
+  math::Mat3 level_rotation_ = math::Mat3::Identity();
+  math::Vec3 level_translation_ = math::Vec3::Zero();
+  long next_ground_fit_ = 32;
+  int depth_root_ = 0;
+  // Solve.
+  std::vector<filter::RunningQuantile> chain_quantiles_;
+  double root_scale_ = 1.0;
+  solve::SolveWorkspace ws_;
+  solve::FrameReport totals_;
+  // Rotation filter and foot lock.
+  std::optional<filter::RotationFilter> rotation_filter_;
+  std::vector<math::Quat> driven_scratch_;
+  std::vector<filter::FootContactDetector> detectors_;
+  std::vector<filter::RunningQuantile> floor_quantiles_;
+  std::optional<filter::FootLocker> locker_;
+  std::vector<math::Mat4> world_;
+  std::vector<bool> contact_;
+};
+
+// pose_clip with options.filter == Stream: the same choices, results and errors as pose_clip,
+// computed by a StreamPoser frame by frame (the output for frames [0, k) does not depend on
+// frames ≥ k). Marker clusters are compiled from the raw clip's calibration frame.
+Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
+                                    const solve::SolveParams& params, const std::string& map_path,
+                                    const std::function<void(int, int)>& progress, const PoseOptions& options);
+
+}  // namespace keyrig::pipeline

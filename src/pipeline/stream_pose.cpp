@@ -1,0 +1,295 @@
+#include "keyrig/pipeline/stream_pose.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "keyrig/filter/depth_repair.hpp"
+#include "keyrig/filter/joint_limits.hpp"
+#include "keyrig/keypoints/marker_cluster.hpp"
+#include "keyrig/filter/zero_phase.hpp"
+#include "keyrig/keypoints/layouts.hpp"
+#include "keyrig/keypoints/point_tree.hpp"
+#include "keyrig/skeleton/fk.hpp"
+
+namespace keyrig::pipeline {
+
+namespace {
+
+// The mean of a plan slot's points and their lowest confidence (as the solver evaluates them).
+struct SlotValue {
+  math::Vec3 p = math::Vec3::Zero();
+  float conf = 1.0f;
+};
+SlotValue slot_value(const solve::SolvePlan& plan, solve::SolvePlan::PointSlot s, std::span<const math::Vec3> pts,
+                     std::span<const float> conf) {
+  SlotValue v;
+  for (int i = 0; i < s.count; ++i) {
+    const auto k = static_cast<size_t>(plan.point_indices[static_cast<size_t>(s.begin + i)]);
+    v.p += pts[k];
+    v.conf = std::min(v.conf, conf[k]);
+  }
+  v.p /= static_cast<double>(std::max(1, s.count));
+  return v;
+}
+
+math::Vec3 origin_of(const math::Mat4& m) { return m.block<3, 1>(0, 3); }
+
+}  // namespace
+
+StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan& plan,
+                         const solve::SolveParams& params, StreamPoseConfig config)
+    : skel_(&skel),
+      plan_(&plan),
+      params_(params),
+      config_(std::move(config)),
+      cleanup_(config_.point_names, config_.cleanup),
+      ws_(skel),
+      world_(static_cast<size_t>(skel.joint_count())) {
+  const size_t n = config_.point_names.size();
+  if (config_.depth == DepthMode::Auto && config_.point_parents.size() == n) {
+    bones_ = keypoints::point_tree_bones(config_.point_parents);
+    filter::BoneLengths none;
+    none.bones = bones_;
+    none.length_m.assign(bones_.size(), std::nan(""));
+    depth_model_ = filter::make_depth_model(config_.point_parents, none);
+    bone_quantiles_.assign(bones_.size(), filter::RunningQuantile(0.6));  // as offline (docs/feet-and-depth.md)
+    previous_points_.assign(n, math::Vec3::Zero());
+    keypoints::KeypointClip names_only;
+    names_only.names = config_.point_names;
+    const std::vector<int> feet = filter::layout_foot_points(names_only);
+    feet_in_clip_ = feet;
+    for (size_t k = 0; k < feet.size(); ++k) {
+      foot_points_.push_back(static_cast<int>(k));
+      ground_history_.names.push_back(config_.point_names[static_cast<size_t>(feet[k])]);
+    }
+    ground_history_.fps = config_.frame_time_s > 0.0 ? 1.0 / config_.frame_time_s : 0.0;
+  } else if (config_.depth == DepthMode::Auto) {
+    config_.depth = DepthMode::None;  // no point tree: nothing to repair (as pose_clip)
+  }
+  if (config_.depth == DepthMode::Scale && !config_.point_parents.empty())
+    depth_root_ = keypoints::point_tree_order(config_.point_parents).front();
+  chain_quantiles_.assign(plan.length_pairs.size(), filter::RunningQuantile(0.5));
+  if (config_.filter_rotations) {
+    rotation_filter_.emplace(skel, plan.driven_joints, config_.rotation);
+    driven_scratch_.resize(plan.driven_joints.size());
+  }
+  if (!config_.legs.empty()) {
+    for (size_t k = 0; k < config_.legs.size(); ++k) {
+      detectors_.emplace_back(config_.lock.contact, 0.0);
+      floor_quantiles_.emplace_back(0.05);  // floor_height_of's 5th percentile, over the frames so far
+    }
+    locker_.emplace(skel, config_.legs, config_.lock.release_frames,
+                    config_.lock.max_release_speed_mps * config_.frame_time_s);
+  }
+  contact_.assign(config_.legs.size(), false);
+}
+
+void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::span<const float> confidence) {
+  if (config_.depth == DepthMode::Scale) {
+    filter::scale_depth_frame(depth_root_, config_.depth_scale, math::Vec3::UnitZ(), points);
+    return;
+  }
+  if (config_.depth != DepthMode::Auto) return;
+  const auto min_conf = static_cast<float>(params_.min_confidence);
+  for (size_t b = 0; b < bones_.size(); ++b) {
+    const auto [pa, pb] = bones_[b];
+    const auto ua = static_cast<size_t>(pa), ub = static_cast<size_t>(pb);
+    if (confidence[ua] < min_conf || confidence[ub] < min_conf) continue;
+    if (!points[ua].allFinite() || !points[ub].allFinite()) continue;
+    bone_quantiles_[b].add((points[ub] - points[ua]).norm());
+    depth_model_.length_m[ub] = bone_quantiles_[b].value();
+  }
+  filter::repair_depth_frame(depth_model_, {.min_confidence = params_.min_confidence}, confidence, points,
+                             have_previous_ ? std::span<const math::Vec3>(previous_points_) : std::span<const math::Vec3>{});
+  std::copy(points.begin(), points.end(), previous_points_.begin());
+  have_previous_ = true;
+  // The floor from the repaired frames so far, refitted each time their number doubles (causal,
+  // linear time overall); levelled as offline only when a tilt was fitted.
+  if (feet_in_clip_.empty()) return;
+  keypoints::KeypointClip& h = ground_history_;
+  h.times_s.push_back(t_s);
+  for (int fp : feet_in_clip_) {
+    h.positions.push_back(points[static_cast<size_t>(fp)]);
+    h.confidence.push_back(confidence[static_cast<size_t>(fp)]);
+  }
+  if (static_cast<long>(h.times_s.size()) >= next_ground_fit_) {
+    ground_ = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence});
+    const math::Transform t = filter::level_transform(ground_);
+    level_rotation_ = t.rotation.toRotationMatrix();
+    level_translation_ = t.translation;
+    next_ground_fit_ *= 2;
+  }
+  if (ground_.tilt_fitted)
+    for (math::Vec3& p : points) p = level_rotation_ * p + level_translation_;
+}
+
+double StreamPoser::update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence) {
+  if (params_.root_scale > 0.0) return params_.root_scale;
+  const auto min_conf = static_cast<float>(params_.min_confidence);
+  double rig = 0.0, subject = 0.0;
+  for (size_t i = 0; i < plan_->length_pairs.size(); ++i) {
+    const auto& lp = plan_->length_pairs[i];
+    double len = 0.0;
+    bool ok = true;
+    for (size_t k = 0; k + 1 < lp.chain.size() && ok; ++k) {
+      const SlotValue a = slot_value(*plan_, lp.chain[k], points, confidence);
+      const SlotValue b = slot_value(*plan_, lp.chain[k + 1], points, confidence);
+      ok = a.conf >= min_conf && b.conf >= min_conf;
+      len += (b.p - a.p).norm();
+    }
+    if (ok) chain_quantiles_[i].add(len);
+    const double median = chain_quantiles_[i].value();
+    if (!(median > 1e-9) || !(lp.rig_length > 1e-9)) continue;
+    rig += lp.rig_length;
+    subject += median;
+  }
+  return subject > 0.0 ? rig / subject : 1.0;
+}
+
+void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float> confidence,
+                       skeleton::Pose& out_pose) {
+  assert(points.size() == config_.point_names.size() && confidence.size() == points.size());
+  if (config_.clean) cleanup_.process(t_s, points, confidence);
+  prepare_depth(t_s, points, confidence);
+  root_scale_ = update_root_scale(points, confidence);
+  const solve::FrameReport r = solve::solve_frame(*skel_, *plan_, params_, root_scale_, points, confidence, ws_, out_pose);
+  totals_.wahba += r.wahba;
+  totals_.swing += r.swing;
+  totals_.fallback += r.fallback;
+  totals_.held += r.held;
+  if (rotation_filter_) {
+    const auto& driven = plan_->driven_joints;
+    for (size_t k = 0; k < driven.size(); ++k) driven_scratch_[k] = out_pose.local[static_cast<size_t>(driven[k])].rotation;
+    rotation_filter_->filter(t_s, driven_scratch_);
+    for (size_t k = 0; k < driven.size(); ++k) out_pose.local[static_cast<size_t>(driven[k])].rotation = driven_scratch_[k];
+  }
+  if (locker_) {
+    skeleton::compute_world(*skel_, out_pose.local, world_);
+    for (size_t k = 0; k < config_.legs.size(); ++k) {
+      const math::Vec3 foot = origin_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
+      floor_quantiles_[k].add(foot.y());
+      detectors_[k].set_floor(floor_quantiles_[k].value());
+      contact_[k] = detectors_[k].update(t_s, foot);
+    }
+    locker_->apply(contact_, out_pose);
+  }
+}
+
+}  // namespace keyrig::pipeline
+
+namespace keyrig::pipeline {
+
+Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoints::KeypointClip& raw_clip,
+                                    const solve::SolveParams& params, const std::string& map_path,
+                                    const std::function<void(int, int)>& progress, const PoseOptions& options) {
+  KEYRIG_TRY_STATUS(params.validate());
+  KEYRIG_TRY_STATUS(options.validate());
+  const filter::FootLockParams lock_params;
+  KEYRIG_TRY_STATUS(lock_params.validate());
+  auto choice = choose_map(skel, raw_clip, map_path);
+  if (!choice) return choice.error();
+  if (keypoints::has_marker_clusters(choice->map)) {
+    auto expanded = keypoints::expand_marker_clusters(choice->map, raw_clip, params.min_confidence);
+    if (!expanded) return expanded.error();
+    choice->map = std::move(*expanded);
+  }
+  const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
+  auto plan = solve::compile_plan(skel, choice->map, raw_clip.names, axes);
+  if (!plan) return plan.error();
+  if (plan->point_count != raw_clip.point_count() || raw_clip.point_count() == 0)
+    return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", raw_clip.source);
+  // As pose_clip: times that would not survive glTF's 32-bit floats are an input problem.
+  for (size_t f = 0; f < raw_clip.times_s.size(); ++f) {
+    const double t = raw_clip.times_s[f] - raw_clip.times_s.front();
+    if (!std::isfinite(static_cast<float>(t)) ||
+        (f > 0 && !(static_cast<float>(t) > static_cast<float>(raw_clip.times_s[f - 1] - raw_clip.times_s.front()))))
+      return make_error(ErrorCode::Format,
+                        "frame " + std::to_string(f) + " at t = " + std::to_string(t) +
+                            " s cannot be stored as a distinct 32-bit float time (frame rate too low or too high?)",
+                        raw_clip.source);
+  }
+  const bool limits_on = options.joint_limits.value_or(false) && choice->body_axes.has_value();
+  if (limits_on) solve::attach_joint_limits(*plan, filter::humanoid_joint_limits(skel, choice->match, *choice->body_axes));
+  const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, choice->match);
+  FeetMode feet = options.feet == FeetMode::Default ? (choice->builtin_humanoid ? FeetMode::Lock : FeetMode::Free)
+                                                    : options.feet;
+  if (legs.empty()) feet = FeetMode::Free;
+  DepthMode depth = options.depth;
+  const std::string& layout_id = raw_clip.layout;
+  const bool monocular =
+      layout_id == "mediapipe33" || layout_id == "h36m17" || layout_id == "coco17" || layout_id == "body25";
+  if (depth == DepthMode::Default) depth = monocular ? DepthMode::Auto : DepthMode::None;
+
+  StreamPoseConfig cfg;
+  cfg.point_names = raw_clip.names;
+  if (const auto layout = keypoints::layout_from_id(raw_clip.layout)) cfg.point_parents = keypoints::layout_point_parents(*layout);
+  cfg.clean = true;
+  cfg.cleanup = options.cleanup;
+  cfg.cleanup.outliers.min_confidence = params.min_confidence;  // as pose_clip
+  cfg.cleanup.zero_phase.min_confidence = params.min_confidence;
+  cfg.depth = depth;
+  cfg.depth_scale = options.depth_scale;
+  cfg.filter_rotations = options.filter_rotations;
+  cfg.rotation = options.rotation;
+  if (feet == FeetMode::Lock) cfg.legs = legs;
+  cfg.lock = lock_params;
+  // The stream's nominal rate (a header value, known before the frames), else its first step.
+  if (raw_clip.fps > 0.0) {
+    cfg.frame_time_s = 1.0 / raw_clip.fps;
+  } else if (raw_clip.times_s.size() >= 2) {
+    cfg.frame_time_s = raw_clip.times_s[1] - raw_clip.times_s[0];
+  }
+  StreamPoser poser(skel, *plan, params, cfg);
+
+  solve::SolvedClip solved;
+  solved.times_s = raw_clip.times_s;
+  solved.rotation_joints = plan->driven_joints;
+  for (const filter::LegChain& l : cfg.legs)
+    for (int j : {l.upper, l.lower, l.foot})
+      if (std::find(solved.rotation_joints.begin(), solved.rotation_joints.end(), j) == solved.rotation_joints.end())
+        solved.rotation_joints.push_back(j);
+  std::sort(solved.rotation_joints.begin(), solved.rotation_joints.end());
+  solved.root_joint = plan->has_root_point ? plan->root_joint : -1;
+  const auto nf = static_cast<size_t>(raw_clip.frame_count());
+  const size_t nj = solved.rotation_joints.size(), np = static_cast<size_t>(raw_clip.point_count());
+  solved.rotations.resize(nf * nj);
+  if (solved.root_joint >= 0) solved.root_translations.resize(nf);
+  keypoints::KeypointClip prepared = raw_clip;
+  std::vector<std::vector<bool>> contact(cfg.legs.size(), std::vector<bool>(nf, false));
+  skeleton::Pose pose = skeleton::rest_pose(skel);
+  const size_t step = std::max<size_t>(1, nf / 100);
+  for (size_t f = 0; f < nf; ++f) {
+    poser.push(raw_clip.times_s[f], std::span(prepared.positions).subspan(f * np, np),
+               std::span(prepared.confidence).subspan(f * np, np), pose);
+    for (size_t k = 0; k < nj; ++k) {
+      math::Quat q = pose.local[static_cast<size_t>(solved.rotation_joints[k])].rotation;
+      if (f > 0 && q.dot(solved.rotations[(f - 1) * nj + k]) < 0.0) q.coeffs() *= -1.0;  // short arcs
+      solved.rotations[f * nj + k] = q;
+    }
+    if (solved.root_joint >= 0)
+      solved.root_translations[f] = pose.local[static_cast<size_t>(solved.root_joint)].translation;
+    for (size_t k = 0; k < cfg.legs.size(); ++k) contact[k][f] = poser.contact()[k];
+    if (progress && (f % step == 0 || f + 1 == nf)) progress(static_cast<int>(f + 1), static_cast<int>(nf));
+  }
+  for (size_t f = 0; f < solved.root_translations.size(); ++f)
+    if (!solved.root_translations[f].cast<float>().allFinite())
+      return make_error(ErrorCode::Format,
+                        "frame " + std::to_string(f) +
+                            ": the root would move beyond 32-bit float range (are the keypoint units right?)",
+                        raw_clip.source);
+  solved.root_scale = poser.root_scale();
+  solved.totals = poser.totals();
+  PoseResult result{std::move(*choice), std::move(*plan), std::move(solved)};
+  result.depth = depth;
+  result.cleanup.mode = filter::FilterMode::Stream;
+  result.cleanup.outliers = poser.cleanup_report();
+  result.cleanup.fps = filter::clip_fps(raw_clip.times_s, raw_clip.fps);
+  result.feet = feet;
+  result.joint_limits = limits_on;
+  if (feet == FeetMode::Lock) result.contact = std::move(contact);
+  result.prepared = std::move(prepared);
+  return result;
+}
+
+}  // namespace keyrig::pipeline

@@ -1,0 +1,95 @@
+// `--filter stream` is causal: pose_clip's output for frames [0, k) is identical whether or not
+// frames ≥ k exist, with every default stage on (cleaning, depth auto, solve with joint limits,
+// rotation filter, foot lock; joint limits on). The offline path, which looks ahead, fails the same check.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "keyrig/io/bvh.hpp"
+#include "keyrig/io/gltf.hpp"
+#include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/pipeline/skeleton_source.hpp"
+#include "support/data_dir.hpp"
+
+namespace keyrig {
+namespace {
+
+using keypoints::KeypointClip;
+
+// The CMU walk as H36M keypoints with monocular-like corruption: depth (Z) squashed ×0.6 about
+// the pelvis and 1 cm of Gaussian noise. Seeded.
+KeypointClip noisy_walk() {
+  auto bvh = io::read_bvh(test::require_data_file("bvh/cmu/02_01.bvh"), {.metres_per_unit = 0.056444});
+  EXPECT_TRUE(bvh.ok());
+  const auto match = keypoints::match_humanoid(bvh->skeleton);
+  KeypointClip c = pipeline::humanoid_as_h36m(bvh->skeleton, match, io::bvh_frame_poses(*bvh), bvh->frame_time_s);
+  c.source = "02_01.bvh";
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 0.01);
+  const int pelvis = c.find("pelvis");
+  for (int f = 0; f < c.frame_count(); ++f) {
+    const double z0 = c.position(f, pelvis).z();
+    for (int p = 0; p < c.point_count(); ++p) {
+      math::Vec3& q = c.positions[static_cast<size_t>(f * c.point_count() + p)];
+      if (p != pelvis) q.z() = z0 + 0.6 * (q.z() - z0);
+      q += math::Vec3(n(rng), n(rng), n(rng));
+    }
+  }
+  return c;
+}
+
+KeypointClip first_frames(const KeypointClip& c, int k) {
+  KeypointClip t = c;
+  const auto n = static_cast<size_t>(c.point_count());
+  t.times_s.resize(static_cast<size_t>(k));
+  t.positions.resize(static_cast<size_t>(k) * n);
+  t.confidence.resize(static_cast<size_t>(k) * n);
+  return t;
+}
+
+// Frames [0, k) of `a` and `b` differ anywhere (bitwise)? Counts the differing values.
+long differences(const pipeline::PoseResult& a, const pipeline::PoseResult& b, int k) {
+  long d = 0;
+  EXPECT_EQ(a.solved.rotation_joints, b.solved.rotation_joints);
+  const size_t nj = a.solved.rotation_joints.size(), np = static_cast<size_t>(a.prepared.point_count());
+  for (size_t f = 0; f < static_cast<size_t>(k); ++f) {
+    for (size_t j = 0; j < nj; ++j) d += a.solved.rotations[f * nj + j].coeffs() != b.solved.rotations[f * nj + j].coeffs();
+    d += a.solved.root_translations[f] != b.solved.root_translations[f];
+    for (size_t p = 0; p < np; ++p) d += a.prepared.positions[f * np + p] != b.prepared.positions[f * np + p];
+    for (size_t l = 0; l < a.contact.size(); ++l) d += a.contact[l][f] != b.contact[l][f];
+  }
+  return d;
+}
+
+TEST(StreamPose, OutputForEarlyFramesDoesNotDependOnLaterFrames) {
+  const KeypointClip clip = noisy_walk();
+  auto rig = io::load_gltf(test::require_data_file("models/gltf/CesiumMan.glb"));
+  ASSERT_TRUE(rig.ok());
+  const pipeline::PoseOptions stream{.filter = filter::FilterMode::Stream, .joint_limits = true};
+  auto full = pipeline::pose_clip(rig->skeleton, clip, {}, {}, {}, stream);
+  ASSERT_TRUE(full.ok()) << full.error().to_string();
+  // Every stage that used to look at the whole clip is on.
+  EXPECT_EQ(full->depth, pipeline::DepthMode::Auto);
+  EXPECT_EQ(full->feet, pipeline::FeetMode::Lock);
+  EXPECT_TRUE(full->joint_limits);
+  ASSERT_EQ(full->contact.size(), 2u);
+  long contact_frames = 0;
+  for (const auto& leg : full->contact)
+    for (bool c : leg) contact_frames += c;
+  EXPECT_GT(contact_frames, 100);
+  for (int k : {1, 40, 150, 257}) {
+    auto part = pipeline::pose_clip(rig->skeleton, first_frames(clip, k), {}, {}, {}, stream);
+    ASSERT_TRUE(part.ok()) << part.error().to_string();
+    EXPECT_EQ(differences(*full, *part, k), 0) << "frames [0, " << k << ")";
+  }
+  // The check has teeth: offline smoothing, calibration, ground and foot lock look ahead.
+  const pipeline::PoseOptions offline{.filter = filter::FilterMode::Offline, .joint_limits = true};
+  auto off_full = pipeline::pose_clip(rig->skeleton, clip, {}, {}, {}, offline);
+  auto off_part = pipeline::pose_clip(rig->skeleton, first_frames(clip, 150), {}, {}, {}, offline);
+  ASSERT_TRUE(off_full.ok() && off_part.ok());
+  EXPECT_GT(differences(*off_full, *off_part, 150), 0);
+}
+
+}  // namespace
+}  // namespace keyrig
