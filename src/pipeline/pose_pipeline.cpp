@@ -11,6 +11,7 @@
 #include "keyrig/io/joint_map_io.hpp"
 #include "keyrig/keypoints/marker_cluster.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
+#include "keyrig/pipeline/stream_pose.hpp"
 
 namespace keyrig::pipeline {
 
@@ -71,6 +72,13 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
                     "no map applies: keypoint layout '" + clip.layout +
                         "' has no built-in map and no keypoint is named like a joint; pass --map MAP.json",
                     clip.source);
+}
+
+Status attach_detached_legs(const skeleton::Skeleton& skel, const MapChoice& choice, solve::SolvePlan& plan) {
+  std::vector<std::pair<int, int>> attach;
+  for (const keypoints::DetachedBone& d : keypoints::detached_leg_bones(skel, choice.match))
+    attach.emplace_back(d.joint, d.follows);
+  return solve::attach_joints(plan, skel, attach);
 }
 
 Status PoseOptions::validate() const {
@@ -255,6 +263,9 @@ bool monocular_layout(const std::string& layout) {
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& raw_clip,
                              const solve::SolveParams& params, const std::string& map_path,
                              const std::function<void(int, int)>& progress, const PoseOptions& options) {
+  // Stream: every stage causal, frame by frame (pipeline/stream_pose.hpp); no copy needed.
+  if (options.filter == filter::FilterMode::Stream)
+    return pose_clip_stream(skel, raw_clip, params, map_path, progress, options);
   KEYRIG_TRY_STATUS(params.validate());
   KEYRIG_TRY_STATUS(options.validate());
   return pose_clip(skel, keypoints::KeypointClip(raw_clip), params, map_path, progress, options);
@@ -263,6 +274,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::KeypointClip&& raw_clip,
                              const solve::SolveParams& solve_params, const std::string& map_path,
                              const std::function<void(int, int)>& progress, const PoseOptions& options) {
+  if (options.filter == filter::FilterMode::Stream)
+    return pose_clip_stream(skel, raw_clip, solve_params, map_path, progress, options);
   KEYRIG_TRY_STATUS(solve_params.validate());
   KEYRIG_TRY_STATUS(options.validate());
   const int threads = resolve_threads(options.threads);
@@ -291,11 +304,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
   auto plan = solve::compile_plan(skel, choice->map, clip.names, axes);
   if (!plan) return plan.error();
-  // Humanoid feet that are not below their lower legs (IK targets) move with them.
-  std::vector<std::pair<int, int>> attach;
-  for (const keypoints::DetachedBone& d : keypoints::detached_leg_bones(skel, choice->match))
-    attach.emplace_back(d.joint, d.follows);
-  KEYRIG_TRY_STATUS(solve::attach_joints(*plan, skel, attach));
+  KEYRIG_TRY_STATUS(attach_detached_legs(skel, *choice, *plan));
   // glTF stores times and values as 32-bit floats: catch what would not survive that here, as
   // an input problem, rather than write an invalid file.
   for (size_t f = 0; f < clip.times_s.size(); ++f) {
@@ -324,11 +333,6 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
     rotation.threads = threads;
     KEYRIG_TRY_STATUS(filter::smooth_rotations_zero_phase(skel, solved->rotation_joints, solved->times_s,
                                                           solved->rotations, rotation));
-  } else if (options.filter_rotations && options.filter == filter::FilterMode::Stream) {
-    filter::RotationFilter rf(skel, solved->rotation_joints, options.rotation);
-    const size_t k = solved->rotation_joints.size();
-    for (size_t f = 0; f < solved->times_s.size(); ++f)
-      rf.filter(solved->times_s[f], std::span(solved->rotations).subspan(f * k, k));
   }
   if (options.filter_rotations && options.filter != filter::FilterMode::None)
     follow_attachments(skel, *plan, *solved);

@@ -38,6 +38,11 @@ bool names_match(const skeleton::Skeleton& skel, const std::vector<std::string>&
 Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const std::string& map_path = {});
 
+// Attaches the humanoid feet (and toes) that are not below their lower legs (IK targets,
+// keypoints::detached_leg_bones) to those lower legs in `plan` (solve::attach_joints): they move
+// with them, rest offset kept. Nothing to do on other rigs.
+Status attach_detached_legs(const skeleton::Skeleton& skel, const MapChoice& choice, solve::SolvePlan& plan);
+
 // How pose_clip cleans the motion (docs/filtering.md) and treats monocular depth, feet and joint
 // limits (docs/feet-and-depth.md).
 enum class DepthMode {
@@ -58,9 +63,8 @@ struct PoseOptions {
   // and gaps held, One Euro on keypoints, One Euro on swing/twist after the solve. Offline
   // (default, for files): may look ahead: gaps interpolated, zero-phase low-pass on keypoints and
   // on swing/twist. Both repair left/right swaps and gate teleporting points first.
-  // Stream makes the cleaning causal only: depth Auto (bone lengths, floor) and foot lock still
-  // look at the whole clip here; live use runs the frame-by-frame classes instead
-  // (StreamCleanup, RotationFilter, FootContactDetector, FootLocker, repair_depth_frame).
+  // Stream runs every stage causally, frame by frame (pipeline/stream_pose.hpp: bone lengths,
+  // floor, root scale and foot floors are running estimates from the frames so far).
   filter::FilterMode filter = filter::FilterMode::Offline;
   filter::CleanupParams cleanup;          // keypoint stages (outliers, One Euro, zero-phase)
   bool filter_rotations = true;           // the rotation stage after the solve (not in None)
@@ -69,8 +73,8 @@ struct PoseOptions {
   double depth_scale = 1.0;              // Scale mode only; > 0
   FeetMode feet = FeetMode::Default;     // default: see FeetMode::Default
   // Humanoid presets (filter/joint_limits.hpp), applied inside the solve joint by joint; needs a
-  // recognised humanoid rig. Default (empty): off — measured to clamp real motion on clean mocap
-  // where a thigh's twist is ill-defined (docs/feet-and-depth.md), so it is opt-in for now.
+  // recognised humanoid rig. Default (empty): off. They change no clean-mocap retarget, but clamp
+  // rigs whose rest pose is not neutral (video2bvh's cxk.bvh head: docs/feet-and-depth.md).
   std::optional<bool> joint_limits;
   // Threads for the whole-clip stages (cleaning, bone lengths, solve, rotation smoothing, foot
   // lock input); 0 (default): one per hardware thread. Results do not depend on it (bit for
