@@ -53,6 +53,10 @@ Status RotationFilterParams::validate() const {
   return Ok{};
 }
 
+math::Quat rest_rotation(const skeleton::Skeleton& skel, int joint) {
+  return skel.rest_local(joint).rotation.normalized();
+}
+
 math::Vec3 bone_axis(const skeleton::Skeleton& skel, int joint) {
   const math::Vec3& tail = skel.tail_local(joint);
   return tail.norm() > 1e-9 ? math::Vec3(tail.normalized()) : math::Vec3::UnitY();
@@ -71,6 +75,7 @@ RotationFilter::RotationFilter(const skeleton::Skeleton& skel, std::vector<int> 
     : joints_(std::move(joints)), params_(params), state_(joints_.size()) {
   for (int j : joints_) {
     axes_.push_back(bone_axis(skel, j));
+    rest_.push_back(rest_rotation(skel, j));
     strength_.push_back(params.strength_of(skel.name(j)));
   }
 }
@@ -84,7 +89,7 @@ void RotationFilter::filter(double t_s, std::span<math::Quat> rotations) {
     State& s = state_[k];
     math::Quat q = rotations[k];
     if (s.ready && q.coeffs().dot(s.previous.coeffs()) < 0.0) q.coeffs() = -q.coeffs();
-    const SwingTwist st = swing_twist(q, axes_[k]);
+    const SwingTwist st = swing_twist(rest_[k].conjugate() * q, axes_[k]);
     math::Vec4 swing = coeffs(st.swing);
     const double raw = s.ready ? unwrap(twist_angle(st.twist, axes_[k]), s.raw_twist) : twist_angle(st.twist, axes_[k]);
     if (!s.ready) {
@@ -99,7 +104,7 @@ void RotationFilter::filter(double t_s, std::span<math::Quat> rotations) {
     }
     const double dt = t_s - s.t_s;
     if (!(dt > 0.0)) {
-      rotations[k] = from_coeffs(s.swing) * twist_quat(axes_[k], s.twist);
+      rotations[k] = (rest_[k] * from_coeffs(s.swing) * twist_quat(axes_[k], s.twist)).normalized();
       continue;
     }
     if (swing.dot(s.swing) < 0.0) swing = -swing;
@@ -119,7 +124,7 @@ void RotationFilter::filter(double t_s, std::span<math::Quat> rotations) {
     s.raw_twist = raw;
     s.previous = q;
     s.t_s = t_s;
-    math::Quat out = (from_coeffs(s.swing) * twist_quat(axes_[k], s.twist)).normalized();
+    math::Quat out = (rest_[k] * from_coeffs(s.swing) * twist_quat(axes_[k], s.twist)).normalized();
     if (out.coeffs().dot(q.coeffs()) < 0.0) out.coeffs() = -out.coeffs();
     rotations[k] = out;
   }
@@ -144,6 +149,7 @@ Status smooth_rotations_zero_phase(const skeleton::Skeleton& skel, std::span<con
     const double strength = params.strength_of(skel.name(j));
     if (strength <= 0.0) continue;
     const math::Vec3 axis = bone_axis(skel, j);
+    const math::Quat rest = rest_rotation(skel, j);
     math::Quat previous = math::Quat::Identity();
     math::Vec4 previous_swing = math::Vec4::Zero();
     for (size_t f = 0; f < frames; ++f) {
@@ -151,7 +157,7 @@ Status smooth_rotations_zero_phase(const skeleton::Skeleton& skel, std::span<con
       if (f > 0 && q.coeffs().dot(previous.coeffs()) < 0.0) q.coeffs() = -q.coeffs();
       rotations[f * nj + k] = q;
       previous = q;
-      const SwingTwist st = swing_twist(q, axis);
+      const SwingTwist st = swing_twist(rest.conjugate() * q, axis);
       math::Vec4 s = coeffs(st.swing);
       if (f > 0 && s.dot(previous_swing) < 0.0) s = -s;
       previous_swing = s;
@@ -163,7 +169,8 @@ Status smooth_rotations_zero_phase(const skeleton::Skeleton& skel, std::span<con
     filtfilt_lowpass(tw, params.offline_twist_hz / strength, fps);
     for (size_t f = 0; f < frames; ++f) {
       math::Quat out =
-          (from_coeffs(math::Vec4(sw[0][f], sw[1][f], sw[2][f], sw[3][f])) * twist_quat(axis, tw[f])).normalized();
+          (rest * from_coeffs(math::Vec4(sw[0][f], sw[1][f], sw[2][f], sw[3][f])) * twist_quat(axis, tw[f]))
+              .normalized();
       if (out.coeffs().dot(rotations[f * nj + k].coeffs()) < 0.0) out.coeffs() = -out.coeffs();
       rotations[f * nj + k] = out;
     }

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
+#include <vector>
 
 namespace keyrig::filter {
 namespace {
@@ -116,6 +118,106 @@ TEST(RotationFilter, TwistUnwrapsThroughHalfTurns) {
   std::vector<Quat> off = rot;
   ASSERT_TRUE(smooth_rotations_zero_phase(skel, std::vector<int>{0}, times, off));
   for (size_t i = 5; i + 5 < rot.size(); ++i) EXPECT_LT(math::angle_of(off[i] * rot[i].conjugate()), 1e-3) << i;
+}
+
+// Rigs whose joints have large, non-symmetric rest local rotations (a leg hanging from a body
+// bone pointing up is a half-turn away from its parent): three limbs under a root, with the
+// given rest rotations and bone ends in arbitrary joint-frame directions (glTF-style) or along +Y
+// (Blender-style). `with_rest` false gives the same bones with identity rest rotations.
+skeleton::Skeleton turned_rig(bool with_rest) {
+  const Quat rests[3] = {about(Vec3(1.0, 0.0, 0.3), kPi * 175.0 / 180.0),   // a leg: bone flipped down
+                         about(Vec3(0.2, 0.1, 1.0), kPi * 150.0 / 180.0),   // an arm
+                         about(Vec3(0.6, -0.8, 0.1), kPi * 179.5 / 180.0)};  // next to a half-turn
+  const Vec3 tails[3] = {Vec3(0.0, 0.4, 0.0), Vec3(0.05, 0.3, -0.1), Vec3(0.1, 0.05, 0.2)};
+  skeleton::SkeletonDesc d;
+  skeleton::JointDesc root;
+  root.name = "root";
+  d.joints.push_back(root);
+  for (int i = 0; i < 3; ++i) {
+    skeleton::JointDesc j;
+    j.name = "limb" + std::to_string(i);
+    j.parent = 0;
+    j.rest_local.translation = Vec3(0.1 * i, -0.1, 0.0);
+    if (with_rest) j.rest_local.rotation = rests[i];
+    j.tail_local = tails[i];
+    d.joints.push_back(j);
+  }
+  auto s = skeleton::build_skeleton(d);
+  EXPECT_TRUE(s);
+  return *s;
+}
+
+// A smooth walk-like motion relative to rest: swing about two axes across the bone and a twist.
+std::vector<Quat> smooth_motion(const skeleton::Skeleton& skel, const std::vector<int>& joints, int frames, double fps) {
+  std::vector<Quat> rot;
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / fps;
+    for (int j : joints) {
+      const Vec3 a = bone_axis(skel, j);
+      const Vec3 u = a.unitOrthogonal(), v = a.cross(u);
+      const Quat r = about(u, 0.5 * std::sin(2.0 * kPi * 0.9 * t + j)) * about(v, 0.3 * std::sin(2.0 * kPi * 0.6 * t)) *
+                     about(a, 0.25 * std::sin(2.0 * kPi * 0.8 * t + 0.5 * j));
+      rot.push_back(skel.rest_local(j).rotation * r);
+    }
+  }
+  return rot;
+}
+
+double max_step(const std::vector<Quat>& rot, size_t nj, size_t k) {
+  double m = 0.0;
+  for (size_t f = 1; f * nj < rot.size(); ++f)
+    m = std::max(m, math::angle_of(rot[f * nj + k] * rot[(f - 1) * nj + k].conjugate()));
+  return m;
+}
+
+// The split is taken relative to the rest rotation: a rig's rest rotations, however large, change
+// nothing (filtering R·r gives R·filter(r)), the output stays close to a smooth input and never
+// jumps. Split on the absolute local rotation, the twist of the bones next to a half-turn swept
+// through hundreds of degrees and the filter swung them by tens of degrees.
+TEST(RotationFilter, LargeRestRotationsDoNotSwingTheBones) {
+  const skeleton::Skeleton turned = turned_rig(true), plain = turned_rig(false);
+  const std::vector<int> joints = {1, 2, 3};
+  const size_t nj = joints.size();
+  const int frames = 240;
+  const double fps = 60.0;
+  std::vector<double> times;
+  for (int f = 0; f < frames; ++f) times.push_back(f / fps);
+  const std::vector<Quat> input = smooth_motion(turned, joints, frames, fps);
+  const std::vector<Quat> input_plain = smooth_motion(plain, joints, frames, fps);
+
+  std::vector<Quat> off = input, off_plain = input_plain, str = input, str_plain = input_plain;
+  ASSERT_TRUE(smooth_rotations_zero_phase(turned, joints, times, off));
+  ASSERT_TRUE(smooth_rotations_zero_phase(plain, joints, times, off_plain));
+  RotationFilter f(turned, joints), f_plain(plain, joints);
+  for (size_t i = 0; i < size_t(frames); ++i) {
+    f.filter(times[i], std::span(str).subspan(i * nj, nj));
+    f_plain.filter(times[i], std::span(str_plain).subspan(i * nj, nj));
+  }
+  for (size_t k = 0; k < nj; ++k) {
+    SCOPED_TRACE(turned.name(joints[k]));
+    const Quat rest = turned.rest_local(joints[k]).rotation;
+    double off_err = 0.0, str_err = 0.0, str_err_plain = 0.0, same = 0.0;
+    for (size_t i = 0; i < size_t(frames); ++i) {
+      const size_t at = i * nj + k;
+      off_err = std::max(off_err, math::angle_of(off[at] * input[at].conjugate()));
+      str_err = std::max(str_err, math::angle_of(str[at] * input[at].conjugate()));
+      str_err_plain = std::max(str_err_plain, math::angle_of(str_plain[at] * input_plain[at].conjugate()));
+      same = std::max(same, math::angle_of(off[at] * Quat(rest * off_plain[at]).conjugate()));
+      same = std::max(same, math::angle_of(str[at] * Quat(rest * str_plain[at]).conjugate()));
+      if (i > 0) {
+        EXPECT_GT(off[at].coeffs().dot(off[at - nj].coeffs()), 0.0) << i;  // sign-continuous
+        EXPECT_GT(str[at].coeffs().dot(str[at - nj].coeffs()), 0.0) << i;
+      }
+    }
+    EXPECT_LT(same, 1e-6);
+    EXPECT_LT(off_err, kPi / 180.0);                  // zero-phase: within 1° of a smooth motion
+    EXPECT_LT(str_err, str_err_plain + 1e-6);         // causal: no more lag than without rest rotations
+    EXPECT_LT(str_err, 8.0 * kPi / 180.0);
+    const double in_step = max_step(input, nj, k);
+    EXPECT_LT(max_step(off, nj, k), in_step + 0.1 * kPi / 180.0);
+    EXPECT_LT(max_step(str, nj, k), in_step + 0.1 * kPi / 180.0);
+  }
+  EXPECT_NEAR(math::angle_of(rest_rotation(turned, 3)), kPi * 179.5 / 180.0, 1e-9);
 }
 
 TEST(RotationFilter, ValidateAndSizes) {

@@ -126,9 +126,9 @@ TEST(DetachedFeet, CmuWalkCarriesTheRobotFeetWithTheLowerLegs) {
       EXPECT_GT(t.travel_m, 0.5) << foot;
       // Moving with the ankle: the foot origin (at the robot's sole, 0.5 m outside the subject's
       // narrower stance) keeps its distance to the ankle point within 15 cm over the whole walk (the
-      // shin's twist swings it), where a foot left at rest drifts metres away. Solver only: the
-      // default rotation filter swings the robot's legs sideways by up to 0.6 m on a few frames
-      // (the shin end too, so not the feet; see the report of branch ikfeet).
+      // shin's twist swings it), where a foot left at rest drifts metres away. Solver only: with
+      // the defaults the foot lock moves the legs too (measured 0.14 / 0.16 m); the rotation filter
+      // no longer swings them (rotation_filter_rig_test.cpp).
       if (!defaults) {
         EXPECT_LT(t.ankle_gap_spread_m, 0.15) << foot;
       }

@@ -4,11 +4,19 @@
 //
 // Frames and units: rotations are local (parent_from_joint) unit quaternions of the joints
 // listed, per frame; times in seconds; cut-offs in Hz; One Euro betas in Hz per rad/s.
-// Decomposition, per joint j with rest bone axis a (the unit direction of tail_local(j) in j's
-// own frame; +Y when the bone has no length): q = swing · twist, twist = the rotation about a
-// (the projection of q's vector part on a, normalised), swing = q · twist⁻¹ (its axis is
+// Decomposition, per joint j with rest local rotation R (rest_local(j).rotation) and rest bone
+// axis a (the unit direction of tail_local(j) in j's own frame; +Y when the bone has no length):
+// the rest-relative rotation r = R⁻¹ · q is split as r = swing · twist, twist = the rotation
+// about a (the projection of r's vector part on a, normalised), swing = r · twist⁻¹ (its axis is
 // perpendicular to a). Swing is filtered as a quaternion (4 components, sign-continuous, then
-// normalised), twist as an unwrapped angle; the result is swing' · twist'.
+// normalised), twist as an unwrapped angle; the result is R · swing' · twist'.
+// Why rest-relative: the split is singular where the swing is a half-turn. Split on q itself, a
+// bone whose rest rotation is near a half-turn (legs hanging from a body bone pointing up, e.g.
+// the Quaternius robot's UpperLeg.L, 170°) sits next to that singularity at rest, its twist angle
+// sweeps hundreds of degrees over a few frames, and filtering swing and twist at different
+// cut-offs swung the legs by up to 50°. Relative to rest, the singularity is where the bone
+// points opposite to its rest direction, which a limb does not reach in ordinary motion; the
+// split, and so the filter, then does not depend on how the rig's joint frames are chosen.
 // Sign continuity: every input quaternion is flipped to the hemisphere of the previous frame's
 // before decomposition, so q and −q (the same rotation) never average to garbage, and outputs
 // are sign-continuous too (glTF players interpolate component-wise).
@@ -47,6 +55,8 @@ struct RotationFilterParams {
 
 // The rest bone axis of `joint` used for the swing/twist split (unit, joint frame).
 math::Vec3 bone_axis(const skeleton::Skeleton& skel, int joint);
+// The rest local rotation (parent_from_joint) the split is taken relative to (unit).
+math::Quat rest_rotation(const skeleton::Skeleton& skel, int joint);
 
 // Swing-twist split about unit axis `axis` (both in the rotation's own frame): q = swing · twist.
 struct SwingTwist {
@@ -73,6 +83,7 @@ class RotationFilter {
   };
   std::vector<int> joints_;
   std::vector<math::Vec3> axes_;
+  std::vector<math::Quat> rest_;
   std::vector<double> strength_;
   RotationFilterParams params_;
   std::vector<State> state_;
