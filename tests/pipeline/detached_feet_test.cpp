@@ -106,9 +106,15 @@ TEST(DetachedFeet, CmuWalkCarriesTheRobotFeetWithTheLowerLegs) {
   const pipeline::PoseOptions solver_only{.filter = filter::FilterMode::None,
                                           .depth = pipeline::DepthMode::None,
                                           .feet = pipeline::FeetMode::Free};
-  for (const bool defaults : {false, true}) {
-    SCOPED_TRACE(defaults ? "default options (cleaning, rotation filter, foot lock)" : "solver only");
-    auto posed = pipeline::pose_clip(skel, r.clip, {}, {}, {}, defaults ? pipeline::PoseOptions{} : solver_only);
+  const pipeline::PoseOptions stream{.filter = filter::FilterMode::Stream};
+  for (const int mode : {0, 1, 2}) {
+    const bool defaults = mode > 0;
+    const char* name = mode == 0 ? "solver" : mode == 1 ? "defaults" : "stream";
+    SCOPED_TRACE(mode == 0   ? "solver only"
+                 : mode == 1 ? "default options (offline cleaning, rotation filter, foot lock)"
+                             : "--filter stream (causal cleaning, rotation filter, foot lock)");
+    auto posed = pipeline::pose_clip(skel, r.clip, {}, {}, {},
+                                     mode == 0 ? solver_only : mode == 1 ? pipeline::PoseOptions{} : stream);
     ASSERT_TRUE(posed) << posed.error().to_string();
     if (defaults) {
       EXPECT_EQ(posed->feet, pipeline::FeetMode::Lock);
@@ -120,15 +126,15 @@ TEST(DetachedFeet, CmuWalkCarriesTheRobotFeetWithTheLowerLegs) {
       const FootTrack t = track(skel, poses, skel.find(foot), skel.find(lower), posed->prepared, ankle,
                                 posed->solved.root_scale);
       std::printf("[detached feet] %s %s: off rigid max %.2e m, travel %.3f m, ankle gap spread %.3f m\n",
-                  defaults ? "defaults" : "solver", foot, t.max_off_rigid_m, t.travel_m, t.ankle_gap_spread_m);
+                  name, foot, t.max_off_rigid_m, t.travel_m, t.ankle_gap_spread_m);
       // After the rotation filter and the foot lock moved the legs, the feet are put back on them.
       EXPECT_LT(t.max_off_rigid_m, 1e-6) << foot;
       EXPECT_GT(t.travel_m, 0.5) << foot;
       // Moving with the ankle: the foot origin (at the robot's sole, 0.5 m outside the subject's
       // narrower stance) keeps its distance to the ankle point within 15 cm over the whole walk (the
-      // shin's twist swings it), where a foot left at rest drifts metres away. Solver only: the
-      // default rotation filter swings the robot's legs sideways by up to 0.6 m on a few frames
-      // (the shin end too, so not the feet; see the report of branch ikfeet).
+      // shin's twist swings it), where a foot left at rest drifts metres away. Solver only: with
+      // the defaults the foot lock moves the legs too (measured 0.14 / 0.16 m); the rotation filter
+      // no longer swings them (rotation_filter_rig_test.cpp).
       if (!defaults) {
         EXPECT_LT(t.ankle_gap_spread_m, 0.15) << foot;
       }
