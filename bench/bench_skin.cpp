@@ -4,9 +4,11 @@
 // compared with the STREAM triad bandwidth (bench_stream.cpp). Skin matrices (100-joint rig) are
 // computed before timing. A small in-cache mesh (16,384 vertices) shows the compute-bound cost.
 // Reported: ns per vertex and bytes per second (counted like STREAM: bytes the kernel must read
-// and write, no write-allocate traffic).
+// and write, no write-allocate traffic). Each size runs every blend kernel (skin::SkinKernel:
+// 0 auto, 1 portable, 2 sse2, 3 avx2+fma; the label names the one that ran).
 #include <benchmark/benchmark.h>
 
+#include <string>
 #include <vector>
 
 #include "fixtures.hpp"
@@ -17,9 +19,18 @@ namespace {
 
 constexpr double kBytesPerVertex = 12 + 12 + 8 + 16 + 12 + 12;  // pos, normal, joints, weights in; pos, normal out
 
+// range(0): vertices; range(1): the skin::SkinKernel (0 = Auto, what skin_mesh runs by default).
 void BM_SkinMesh(benchmark::State& state) {
   const SolveFixture& fx = synthetic_solve_fixture(100);
   const auto n = static_cast<size_t>(state.range(0));
+  const auto kernel = static_cast<skin::SkinKernel>(state.range(1));
+  if (!skin::skin_kernel_supported(kernel)) {
+    state.SkipWithError("kernel not supported on this CPU");
+    return;
+  }
+  state.SetLabel(kernel == skin::SkinKernel::Auto
+                     ? std::string("auto = ") + skin::skin_kernel_name(skin::skin_kernel_auto())
+                     : std::string(skin::skin_kernel_name(kernel)));
   static std::map<size_t, skin::SkinnedMesh> meshes;
   if (!meshes.count(n)) meshes.emplace(n, make_skinned_mesh(fx.skeleton, n));
   const skin::SkinnedMesh& mesh = meshes.at(n);
@@ -36,7 +47,7 @@ void BM_SkinMesh(benchmark::State& state) {
   skin::skinning_matrices(fx.skeleton, world, skin_m);
   std::vector<math::Vec3f> out_p(n), out_n(n);
   for (auto _ : state) {
-    skin::skin_mesh(mesh, skin_m, out_p, out_n);
+    skin::skin_mesh(mesh, skin_m, out_p, out_n, kernel);
     benchmark::DoNotOptimize(out_p.data());
     benchmark::DoNotOptimize(out_n.data());
     benchmark::ClobberMemory();
@@ -49,7 +60,11 @@ void BM_SkinMesh(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(n);
 }
 
-BENCHMARK(BM_SkinMesh)->ArgName("vertices")->Arg(1 << 20)->Arg(1 << 14);
+BENCHMARK(BM_SkinMesh)
+    ->ArgNames({"vertices", "kernel"})
+    ->ArgsProduct({{1 << 20, 1 << 14},
+                   {static_cast<int64_t>(skin::SkinKernel::Auto), static_cast<int64_t>(skin::SkinKernel::Portable),
+                    static_cast<int64_t>(skin::SkinKernel::Sse2), static_cast<int64_t>(skin::SkinKernel::Avx2Fma)}});
 
 }  // namespace
 }  // namespace keyrig::bench

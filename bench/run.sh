@@ -77,9 +77,11 @@ for b in gb("BM_SolveFrame/"):
     rows.append((f"solve/frame, {b['label']}", f"{b['us_per_frame']:.2f} µs, {b['items_per_second']:,.0f} fps", "", "", "", ""))
 triad = gb("BM_StreamTriad")[0]["bytes_per_second"] / 1e9
 for b in gb("BM_SkinMesh/"):
+    if b.get("error_occurred"):
+        continue  # a kernel this CPU cannot run
     bw = b["bytes_per_second"] / 1e9
     big = b["vertices"] > 100000
-    rows.append((f"skin pos+normals, 4 infl., {int(b['vertices']):,} vertices", f"{b['ns_per_vertex']:.2f} ns/vertex, {bw:.2f} GB/s",
+    rows.append((f"skin pos+normals, 4 infl., {int(b['vertices']):,} vertices, {b['label']}", f"{b['ns_per_vertex']:.2f} ns/vertex, {bw:.2f} GB/s",
                  f"STREAM triad {triad:.2f} GB/s" if big else "(in cache)", f"{100 * bw / triad:.0f}% of triad" if big else "",
                  "≥ 50%" if big else "", ("yes" if bw >= 0.5 * triad else "NO") if big else ""))
 for b in gb("BM_Parse"):

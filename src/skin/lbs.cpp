@@ -2,6 +2,9 @@
 
 #include <cassert>
 #include <cmath>
+#include <limits>
+
+#include "lbs_kernels.hpp"
 
 namespace keyrig::skin {
 
@@ -15,17 +18,16 @@ void skinning_matrices(const skeleton::Skeleton& skel, std::span<const math::Mat
   }
 }
 
-void skin_mesh(const SkinnedMesh& mesh, std::span<const math::Mat4f> skin,
-               std::span<math::Vec3f> out_positions, std::span<math::Vec3f> out_normals) {
+namespace {
+
+// The reference loop (SkinKernel::Portable).
+void skin_portable(const SkinnedMesh& mesh, std::span<const math::Mat4f> skin,
+                   std::span<math::Vec3f> out_positions, std::span<math::Vec3f> out_normals,
+                   bool do_normals) {
   const size_t n = mesh.positions.size();
-  assert(out_positions.size() == n);
-  assert(mesh.joints.size() == n && mesh.weights.size() == n);
-  const bool do_normals = !out_normals.empty() && !mesh.normals.empty();
-  assert(!do_normals || (out_normals.size() == n && mesh.normals.size() == n));
-  assert(!skin.empty());
   // Branch-free over the 4 influences: a zero weight takes joint 0's matrix times 0, which adds
   // exactly nothing, so the sums are those of skipping it. Blending whole 4-float columns lets
-  // the compiler use one SIMD register per column (bench/bench_skin.cpp measures this loop).
+  // the compiler use one SIMD register per column.
   using Vec4f = Eigen::Vector4f;
   for (size_t v = 0; v < n; ++v) {
     const std::array<float, 4>& w = mesh.weights[v];
@@ -33,7 +35,6 @@ void skin_mesh(const SkinnedMesh& mesh, std::span<const math::Mat4f> skin,
     Vec4f c0 = Vec4f::Zero(), c1 = Vec4f::Zero(), c2 = Vec4f::Zero(), c3 = Vec4f::Zero();
     for (size_t k = 0; k < 4; ++k) {
       const size_t j = w[k] == 0.0f ? 0 : jv[k];
-      assert(w[k] == 0.0f || j < skin.size());
       const math::Mat4f& m = skin[j];
       c0 += w[k] * m.col(0);
       c1 += w[k] * m.col(1);
@@ -47,10 +48,95 @@ void skin_mesh(const SkinnedMesh& mesh, std::span<const math::Mat4f> skin,
       const math::Vec3f& nb = mesh.normals[v];
       const Vec4f sn = c0 * nb.x() + c1 * nb.y() + c2 * nb.z();
       const float len2 = sn.head<3>().squaredNorm();
-      // One division instead of three; a zero normal stays zero (as Eigen's normalized()).
-      out_normals[v] = len2 > 0.0f ? math::Vec3f(sn.head<3>() * (1.0f / std::sqrt(len2))) : math::Vec3f::Zero();
+      // One division instead of three; a squared length below FLT_MIN (zero, tiny) or NaN gives a
+      // zero normal, in every kernel.
+      out_normals[v] = len2 >= std::numeric_limits<float>::min() ? math::Vec3f(sn.head<3>() * (1.0f / std::sqrt(len2))) : math::Vec3f::Zero();
     }
   }
 }
+
+}  // namespace
+
+bool skin_kernel_supported(SkinKernel kernel) {
+  switch (kernel) {
+    case SkinKernel::Auto:
+    case SkinKernel::Portable: return true;
+#if defined(__x86_64__)
+    case SkinKernel::Sse2: return true;
+    case SkinKernel::Avx2Fma: return detail::cpu_has_avx2_fma();
+#else
+    case SkinKernel::Sse2:
+    case SkinKernel::Avx2Fma: return false;
+#endif
+  }
+  return false;
+}
+
+SkinKernel skin_kernel_auto() {
+#if defined(__x86_64__)
+  return detail::cpu_has_avx2_fma() ? SkinKernel::Avx2Fma : SkinKernel::Sse2;
+#else
+  return SkinKernel::Portable;
+#endif
+}
+
+const char* skin_kernel_name(SkinKernel kernel) {
+  switch (kernel) {
+    case SkinKernel::Auto: return "auto";
+    case SkinKernel::Portable: return "portable";
+    case SkinKernel::Sse2: return "sse2";
+    case SkinKernel::Avx2Fma: return "avx2+fma";
+  }
+  return "?";
+}
+
+void skin_mesh(const SkinnedMesh& mesh, std::span<const math::Mat4f> skin,
+               std::span<math::Vec3f> out_positions, std::span<math::Vec3f> out_normals,
+               SkinKernel kernel) {
+  const size_t n = mesh.positions.size();
+  assert(out_positions.size() == n);
+  assert(mesh.joints.size() == n && mesh.weights.size() == n);
+  const bool do_normals = !out_normals.empty() && !mesh.normals.empty();
+  assert(!do_normals || (out_normals.size() == n && mesh.normals.size() == n));
+  assert(!skin.empty());
+  assert(skin_kernel_supported(kernel));
+#ifndef NDEBUG
+  for (size_t v = 0; v < n; ++v)
+    for (size_t k = 0; k < 4; ++k) assert(mesh.weights[v][k] == 0.0f || mesh.joints[v][k] < skin.size());
+#endif
+  if (n == 0) return;
+  if (kernel == SkinKernel::Auto || !skin_kernel_supported(kernel)) kernel = skin_kernel_auto();
+  if (kernel == SkinKernel::Portable) {
+    skin_portable(mesh, skin, out_positions, out_normals, do_normals);
+    return;
+  }
+#if defined(__x86_64__)
+  // The kernels read the Eigen arrays as plain floats.
+  static_assert(sizeof(math::Vec3f) == 3 * sizeof(float));
+  static_assert(sizeof(math::Mat4f) == 16 * sizeof(float) && alignof(math::Mat4f) >= 16);
+  static_assert(sizeof(std::array<std::uint16_t, 4>) == 8 && sizeof(std::array<float, 4>) == 16);
+  detail::SkinJob job;
+  job.positions = mesh.positions.front().data();
+  job.normals = do_normals ? mesh.normals.front().data() : nullptr;
+  job.joints = mesh.joints.front().data();
+  job.weights = mesh.weights.front().data();
+  job.skin = skin.front().data();
+  job.out_positions = out_positions.front().data();
+  job.out_normals = do_normals ? out_normals.front().data() : nullptr;
+  job.count = n;
+  if (kernel == SkinKernel::Avx2Fma) detail::skin_avx2_fma(job);
+  else detail::skin_sse2(job);
+#endif
+}
+
+#if defined(__x86_64__)
+bool detail::cpu_has_avx2_fma() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
+  return has;
+}
+#endif
 
 }  // namespace keyrig::skin
