@@ -7,8 +7,8 @@
 // __builtin_cpu_supports reports both AVX2 and FMA.
 //
 // One vertex: columns 0|1 and 2|3 of the four skin matrices are blended in two 8-float registers
-// (8 fused multiply-adds); position = (c0·x | c1·y) + (c2·z | c3·1), the two halves summed;
-// normal likewise with (c2·z | 0). Four vertices per step; the four normals are normalised
+// (8 fused multiply-adds); position = c0·x + c1·y + c2·z + c3 and normal = c0·x + c1·y + c2·z in
+// 4-float registers (3 fused multiply-adds each). Four vertices per step; the four normals are normalised
 // together with rsqrt and one Newton step, and stored as in the SSE2 loop (three 16-byte stores
 // per array).
 #include "lbs_kernels.hpp"
@@ -63,12 +63,29 @@ KEYRIG_AVX2 KEYRIG_INLINE inline Columns2 blend(const SkinJob& job, std::size_t 
   return c;
 }
 
-// (c0·p0 + c1·p1) + (c2·p2 + c3·last): last = 1 for a position, 0 for a normal.
-KEYRIG_AVX2 KEYRIG_INLINE inline __m128 apply(const Columns2& c, const float* p, __m128 last) {
-  const __m256 p01 = _mm256_set_m128(_mm_set1_ps(p[1]), _mm_set1_ps(p[0]));
-  const __m256 p2l = _mm256_set_m128(last, _mm_set1_ps(p[2]));
-  const __m256 s = _mm256_fmadd_ps(c.c23, p2l, _mm256_mul_ps(c.c01, p01));
-  return _mm_add_ps(_mm256_castps256_ps128(s), _mm256_extractf128_ps(s, 1));
+// The four columns as 4-float registers (the low halves are free, the high ones one extract).
+struct Columns {
+  __m128 c0, c1, c2, c3;
+};
+
+KEYRIG_AVX2 KEYRIG_INLINE inline Columns split(const Columns2& c) {
+  return {_mm256_castps256_ps128(c.c01), _mm256_extractf128_ps(c.c01, 1), _mm256_castps256_ps128(c.c23),
+          _mm256_extractf128_ps(c.c23, 1)};
+}
+
+// c0·p0 + c1·p1 + c2·p2 + c3, fused, in 4-float registers: on CPUs that split 8-float operations
+// in two (Zen 1) this is half the work of combining the 8-float halves.
+KEYRIG_AVX2 KEYRIG_INLINE inline __m128 point(const Columns& c, const float* p) {
+  __m128 s = _mm_fmadd_ps(c.c2, _mm_broadcast_ss(p + 2), c.c3);
+  s = _mm_fmadd_ps(c.c1, _mm_broadcast_ss(p + 1), s);
+  return _mm_fmadd_ps(c.c0, _mm_broadcast_ss(p), s);
+}
+
+// c0·n0 + c1·n1 + c2·n2.
+KEYRIG_AVX2 KEYRIG_INLINE inline __m128 direction(const Columns& c, const float* n) {
+  __m128 s = _mm_mul_ps(c.c2, _mm_broadcast_ss(n + 2));
+  s = _mm_fmadd_ps(c.c1, _mm_broadcast_ss(n + 1), s);
+  return _mm_fmadd_ps(c.c0, _mm_broadcast_ss(n), s);
 }
 
 KEYRIG_AVX2 KEYRIG_INLINE inline void normalize4(__m128& a, __m128& b, __m128& c, __m128& d) {
@@ -106,18 +123,18 @@ KEYRIG_AVX2 KEYRIG_INLINE inline void store_xyz4(float* out, __m128 a, __m128 b,
 template <bool kNormals>
 KEYRIG_AVX2 KEYRIG_INLINE inline void skin4(const SkinJob& job, std::size_t v0, std::size_t v1, std::size_t v2,
                   std::size_t v3, float* out_p, float* out_n) {
-  const Columns2 c0 = blend(job, v0);
-  const __m128 p0 = apply(c0, job.positions + 3 * v0, _mm_set1_ps(1.0f));
-  [[maybe_unused]] __m128 n0 = kNormals ? apply(c0, job.normals + 3 * v0, _mm_setzero_ps()) : _mm_setzero_ps();
-  const Columns2 c1 = blend(job, v1);
-  const __m128 p1 = apply(c1, job.positions + 3 * v1, _mm_set1_ps(1.0f));
-  [[maybe_unused]] __m128 n1 = kNormals ? apply(c1, job.normals + 3 * v1, _mm_setzero_ps()) : _mm_setzero_ps();
-  const Columns2 c2 = blend(job, v2);
-  const __m128 p2 = apply(c2, job.positions + 3 * v2, _mm_set1_ps(1.0f));
-  [[maybe_unused]] __m128 n2 = kNormals ? apply(c2, job.normals + 3 * v2, _mm_setzero_ps()) : _mm_setzero_ps();
-  const Columns2 c3 = blend(job, v3);
-  const __m128 p3 = apply(c3, job.positions + 3 * v3, _mm_set1_ps(1.0f));
-  [[maybe_unused]] __m128 n3 = kNormals ? apply(c3, job.normals + 3 * v3, _mm_setzero_ps()) : _mm_setzero_ps();
+  const Columns c0 = split(blend(job, v0));
+  const __m128 p0 = point(c0, job.positions + 3 * v0);
+  [[maybe_unused]] __m128 n0 = kNormals ? direction(c0, job.normals + 3 * v0) : _mm_setzero_ps();
+  const Columns c1 = split(blend(job, v1));
+  const __m128 p1 = point(c1, job.positions + 3 * v1);
+  [[maybe_unused]] __m128 n1 = kNormals ? direction(c1, job.normals + 3 * v1) : _mm_setzero_ps();
+  const Columns c2 = split(blend(job, v2));
+  const __m128 p2 = point(c2, job.positions + 3 * v2);
+  [[maybe_unused]] __m128 n2 = kNormals ? direction(c2, job.normals + 3 * v2) : _mm_setzero_ps();
+  const Columns c3 = split(blend(job, v3));
+  const __m128 p3 = point(c3, job.positions + 3 * v3);
+  [[maybe_unused]] __m128 n3 = kNormals ? direction(c3, job.normals + 3 * v3) : _mm_setzero_ps();
   store_xyz4(out_p, p0, p1, p2, p3);
   if constexpr (kNormals) {
     normalize4(n0, n1, n2, n3);

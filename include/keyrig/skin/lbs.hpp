@@ -30,8 +30,9 @@ struct SkinnedMesh {
 void skinning_matrices(const skeleton::Skeleton& skel, std::span<const math::Mat4> world_from_joint,
                        std::span<math::Mat4f> out_skin);
 
-// The blend loop skin_mesh runs. All give the same result up to float rounding (a few ulp; the
-// AVX2 kernel fuses multiply-adds and normalises with rsqrt and a Newton step). Auto is the fastest one this CPU supports.
+// The blend loop skin_mesh runs. All give the same result up to float rounding (a few ulp: the
+// AVX2 kernel fuses multiply-adds and normalises with rsqrt and a Newton step). Auto is the
+// fastest one this CPU supports.
 enum class SkinKernel {
   Auto,
   Portable,  // plain C++ (Eigen), any CPU: the reference the others are tested against
@@ -48,11 +49,11 @@ const char* skin_kernel_name(SkinKernel kernel);
 
 // Skins positions (and normals, when both `mesh.normals` and `out_normals` are non-empty;
 // normals use the inverse-transpose-free blend and are renormalised, exact for rigid + uniform
-// scale; a normal whose blended squared length is below FLT_MIN, i.e. zero or
-// shorter than 1e-19, or NaN, comes out as zero).
-// Influences with weight 0 are skipped whatever their joint index. Sizes: out_positions =
-// mesh.positions.size(), out_normals = 0 or the same. No allocation. `kernel` must be supported
-// (asserted; an unsupported one runs Auto in release builds).
+// scale; a normal whose blended squared length is below FLT_MIN, i.e. zero or shorter than
+// 1e-19, or NaN, comes out as zero). Influences with weight 0 are skipped whatever their joint
+// index. Sizes: out_positions = mesh.positions.size(), out_normals = 0 or the same. No
+// allocation. `kernel` must be supported (asserted; an unsupported one runs Auto in release
+// builds).
 void skin_mesh(const SkinnedMesh& mesh, std::span<const math::Mat4f> skin,
                std::span<math::Vec3f> out_positions, std::span<math::Vec3f> out_normals,
                SkinKernel kernel = SkinKernel::Auto);

@@ -195,6 +195,20 @@ bool is_blank(std::string_view s) {
 }
 
 
+enum class LandmarkKey { X, Y, Z, Visibility, Presence, Other };
+
+// A landmark member's key, by length first: no string comparison for "x", "y", "z" (most of
+// the keys of a document).
+LandmarkKey landmark_key(std::string_view k) {
+  switch (k.size()) {
+    case 1:
+      return k[0] == 'x' ? LandmarkKey::X : k[0] == 'y' ? LandmarkKey::Y : k[0] == 'z' ? LandmarkKey::Z : LandmarkKey::Other;
+    case 8: return k == "presence" ? LandmarkKey::Presence : LandmarkKey::Other;
+    case 10: return k == "visibility" ? LandmarkKey::Visibility : LandmarkKey::Other;
+    default: return LandmarkKey::Other;
+  }
+}
+
 // simdjson fast path for the common document shapes: {"fps": N, "frames": [...]} or a bare
 // array of frames, each frame an array of 33 landmark objects (or [] / null). It fills the same
 // Builder and runs the same finish() as the nlohmann path, and gives up (std::nullopt) on
@@ -257,23 +271,18 @@ std::optional<KeypointClip> fast_document(simdjson::dom::element doc, const std:
       bool seen[3] = {false, false, false};
       std::optional<double> visibility, presence;
       for (dom::key_value_pair kv : o) {
-        const std::string_view k = kv.key;
-        int axis = -1;
-        if (k == "x") axis = 0;
-        else if (k == "y") axis = 1;
-        else if (k == "z") axis = 2;
+        const LandmarkKey key = landmark_key(kv.key);
+        if (key == LandmarkKey::Other) continue;
         double v = 0.0;
-        if (axis >= 0 || k == "visibility" || k == "presence") {
-          // get_double accepts exactly JSON numbers (integers included), like is_number().
-          if (kv.value.get_double().get(v) != simdjson::SUCCESS) return std::nullopt;
-        }
-        if (axis >= 0) {
-          xyz[axis] = v;
-          seen[axis] = true;
-        } else if (k == "visibility") {
-          visibility = v;
-        } else if (k == "presence") {
-          presence = v;
+        // get_double accepts exactly JSON numbers (integers included), like is_number().
+        if (kv.value.get_double().get(v) != simdjson::SUCCESS) return std::nullopt;
+        switch (key) {
+          case LandmarkKey::X: xyz[0] = v; seen[0] = true; break;
+          case LandmarkKey::Y: xyz[1] = v; seen[1] = true; break;
+          case LandmarkKey::Z: xyz[2] = v; seen[2] = true; break;
+          case LandmarkKey::Visibility: visibility = v; break;
+          case LandmarkKey::Presence: presence = v; break;
+          case LandmarkKey::Other: break;
         }
       }
       if (!seen[0] || !seen[1] || !seen[2]) return std::nullopt;
