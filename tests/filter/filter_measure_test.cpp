@@ -335,8 +335,9 @@ TEST(FilterMeasure, CmuWalkPosedOnItsOwnSkeleton) {
   for (FilterMode mode : {FilterMode::Stream, FilterMode::Offline}) {
     const Numbers f = measure(posed_positions(mode), clean);
     print_row("cmu/02_01 posed rig", "gauss", std::string(filter::filter_mode_id(mode)).c_str(), f, raw, cl);
-    // Stream: the measured floor with the defaults (×9.1; One Euro gave ×4.5); offline: the 5× target.
-    EXPECT_GE(raw.jitter / f.jitter, mode == FilterMode::Stream ? 8.0 : 5.0) << filter::filter_mode_id(mode);
+    // Stream: the measured floor with the defaults (×7.5 since the rotation filter splits swing and
+    // twist relative to the rest rotation, ×9.1 before; One Euro gave ×4.5); offline: the 5× target.
+    EXPECT_GE(raw.jitter / f.jitter, mode == FilterMode::Stream ? 6.5 : 5.0) << filter::filter_mode_id(mode);
     EXPECT_LE(f.mpjpe, raw.mpjpe) << filter::filter_mode_id(mode);
     // Delay from positions: lag_frames is unsteady on the posed rig (its velocities are mostly the
     // solve's noise: raw reads −0.5, and the same stream output reads 0.3 to 2.9 frames with
