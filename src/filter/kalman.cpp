@@ -45,40 +45,8 @@ Status KalmanParams::validate() const {
   return Ok{};
 }
 
-const KalmanParams& KalmanPartParams::of(keypoints::BodyPart part) const {
-  switch (part) {
-    case keypoints::BodyPart::Torso: return torso;
-    case keypoints::BodyPart::Head: return head;
-    case keypoints::BodyPart::Arm: return arm;
-    case keypoints::BodyPart::Hand: return hand;
-    case keypoints::BodyPart::Leg: return leg;
-    case keypoints::BodyPart::Foot: return foot;
-  }
-  return torso;
-}
-
-KalmanParams& KalmanPartParams::of(keypoints::BodyPart part) {
-  return const_cast<KalmanParams&>(static_cast<const KalmanPartParams&>(*this).of(part));
-}
-
-Status KalmanPartParams::validate() const {
-  using keypoints::BodyPart;
-  for (BodyPart part : {BodyPart::Torso, BodyPart::Head, BodyPart::Arm, BodyPart::Hand, BodyPart::Leg, BodyPart::Foot}) {
-    Status s = of(part).validate();
-    if (!s) {
-      Error e = s.error();
-      e.message = "kalman " + std::string(keypoints::body_part_id(part)) + ": " + e.message;
-      return e;
-    }
-  }
-  return Ok{};
-}
-
-KalmanFilter::KalmanFilter(const std::vector<std::string>& point_names, const KalmanPartParams& params) {
-  params_.reserve(point_names.size());
-  for (const std::string& n : point_names) params_.push_back(params.of(keypoints::body_part_of(n)));
-  state_.resize(params_.size());
-}
+KalmanFilter::KalmanFilter(const std::vector<std::string>& point_names, const KalmanPartParams& params)
+    : KalmanFilter(params.per_point(point_names)) {}
 
 KalmanFilter::KalmanFilter(std::vector<KalmanParams> per_point)
     : params_(std::move(per_point)), state_(params_.size()) {}

@@ -26,49 +26,8 @@ Status OneEuroParams::validate() const {
   return Ok{};
 }
 
-const OneEuroParams& OneEuroPartParams::of(keypoints::BodyPart part) const {
-  switch (part) {
-    case keypoints::BodyPart::Torso: return torso;
-    case keypoints::BodyPart::Head: return head;
-    case keypoints::BodyPart::Arm: return arm;
-    case keypoints::BodyPart::Hand: return hand;
-    case keypoints::BodyPart::Leg: return leg;
-    case keypoints::BodyPart::Foot: return foot;
-  }
-  return torso;
-}
-
-OneEuroParams& OneEuroPartParams::of(keypoints::BodyPart part) {
-  return const_cast<OneEuroParams&>(static_cast<const OneEuroPartParams&>(*this).of(part));
-}
-
-OneEuroPartParams OneEuroPartParams::scaled(double cutoff_scale, double beta_scale) const {
-  OneEuroPartParams out = *this;
-  for (OneEuroParams* p : {&out.torso, &out.head, &out.arm, &out.hand, &out.leg, &out.foot}) {
-    p->min_cutoff_hz *= cutoff_scale;
-    p->beta *= beta_scale;
-  }
-  return out;
-}
-
-Status OneEuroPartParams::validate() const {
-  using keypoints::BodyPart;
-  for (BodyPart part : {BodyPart::Torso, BodyPart::Head, BodyPart::Arm, BodyPart::Hand, BodyPart::Leg, BodyPart::Foot}) {
-    Status s = of(part).validate();
-    if (!s) {
-      Error e = s.error();
-      e.message = "one-euro " + std::string(keypoints::body_part_id(part)) + ": " + e.message;
-      return e;
-    }
-  }
-  return Ok{};
-}
-
-OneEuroFilter::OneEuroFilter(const std::vector<std::string>& point_names, const OneEuroPartParams& params) {
-  params_.reserve(point_names.size());
-  for (const std::string& n : point_names) params_.push_back(params.of(keypoints::body_part_of(n)));
-  state_.resize(params_.size());
-}
+OneEuroFilter::OneEuroFilter(const std::vector<std::string>& point_names, const OneEuroPartParams& params)
+    : OneEuroFilter(params.per_point(point_names)) {}
 
 OneEuroFilter::OneEuroFilter(std::vector<OneEuroParams> per_point)
     : params_(std::move(per_point)), state_(params_.size()) {}

@@ -74,13 +74,6 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
                     clip.source);
 }
 
-Status attach_detached_legs(const skeleton::Skeleton& skel, const MapChoice& choice, solve::SolvePlan& plan) {
-  std::vector<std::pair<int, int>> attach;
-  for (const keypoints::DetachedBone& d : keypoints::detached_leg_bones(skel, choice.match))
-    attach.emplace_back(d.joint, d.follows);
-  return solve::attach_joints(plan, skel, attach);
-}
-
 Status PoseOptions::validate() const {
   if (threads < 0)
     return make_error(ErrorCode::InvalidArgument,
@@ -254,11 +247,64 @@ void follow_attachments(const skeleton::Skeleton& skel, const solve::SolvePlan& 
   }
 }
 
-bool monocular_layout(const std::string& layout) {
-  return layout == "mediapipe33" || layout == "h36m17" || layout == "coco17" || layout == "body25";
+}  // namespace
+
+Result<PosePlan> plan_pose(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
+                           const std::string& map_path, double min_confidence, const PoseOptions& options) {
+  auto choice = choose_map(skel, clip, map_path);
+  if (!choice) return choice.error();
+  if (keypoints::has_marker_clusters(choice->map)) {
+    auto expanded = keypoints::expand_marker_clusters(choice->map, clip, min_confidence);
+    if (!expanded) return expanded.error();
+    choice->map = std::move(*expanded);
+  }
+  const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
+  auto plan = solve::compile_plan(skel, choice->map, clip.names, axes);
+  if (!plan) return plan.error();
+  // Humanoid feet that are not below their lower legs (IK targets) move with them.
+  std::vector<std::pair<int, int>> attach;
+  for (const keypoints::DetachedBone& d : keypoints::detached_leg_bones(skel, choice->match))
+    attach.emplace_back(d.joint, d.follows);
+  KEYRIG_TRY_STATUS(solve::attach_joints(*plan, skel, attach));
+  // glTF stores times and values as 32-bit floats: catch what would not survive that here, as
+  // an input problem, rather than write an invalid file.
+  for (size_t f = 0; f < clip.times_s.size(); ++f) {
+    const double t = clip.times_s[f] - clip.times_s.front();
+    if (!std::isfinite(static_cast<float>(t)) ||
+        (f > 0 && !(static_cast<float>(t) > static_cast<float>(clip.times_s[f - 1] - clip.times_s.front()))))
+      return make_error(ErrorCode::Format,
+                        "frame " + std::to_string(f) + " at t = " + std::to_string(t) +
+                            " s cannot be stored as a distinct 32-bit float time (frame rate too low or too high?)",
+                        clip.source);
+  }
+  // Joint limits act inside the solve, joint by joint, so that each child is solved against its
+  // limited parent (clamping afterwards would swing every descendant with its parent).
+  const bool limits_on = options.joint_limits.value_or(false) && choice->body_axes.has_value();
+  if (limits_on) solve::attach_joint_limits(*plan, filter::humanoid_joint_limits(skel, choice->match, *choice->body_axes));
+  return PosePlan{std::move(*choice), std::move(*plan), limits_on};
 }
 
-}  // namespace
+DepthMode resolve_depth(DepthMode requested, const std::string& layout) {
+  if (requested != DepthMode::Default) return requested;
+  const bool monocular = layout == "mediapipe33" || layout == "h36m17" || layout == "coco17" || layout == "body25";
+  return monocular ? DepthMode::Auto : DepthMode::None;
+}
+
+FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const MapChoice& map) {
+  if (filter::humanoid_legs(skel, map.match).empty()) return FeetMode::Free;
+  if (requested != FeetMode::Default) return requested;
+  return map.builtin_humanoid ? FeetMode::Lock : FeetMode::Free;
+}
+
+Status check_root_range(const solve::SolvedClip& solved, const std::string& source) {
+  for (size_t f = 0; f < solved.root_translations.size(); ++f)
+    if (!solved.root_translations[f].cast<float>().allFinite())
+      return make_error(ErrorCode::Format,
+                        "frame " + std::to_string(f) +
+                            ": the root would move beyond 32-bit float range (are the keypoint units right?)",
+                        source);
+  return Ok{};
+}
 
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& raw_clip,
                              const solve::SolveParams& params, const std::string& map_path,
@@ -290,44 +336,14 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   cleanup.zero_phase.threads = threads;
   auto cleaned = filter::cleanup_clip(cleaned_clip, options.filter, cleanup);
   if (!cleaned) return cleaned.error();
-  DepthMode depth = options.depth;
-  if (depth == DepthMode::Default) depth = monocular_layout(cleaned_clip.layout) ? DepthMode::Auto : DepthMode::None;
+  const DepthMode depth = resolve_depth(options.depth, cleaned_clip.layout);
   KEYRIG_TRY_STATUS(prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence, threads));
   const keypoints::KeypointClip& clip = cleaned_clip;
-  auto choice = choose_map(skel, clip, map_path);
-  if (!choice) return choice.error();
-  if (keypoints::has_marker_clusters(choice->map)) {
-    auto expanded = keypoints::expand_marker_clusters(choice->map, clip, params.min_confidence);
-    if (!expanded) return expanded.error();
-    choice->map = std::move(*expanded);
-  }
-  const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
-  auto plan = solve::compile_plan(skel, choice->map, clip.names, axes);
-  if (!plan) return plan.error();
-  KEYRIG_TRY_STATUS(attach_detached_legs(skel, *choice, *plan));
-  // glTF stores times and values as 32-bit floats: catch what would not survive that here, as
-  // an input problem, rather than write an invalid file.
-  for (size_t f = 0; f < clip.times_s.size(); ++f) {
-    const double t = clip.times_s[f] - clip.times_s.front();
-    if (!std::isfinite(static_cast<float>(t)) ||
-        (f > 0 && !(static_cast<float>(t) > static_cast<float>(clip.times_s[f - 1] - clip.times_s.front()))))
-      return make_error(ErrorCode::Format,
-                        "frame " + std::to_string(f) + " at t = " + std::to_string(t) +
-                            " s cannot be stored as a distinct 32-bit float time (frame rate too low or too high?)",
-                        clip.source);
-  }
-  // Joint limits act inside the solve, joint by joint, so that each child is solved against its
-  // limited parent (clamping afterwards would swing every descendant with its parent).
-  const bool limits_on = options.joint_limits.value_or(false) && choice->body_axes.has_value();
-  if (limits_on) solve::attach_joint_limits(*plan, filter::humanoid_joint_limits(skel, choice->match, *choice->body_axes));
-  auto solved = solve::solve_clip(skel, *plan, clip, params, progress);
+  auto planned = plan_pose(skel, clip, map_path, params.min_confidence, options);
+  if (!planned) return planned.error();
+  auto solved = solve::solve_clip(skel, planned->plan, clip, params, progress);
   if (!solved) return solved.error();
-  for (size_t f = 0; f < solved->root_translations.size(); ++f)
-    if (!solved->root_translations[f].cast<float>().allFinite())
-      return make_error(ErrorCode::Format,
-                        "frame " + std::to_string(f) +
-                            ": the root would move beyond 32-bit float range (are the keypoint units right?)",
-                        clip.source);
+  KEYRIG_TRY_STATUS(check_root_range(*solved, clip.source));
   if (options.filter_rotations && options.filter == filter::FilterMode::Offline) {
     filter::RotationFilterParams rotation = options.rotation;
     rotation.threads = threads;
@@ -335,15 +351,12 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
                                                           solved->rotations, rotation));
   }
   if (options.filter_rotations && options.filter != filter::FilterMode::None)
-    follow_attachments(skel, *plan, *solved);
-  PoseResult result{std::move(*choice), std::move(*plan), std::move(*solved)};
+    follow_attachments(skel, planned->plan, *solved);
+  PoseResult result{std::move(planned->map), std::move(planned->plan), std::move(*solved)};
   result.depth = depth;
   result.cleanup = std::move(*cleaned);
-  const bool has_legs = !filter::humanoid_legs(skel, result.map.match).empty();
-  const bool builtin = result.map.builtin_humanoid;
-  result.feet = options.feet == FeetMode::Default ? (builtin ? FeetMode::Lock : FeetMode::Free) : options.feet;
-  if (!has_legs) result.feet = FeetMode::Free;
-  result.joint_limits = limits_on;
+  result.feet = resolve_feet(options.feet, skel, result.map);
+  result.joint_limits = planned->joint_limits;
   KEYRIG_TRY_STATUS(post_process(skel, result.map, result.feet == FeetMode::Lock, threads, result.solved,
                                  result.contact));
   result.prepared = std::move(cleaned_clip);

@@ -5,8 +5,6 @@
 #include <cmath>
 
 #include "keyrig/filter/depth_repair.hpp"
-#include "keyrig/filter/joint_limits.hpp"
-#include "keyrig/keypoints/marker_cluster.hpp"
 #include "keyrig/filter/zero_phase.hpp"
 #include "keyrig/keypoints/layouts.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
@@ -189,40 +187,14 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   KEYRIG_TRY_STATUS(options.validate());
   const filter::FootLockParams lock_params;
   KEYRIG_TRY_STATUS(lock_params.validate());
-  auto choice = choose_map(skel, raw_clip, map_path);
-  if (!choice) return choice.error();
-  if (keypoints::has_marker_clusters(choice->map)) {
-    auto expanded = keypoints::expand_marker_clusters(choice->map, raw_clip, params.min_confidence);
-    if (!expanded) return expanded.error();
-    choice->map = std::move(*expanded);
-  }
-  const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
-  auto plan = solve::compile_plan(skel, choice->map, raw_clip.names, axes);
-  if (!plan) return plan.error();
-  KEYRIG_TRY_STATUS(attach_detached_legs(skel, *choice, *plan));
-  if (plan->point_count != raw_clip.point_count() || raw_clip.point_count() == 0)
+  auto planned = plan_pose(skel, raw_clip, map_path, params.min_confidence, options);
+  if (!planned) return planned.error();
+  const solve::SolvePlan& plan = planned->plan;
+  if (plan.point_count != raw_clip.point_count() || raw_clip.point_count() == 0)
     return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", raw_clip.source);
-  // As pose_clip: times that would not survive glTF's 32-bit floats are an input problem.
-  for (size_t f = 0; f < raw_clip.times_s.size(); ++f) {
-    const double t = raw_clip.times_s[f] - raw_clip.times_s.front();
-    if (!std::isfinite(static_cast<float>(t)) ||
-        (f > 0 && !(static_cast<float>(t) > static_cast<float>(raw_clip.times_s[f - 1] - raw_clip.times_s.front()))))
-      return make_error(ErrorCode::Format,
-                        "frame " + std::to_string(f) + " at t = " + std::to_string(t) +
-                            " s cannot be stored as a distinct 32-bit float time (frame rate too low or too high?)",
-                        raw_clip.source);
-  }
-  const bool limits_on = options.joint_limits.value_or(false) && choice->body_axes.has_value();
-  if (limits_on) solve::attach_joint_limits(*plan, filter::humanoid_joint_limits(skel, choice->match, *choice->body_axes));
-  const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, choice->match);
-  FeetMode feet = options.feet == FeetMode::Default ? (choice->builtin_humanoid ? FeetMode::Lock : FeetMode::Free)
-                                                    : options.feet;
-  if (legs.empty()) feet = FeetMode::Free;
-  DepthMode depth = options.depth;
-  const std::string& layout_id = raw_clip.layout;
-  const bool monocular =
-      layout_id == "mediapipe33" || layout_id == "h36m17" || layout_id == "coco17" || layout_id == "body25";
-  if (depth == DepthMode::Default) depth = monocular ? DepthMode::Auto : DepthMode::None;
+  const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, planned->map.match);
+  const FeetMode feet = resolve_feet(options.feet, skel, planned->map);
+  const DepthMode depth = resolve_depth(options.depth, raw_clip.layout);
 
   StreamPoseConfig cfg;
   cfg.point_names = raw_clip.names;
@@ -243,12 +215,12 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   } else if (raw_clip.times_s.size() >= 2) {
     cfg.frame_time_s = raw_clip.times_s[1] - raw_clip.times_s[0];
   }
-  StreamPoser poser(skel, *plan, params, cfg);
+  StreamPoser poser(skel, plan, params, cfg);
 
   solve::SolvedClip solved;
   solved.times_s = raw_clip.times_s;
-  solved.rotation_joints = plan->driven_joints;
-  for (const solve::SolvePlan::Attachment& at : plan->attachments) {  // feet that are IK targets
+  solved.rotation_joints = plan.driven_joints;
+  for (const solve::SolvePlan::Attachment& at : plan.attachments) {  // feet that are IK targets
     solved.translation_joints.push_back(at.joint);
     solved.rotation_joints.push_back(at.joint);
   }
@@ -260,7 +232,7 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   std::sort(solved.rotation_joints.begin(), solved.rotation_joints.end());
   solved.rotation_joints.erase(std::unique(solved.rotation_joints.begin(), solved.rotation_joints.end()),
                                solved.rotation_joints.end());
-  solved.root_joint = plan->has_root_point ? plan->root_joint : -1;
+  solved.root_joint = plan.has_root_point ? plan.root_joint : -1;
   const auto nf = static_cast<size_t>(raw_clip.frame_count());
   const size_t nj = solved.rotation_joints.size(), np = static_cast<size_t>(raw_clip.point_count());
   const size_t nt = solved.translation_joints.size();
@@ -286,21 +258,16 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
     for (size_t k = 0; k < cfg.legs.size(); ++k) contact[k][f] = poser.contact()[k];
     if (progress && (f % step == 0 || f + 1 == nf)) progress(static_cast<int>(f + 1), static_cast<int>(nf));
   }
-  for (size_t f = 0; f < solved.root_translations.size(); ++f)
-    if (!solved.root_translations[f].cast<float>().allFinite())
-      return make_error(ErrorCode::Format,
-                        "frame " + std::to_string(f) +
-                            ": the root would move beyond 32-bit float range (are the keypoint units right?)",
-                        raw_clip.source);
+  KEYRIG_TRY_STATUS(check_root_range(solved, raw_clip.source));
   solved.root_scale = poser.root_scale();
   solved.totals = poser.totals();
-  PoseResult result{std::move(*choice), std::move(*plan), std::move(solved)};
+  PoseResult result{std::move(planned->map), std::move(planned->plan), std::move(solved)};
   result.depth = depth;
   result.cleanup.mode = filter::FilterMode::Stream;
   result.cleanup.outliers = poser.cleanup_report();
   result.cleanup.fps = filter::clip_fps(raw_clip.times_s, raw_clip.fps);
   result.feet = feet;
-  result.joint_limits = limits_on;
+  result.joint_limits = planned->joint_limits;
   if (feet == FeetMode::Lock) result.contact = std::move(contact);
   result.prepared = std::move(prepared);
   return result;

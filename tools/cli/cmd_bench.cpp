@@ -95,11 +95,10 @@ int run_bench(const BenchArgs& a) {
   if (!clip) return report(clip.error());
   if (clip->frame_count() == 0)
     return report(make_error(ErrorCode::Format, "the clip has no frames", clip->source));
-  auto choice = pipeline::choose_map(*rig, *clip, a.pose.map);
-  if (!choice) return report(choice.error());
-  const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
-  auto plan = solve::compile_plan(*rig, choice->map, clip->names, axes);
-  if (!plan) return report(plan.error());
+  // The plan keyrig pose would solve with (map, marker clusters, IK-target feet attached).
+  auto planned = pipeline::plan_pose(*rig, *clip, a.pose.map, params.min_confidence, {});
+  if (!planned) return report(planned.error());
+  const solve::SolvePlan* plan = &planned->plan;
   const double root_scale = solve::estimate_root_scale(*plan, *clip, params);
 
   const auto np = static_cast<size_t>(clip->point_count());
@@ -149,7 +148,7 @@ int run_bench(const BenchArgs& a) {
   const double us_per_frame = elapsed * 1e6 / frames;
   std::printf("keyrig bench: %s onto %s with the %s, filter %s\n", a.pose.keypoints.c_str(),
               a.pose.model.empty() ? "the built-in demo humanoid" : a.pose.model.c_str(),
-              choice->description.c_str(), a.filter.c_str());
+              planned->map.description.c_str(), a.filter.c_str());
   std::printf("keyrig bench: %d joints, %zu driven; per frame %.1f full orientation, %.1f swing, %.1f fallback, "
               "%.1f held\n",
               rig->joint_count(), plan->driven_joints.size(), totals.wahba / frames, totals.swing / frames,

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/filter/part_params.hpp"
 #include "keyrig/keypoints/body_parts.hpp"
 #include "keyrig/math/types.hpp"
 
@@ -51,19 +52,14 @@ struct KalmanParams {
   double innovation_gain = 1.0;        // inflation per unit of e² above the threshold, ≥ 0; 1
   double reset_after_s = 0.5;         // a longer gap restarts the point, > 0; 0.5 s
 
+  static constexpr const char* kFilterName = "kalman";  // in PartParams::validate()
   // InvalidArgument naming the field when a value is out of range or not finite.
   [[nodiscard]] Status validate() const;
 };
 
 // One parameter set per body part, all equal to KalmanParams{} by default (only uniform settings
 // were swept, docs/filtering.md; the per-part sets are there to tune, e.g. a steadier torso).
-struct KalmanPartParams {
-  KalmanParams torso, head, arm, hand, leg, foot;
-
-  const KalmanParams& of(keypoints::BodyPart part) const;
-  KalmanParams& of(keypoints::BodyPart part);
-  [[nodiscard]] Status validate() const;  // each part's validate(), the message names the part
-};
+using KalmanPartParams = PartParams<KalmanParams>;
 
 class KalmanFilter {
  public:

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/filter/part_params.hpp"
 #include "keyrig/keypoints/body_parts.hpp"
 #include "keyrig/math/types.hpp"
 
@@ -36,6 +37,7 @@ struct OneEuroParams {
   double derivative_cutoff_hz = 1.5;  // cut-off of the speed estimate (Hz), > 0
   double lag_compensation = 0.7;      // share of the ramp delay added back, [0, 1]
 
+  static constexpr const char* kFilterName = "one-euro";  // in PartParams::validate()
   // InvalidArgument naming the field when a value is out of range or not finite.
   [[nodiscard]] Status validate() const;
 };
@@ -44,20 +46,7 @@ struct OneEuroParams {
 // Bandai Namco 30 fps clips with 1 cm noise): min cut-off 1 Hz, beta 10 Hz per m/s, derivative
 // cut-off 1.5 Hz, lag compensation 0.7, the same for every part — the per-part sweep found no
 // set that beat it on every clip; the per-part sets are there to tune (e.g. a steadier torso).
-struct OneEuroPartParams {
-  OneEuroParams torso{1.0, 10.0, 1.5, 0.7};
-  OneEuroParams head{1.0, 10.0, 1.5, 0.7};
-  OneEuroParams arm{1.0, 10.0, 1.5, 0.7};
-  OneEuroParams hand{1.0, 10.0, 1.5, 0.7};
-  OneEuroParams leg{1.0, 10.0, 1.5, 0.7};
-  OneEuroParams foot{1.0, 10.0, 1.5, 0.7};
-
-  const OneEuroParams& of(keypoints::BodyPart part) const;
-  OneEuroParams& of(keypoints::BodyPart part);
-  // Every set scaled: cut-offs × cutoff_scale, betas × beta_scale (a single "strength" knob).
-  [[nodiscard]] OneEuroPartParams scaled(double cutoff_scale, double beta_scale) const;
-  [[nodiscard]] Status validate() const;  // each part's validate(), the message names the part
-};
+using OneEuroPartParams = PartParams<OneEuroParams>;  // defaults: OneEuroParams' own, every part
 
 class OneEuroFilter {
  public:

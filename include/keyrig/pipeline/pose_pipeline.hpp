@@ -38,11 +38,6 @@ bool names_match(const skeleton::Skeleton& skel, const std::vector<std::string>&
 Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
                              const std::string& map_path = {});
 
-// Attaches the humanoid feet (and toes) that are not below their lower legs (IK targets,
-// keypoints::detached_leg_bones) to those lower legs in `plan` (solve::attach_joints): they move
-// with them, rest offset kept. Nothing to do on other rigs.
-Status attach_detached_legs(const skeleton::Skeleton& skel, const MapChoice& choice, solve::SolvePlan& plan);
-
 // How pose_clip cleans the motion (docs/filtering.md) and treats monocular depth, feet and joint
 // limits (docs/feet-and-depth.md).
 enum class DepthMode {
@@ -114,6 +109,27 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::Ke
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::KeypointClip&& clip,
                              const solve::SolveParams& params, const std::string& map_path = {},
                              const std::function<void(int, int)>& progress = {}, const PoseOptions& options = {});
+
+// Steps shared by pose_clip and pose_clip_stream (pipeline/stream_pose.hpp).
+struct PosePlan {
+  MapChoice map;
+  solve::SolvePlan plan;
+  bool joint_limits = false;  // options.joint_limits resolved: attached to the plan
+};
+// The map (choose_map), its marker clusters compiled against `clip` (its calibration frame), the
+// plan compiled against the rig with humanoid feet that are IK targets attached to their lower
+// legs (keypoints::detached_leg_bones, solve::attach_joints) and joint limits when on; Format when
+// the clip's times would not survive glTF's 32-bit floats.
+Result<PosePlan> plan_pose(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
+                           const std::string& map_path, double min_confidence, const PoseOptions& options);
+// DepthMode::Default resolved: Auto for monocular tracker layouts (MediaPipe-33, H36M-17, COCO-17,
+// BODY_25), None for every other source.
+DepthMode resolve_depth(DepthMode requested, const std::string& layout);
+// FeetMode::Default resolved: Lock with the built-in humanoid maps; Free whenever the rig has no
+// humanoid legs.
+FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const MapChoice& map);
+// Format when a root translation would leave 32-bit float range.
+Status check_root_range(const solve::SolvedClip& solved, const std::string& source);
 
 // The solved clip as an animation to append: rotation channels for every driven joint and a
 // translation channel for the root and for each attached joint (a foot that is an IK target, moved
