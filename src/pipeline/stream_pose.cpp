@@ -12,29 +12,6 @@
 
 namespace keyrig::pipeline {
 
-namespace {
-
-// The mean of a plan slot's points and their lowest confidence (as the solver evaluates them).
-struct SlotValue {
-  math::Vec3 p = math::Vec3::Zero();
-  float conf = 1.0f;
-};
-SlotValue slot_value(const solve::SolvePlan& plan, solve::SolvePlan::PointSlot s, std::span<const math::Vec3> pts,
-                     std::span<const float> conf) {
-  SlotValue v;
-  for (int i = 0; i < s.count; ++i) {
-    const auto k = static_cast<size_t>(plan.point_indices[static_cast<size_t>(s.begin + i)]);
-    v.p += pts[k];
-    v.conf = std::min(v.conf, conf[k]);
-  }
-  v.p /= static_cast<double>(std::max(1, s.count));
-  return v;
-}
-
-math::Vec3 origin_of(const math::Mat4& m) { return m.block<3, 1>(0, 3); }
-
-}  // namespace
-
 StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan& plan,
                          const solve::SolveParams& params, StreamPoseConfig config)
     : skel_(&skel),
@@ -68,6 +45,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
   if (config_.depth == DepthMode::Scale && !config_.point_parents.empty())
     depth_root_ = keypoints::point_tree_order(config_.point_parents).front();
   chain_quantiles_.assign(plan.length_pairs.size(), filter::RunningQuantile(0.5));
+  chain_medians_.assign(plan.length_pairs.size(), std::nan(""));
   if (config_.filter_rotations) {
     rotation_filter_.emplace(skel, plan.driven_joints, config_.rotation);
     driven_scratch_.resize(plan.driven_joints.size());
@@ -124,25 +102,13 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
 
 double StreamPoser::update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence) {
   if (params_.root_scale > 0.0) return params_.root_scale;
-  const auto min_conf = static_cast<float>(params_.min_confidence);
-  double rig = 0.0, subject = 0.0;
+  // As solve::estimate_root_scale, with running medians over the frames so far.
   for (size_t i = 0; i < plan_->length_pairs.size(); ++i) {
-    const auto& lp = plan_->length_pairs[i];
-    double len = 0.0;
-    bool ok = true;
-    for (size_t k = 0; k + 1 < lp.chain.size() && ok; ++k) {
-      const SlotValue a = slot_value(*plan_, lp.chain[k], points, confidence);
-      const SlotValue b = slot_value(*plan_, lp.chain[k + 1], points, confidence);
-      ok = a.conf >= min_conf && b.conf >= min_conf;
-      len += (b.p - a.p).norm();
-    }
-    if (ok) chain_quantiles_[i].add(len);
-    const double median = chain_quantiles_[i].value();
-    if (!(median > 1e-9) || !(lp.rig_length > 1e-9)) continue;
-    rig += lp.rig_length;
-    subject += median;
+    const double len = solve::subject_chain_length(*plan_, i, points, confidence, params_.min_confidence);
+    if (!std::isnan(len)) chain_quantiles_[i].add(len);
+    chain_medians_[i] = chain_quantiles_[i].value();
   }
-  return subject > 0.0 ? rig / subject : 1.0;
+  return solve::root_scale_from_lengths(*plan_, chain_medians_);
 }
 
 void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float> confidence,
@@ -167,7 +133,7 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
   if (locker_) {
     skeleton::compute_world(*skel_, out_pose.local, world_);
     for (size_t k = 0; k < config_.legs.size(); ++k) {
-      const math::Vec3 foot = origin_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
+      const math::Vec3 foot = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
       floor_quantiles_[k].add(foot.y());
       detectors_[k].set_floor(floor_quantiles_[k].value());
       contact_[k] = detectors_[k].update(t_s, foot);

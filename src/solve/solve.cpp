@@ -614,36 +614,49 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
   return report;
 }
 
+double subject_chain_length(const SolvePlan& plan, size_t pair, std::span<const Vec3> points,
+                            std::span<const float> confidence, double min_confidence) {
+  const auto min_conf = static_cast<float>(min_confidence);
+  const SolvePlan::LengthPair& lp = plan.length_pairs[pair];
+  double len = 0.0;
+  for (size_t k = 0; k + 1 < lp.chain.size(); ++k) {
+    const PointEval a = eval(plan, lp.chain[k], points, confidence);
+    const PointEval b = eval(plan, lp.chain[k + 1], points, confidence);
+    if (a.conf < min_conf || b.conf < min_conf) return std::nan("");
+    len += (b.p - a.p).norm();
+  }
+  return len;
+}
+
+double root_scale_from_lengths(const SolvePlan& plan, std::span<const double> subject_lengths) {
+  assert(subject_lengths.size() == plan.length_pairs.size());
+  double rig = 0.0, subject = 0.0;
+  for (size_t i = 0; i < plan.length_pairs.size(); ++i) {
+    const double len = subject_lengths[i];
+    if (!(len > 1e-9) || !(plan.length_pairs[i].rig_length > 1e-9)) continue;
+    rig += plan.length_pairs[i].rig_length;
+    subject += len;
+  }
+  return subject > 0.0 ? rig / subject : 1.0;
+}
+
 double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip& clip, const SolveParams& params) {
   if (params.root_scale > 0.0) return params.root_scale;
-  std::vector<double> lengths;
-  double rig = 0.0, subject = 0.0;
-  const auto min_conf = static_cast<float>(params.min_confidence);
-  for (const auto& lp : plan.length_pairs) {
+  const auto np = static_cast<size_t>(clip.point_count());
+  std::vector<double> lengths, medians(plan.length_pairs.size(), std::nan(""));
+  for (size_t i = 0; i < plan.length_pairs.size(); ++i) {
     lengths.clear();
-    for (int f = 0; f < clip.frame_count(); ++f) {
-      const auto base = static_cast<size_t>(f) * static_cast<size_t>(clip.point_count());
-      const std::span<const Vec3> pts(clip.positions.data() + base, static_cast<size_t>(clip.point_count()));
-      const std::span<const float> conf(clip.confidence.data() + base, static_cast<size_t>(clip.point_count()));
-      double len = 0.0;
-      bool ok = true;
-      for (size_t k = 0; k + 1 < lp.chain.size() && ok; ++k) {
-        const PointEval a = eval(plan, lp.chain[k], pts, conf);
-        const PointEval b = eval(plan, lp.chain[k + 1], pts, conf);
-        ok = a.conf >= min_conf && b.conf >= min_conf;
-        len += (b.p - a.p).norm();
-      }
-      if (ok) lengths.push_back(len);
+    for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
+      const double len = subject_chain_length(plan, i, std::span<const Vec3>(clip.positions.data() + f * np, np),
+                                              std::span<const float>(clip.confidence.data() + f * np, np),
+                                              params.min_confidence);
+      if (!std::isnan(len)) lengths.push_back(len);
     }
     if (lengths.empty()) continue;
     std::nth_element(lengths.begin(), lengths.begin() + static_cast<long>(lengths.size() / 2), lengths.end());
-    const double median = lengths[lengths.size() / 2];
-    if (!(median > 1e-9) || !(lp.rig_length > 1e-9)) continue;
-    rig += lp.rig_length;
-    subject += median;
+    medians[i] = lengths[lengths.size() / 2];
   }
-  if (!(subject > 0.0)) return 1.0;
-  return rig / subject;
+  return root_scale_from_lengths(plan, medians);
 }
 
 namespace {

@@ -84,6 +84,7 @@ class StreamPoser {
   int depth_root_ = 0;
   // Solve.
   std::vector<filter::RunningQuantile> chain_quantiles_;
+  std::vector<double> chain_medians_;  // chain_quantiles_' values, per frame
   double root_scale_ = 1.0;
   solve::SolveWorkspace ws_;
   solve::FrameReport totals_;

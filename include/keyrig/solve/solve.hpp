@@ -166,7 +166,17 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan,
                         std::span<const math::Vec3> points, std::span<const float> confidence,
                         SolveWorkspace& ws, skeleton::Pose& out_pose);
 
-// root_scale as SolveParams documents (uses params.root_scale when > 0).
+// The subject's length of the plan's length pair `pair` (plan.length_pairs) on one frame: the
+// summed distances along its chain of points (keypoint units), NaN when a point of the chain is
+// below min_confidence.
+double subject_chain_length(const SolvePlan& plan, size_t pair, std::span<const math::Vec3> points,
+                            std::span<const float> confidence, double min_confidence);
+// The root scale from one subject length per length pair (NaN or ≤ 0: unknown, skipped):
+// Σ rig lengths / Σ subject lengths over the known pairs; 1 when none is known.
+double root_scale_from_lengths(const SolvePlan& plan, std::span<const double> subject_lengths);
+
+// root_scale as SolveParams documents (uses params.root_scale when > 0): root_scale_from_lengths
+// of each pair's median subject_chain_length over the clip.
 double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip& clip,
                            const SolveParams& params);
 
