@@ -81,6 +81,10 @@ Status PoseOptions::validate() const {
   if (depth == DepthMode::Scale && (!(depth_scale > 0.0) || !std::isfinite(depth_scale)))
     return make_error(ErrorCode::InvalidArgument,
                       "depth scale must be a positive number, got " + std::to_string(depth_scale), "--depth");
+  if (image_points && filter == filter::FilterMode::Stream)
+    return make_error(ErrorCode::InvalidArgument,
+                      "image points need the whole clip to fit the camera: use --filter offline or none", "--image-points");
+  KEYRIG_TRY_STATUS(camera.validate());
   KEYRIG_TRY_STATUS(cleanup.validate());
   return rotation.validate();
 }
@@ -89,8 +93,10 @@ namespace {
 
 // Depth handling before the solve (filter/depth_repair.hpp, filter/ground.hpp).
 // In place: `clip` is replaced only when a depth stage runs (no copy of a long clip otherwise).
+// With image points, Auto repairs with a fitted pinhole camera (filter/camera_depth.hpp).
 Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale, double min_confidence,
-                     int threads) {
+                     int threads, const PoseOptions& options, std::optional<filter::PinholeCamera>& camera_out,
+                     filter::CameraRepairCounts& counts) {
   const auto layout = keypoints::layout_from_id(clip.layout);
   const std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
   if (mode == DepthMode::Scale) {
@@ -100,8 +106,18 @@ Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale
     return Ok{};
   }
   if (mode != DepthMode::Auto || parents.size() != static_cast<size_t>(clip.point_count())) return Ok{};
-  KEYRIG_TRY_STATUS(filter::repair_depth_in_place(clip, parents, {.min_confidence = min_confidence},
-                                                  {.min_confidence = min_confidence, .quantile = 0.6, .threads = threads}));
+  const filter::BoneLengthParams lengths{.min_confidence = min_confidence, .quantile = 0.6, .threads = threads};
+  if (options.image_points) {
+    filter::CameraFitParams camera = options.camera;
+    camera.min_confidence = min_confidence;
+    filter::PinholeCamera fitted;
+    KEYRIG_TRY_STATUS(filter::repair_depth_camera_in_place(clip, parents, *options.image_points, camera,
+                                                           {.min_confidence = min_confidence}, lengths, &fitted,
+                                                           &counts));
+    camera_out = fitted;
+  } else {
+    KEYRIG_TRY_STATUS(filter::repair_depth_in_place(clip, parents, {.min_confidence = min_confidence}, lengths));
+  }
   const filter::Ground ground =
       filter::estimate_ground(clip, filter::layout_foot_points(clip), {.min_confidence = min_confidence});
   if (ground.tilt_fitted) filter::level_ground_in_place(clip, ground);
@@ -337,7 +353,10 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   auto cleaned = filter::cleanup_clip(cleaned_clip, options.filter, cleanup);
   if (!cleaned) return cleaned.error();
   const DepthMode depth = resolve_depth(options.depth, cleaned_clip.layout);
-  KEYRIG_TRY_STATUS(prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence, threads));
+  std::optional<filter::PinholeCamera> camera;
+  filter::CameraRepairCounts camera_counts;
+  KEYRIG_TRY_STATUS(prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence, threads, options,
+                                  camera, camera_counts));
   const keypoints::KeypointClip& clip = cleaned_clip;
   auto planned = plan_pose(skel, clip, map_path, params.min_confidence, options);
   if (!planned) return planned.error();
@@ -354,6 +373,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
     follow_attachments(skel, planned->plan, *solved);
   PoseResult result{std::move(planned->map), std::move(planned->plan), std::move(*solved)};
   result.depth = depth;
+  result.camera = camera;
+  result.camera_counts = camera_counts;
   result.cleanup = std::move(*cleaned);
   result.feet = resolve_feet(options.feet, skel, result.map);
   result.joint_limits = planned->joint_limits;

@@ -11,6 +11,8 @@
 #include "keyrig/demo/humanoid_character.hpp"
 #include "keyrig/demo/synthetic_clip.hpp"
 #include "keyrig/demo/synthetic_rig.hpp"
+#include "keyrig/filter/camera_depth.hpp"
+#include "keyrig/keypoints/point_tree.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/pipeline/rig_file.hpp"
 #include "keyrig/solve/solve.hpp"
@@ -192,4 +194,52 @@ TEST(SolveAllocation, SolveFrameDoesNotAllocateWithAttachedFeet) {
   solve::FrameReport totals;
   EXPECT_EQ(allocations_while_solving(skel, *plan, clip, totals), 0);
   EXPECT_GT(totals.swing, 0);
+}
+
+TEST(DepthAllocation, CameraDepthRepairDoesNotAllocatePerFrame) {
+  // A Human3.6M-17 tree seen by the default camera from 3 m; every per-frame path: root on its
+  // ray, children on their rays, a ray that misses (bone too short), a missing 2D point, an
+  // unconfident 3D point, the previous frame's sign vote, a frame without a translation fit.
+  const std::vector<int> parents = keypoints::layout_point_parents(keypoints::Layout::H36M17);
+  const size_t n = parents.size();
+  filter::BoneLengths lengths;
+  lengths.bones = keypoints::point_tree_bones(parents);
+  lengths.length_m.assign(lengths.bones.size(), 0.3);
+  lengths.length_m[1] = 0.01;
+  const filter::DepthModel model = filter::make_depth_model(parents, lengths);
+  filter::PinholeCamera cam;
+  cam.focal_px = 1000;
+  cam.principal_px = math::Vec2(640, 360);
+  const math::Vec3 t(0, 0, 3);
+  std::vector<math::Vec3> truth(n), points(n), previous(n);
+  std::vector<math::Vec2> pixels(n);
+  std::vector<float> conf(n, 1.0f), pconf(n, 1.0f);
+  conf[5] = 0.0f;
+  pconf[7] = 0.0f;
+  for (size_t i = 0; i < n; ++i) {
+    const int p = parents[i];
+    truth[i] = p < 0 ? math::Vec3(0, 1, 0)
+                     : truth[static_cast<size_t>(p)] + math::Vec3(0.1 * std::sin(double(i)), -0.2, 0.1 * std::cos(double(i)));
+    pixels[i] = cam.project(cam.camera_from_keyrig * truth[i] + t);
+  }
+  auto frame = [&](bool with_camera) {
+    points = truth;
+    for (math::Vec3& q : points) q.z() *= 0.4;
+    math::Vec3 tf;
+    const bool ok = with_camera && filter::fit_frame_translation(cam, points, conf, pixels, pconf, 0.5, tf);
+    const filter::CameraRepairCounts c =
+        filter::repair_depth_camera_frame(model, {}, cam, ok ? &tf : nullptr, conf, pixels, pconf, points, previous);
+    previous = points;  // same size: a copy without allocation
+    return c;
+  };
+  frame(true);
+  filter::CameraRepairCounts totals;
+  const long before = allocations();
+  for (int f = 0; f < 50; ++f) totals += frame(f % 10 != 0);
+  EXPECT_EQ(allocations() - before, 0);
+  EXPECT_GT(totals.on_ray, 0);
+  EXPECT_GT(totals.ray_missed, 0);
+  EXPECT_GT(totals.no_pixel, 0);
+  EXPECT_GT(totals.kept, 0);
+  EXPECT_GT(totals.frames_without_camera, 0);
 }

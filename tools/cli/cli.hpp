@@ -69,6 +69,10 @@ struct PoseArgs {
   std::string feet;   // lock | free
   std::optional<bool> joint_limits;  // empty: the pipeline's default (off)
   std::string filter = "offline";  // none | stream | offline (filter/cleanup.hpp)
+  // 2D image points of the keypoints (.npy; docs/feet-and-depth.md, "Camera depth repair"), the
+  // image size ("WxH") they need, and the camera's field of view across the longer side (degrees).
+  std::string image_points, image_size;
+  double camera_fov = 60.0;
 };
 int run_pose(const PoseArgs& a);
 // The keypoint clip of `a` (keypoints, layout, units, up, fps), read as `keyrig pose` reads it.

@@ -7,6 +7,7 @@
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
+#include "keyrig/io/image_points_io.hpp"
 #include "keyrig/pipeline/keypoint_source.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 
@@ -50,6 +51,7 @@ Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
     o.depth = pipeline::DepthMode::Scale;
     o.depth_scale = v;
   }
+  o.camera.fov_deg = a.camera_fov;
   if (a.feet == "lock") o.feet = pipeline::FeetMode::Lock;
   if (a.feet == "free") o.feet = pipeline::FeetMode::Free;
   return o;
@@ -95,6 +97,16 @@ int run_pose(const PoseArgs& a) {
   const skeleton::Skeleton& rig = gltf ? gltf->skeleton : *bvh_rig;
   auto clip = read_pose_clip(a, rig);
   if (!clip) return report(clip.error());
+  if (!a.image_points.empty()) {
+    auto size = io::parse_image_size(a.image_size);
+    if (a.image_size.empty())
+      return report(make_error(ErrorCode::InvalidArgument, "image points need the image size: pass --image-size WxH",
+                               a.image_points));
+    if (!size) return report(size.error());
+    auto image = io::read_npy_image_points(a.image_points, *clip, {.width_px = size->first, .height_px = size->second});
+    if (!image) return report(image.error());
+    options->image_points = std::move(*image);
+  }
 
   Progress progress("solving");
   // The clip is handed over (cleaned in place, no copy); what it became is result->prepared.
@@ -128,6 +140,15 @@ int run_pose(const PoseArgs& a) {
   if (result->feet == pipeline::FeetMode::Lock)
     std::printf(" (%ld foot-frames in contact)", contact_frames);
   std::printf("; joint limits %s\n", result->joint_limits ? "on" : "off");
+  if (result->camera) {
+    const filter::PinholeCamera& cam = *result->camera;
+    const math::Vec3 axis = cam.axis_keyrig();
+    const auto& n = result->camera_counts;
+    std::printf("keyrig: camera: focal %.0f px, looking along (%.3f %.3f %.3f); %ld points on their rays, %ld rays "
+                "missed, %ld without a 2D point, %ld kept; %d frames without a camera fit\n",
+                cam.focal_px, axis.x(), axis.y(), axis.z(), n.on_ray, n.ray_missed, n.no_pixel, n.kept,
+                n.frames_without_camera);
+  }
   std::printf("keyrig: %s\n", result->cleanup.summary().c_str());
   if (out_ext == ".bvh")
     std::printf("keyrig: wrote %s\n", a.output.c_str());

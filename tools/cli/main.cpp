@@ -33,6 +33,12 @@ int main(int argc, char** argv) {
   p->add_option("--depth", pose.depth,
                 "Monocular depth: auto (restore bone lengths, level the floor), none, or a factor for camera depth "
                 "(default: auto for MediaPipe/H36M/COCO/BODY_25 keypoints, none for BVH, C3D/TRC and other clips)");
+  p->add_option("--image-points", pose.image_points,
+                "2D image points of the keypoints (.npy (frames, points, 2|3), pixels; 25 points = OpenPose BODY_25): "
+                "--depth auto then repairs depth with a fitted pinhole camera (docs/feet-and-depth.md)");
+  p->add_option("--image-size", pose.image_size, "Image size of --image-points, WIDTHxHEIGHT in pixels");
+  p->add_option("--camera-fov", pose.camera_fov, "Camera field of view across the longer image side, degrees")
+      ->check(CLI::Range(1.0, 179.0))->capture_default_str();
   p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock with the built-in humanoid maps, free with the identity map and --map files)")
       ->check(CLI::IsMember({"lock", "free"}));
   // A function flag: CLI11 gives a std::optional<bool> flag a value even when it is not given.

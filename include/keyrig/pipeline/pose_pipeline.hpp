@@ -8,6 +8,7 @@
 #include <string>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/filter/camera_depth.hpp"
 #include "keyrig/filter/cleanup.hpp"
 #include "keyrig/filter/rotation_filter.hpp"
 #include "keyrig/io/gltf.hpp"
@@ -66,6 +67,11 @@ struct PoseOptions {
   filter::RotationFilterParams rotation;  // its parameters
   DepthMode depth = DepthMode::Default;  // default: by layout (see DepthMode::Default)
   double depth_scale = 1.0;              // Scale mode only; > 0
+  // 2D image points of the clip's points (--image-points): Auto then repairs depth with a fitted
+  // pinhole camera (filter/camera_depth.hpp) instead of the orthographic rule. Offline and None
+  // filtering only (the camera is fitted on the whole clip).
+  std::optional<keypoints::ImagePoints> image_points;
+  filter::CameraFitParams camera;  // field of view (--camera-fov), rotation fit
   FeetMode feet = FeetMode::Default;     // default: see FeetMode::Default
   // Humanoid presets (filter/joint_limits.hpp), applied inside the solve joint by joint; needs a
   // recognised humanoid rig. Default (empty): off. They change no clean-mocap retarget, but clamp
@@ -76,7 +82,7 @@ struct PoseOptions {
   // bit; core/parallel.hpp). Overrides the stages' own `threads` fields.
   int threads = 0;
   // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"), threads
-  // negative; those of the nested validate()s.
+  // negative, image_points with stream filtering; those of the nested validate()s.
   [[nodiscard]] Status validate() const;
 };
 
@@ -89,6 +95,8 @@ struct PoseResult {
   FeetMode feet = FeetMode::Free;
   bool joint_limits = false;
   keypoints::KeypointClip prepared;         // the clip the solver saw (after cleaning and depth)
+  std::optional<filter::PinholeCamera> camera;  // Auto with image points: the fitted camera
+  filter::CameraRepairCounts camera_counts;     // and what the camera repair did
   filter::CleanupReport cleanup;            // what the keypoint cleaning did
   std::vector<std::vector<bool>> contact;   // Lock: per leg (left, right), per frame
 };

@@ -1,0 +1,141 @@
+#include "keyrig/filter/camera_depth.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "keyrig/keypoints/point_tree.hpp"
+
+namespace keyrig::filter {
+
+using math::Vec2;
+using math::Vec3;
+
+CameraRepairCounts& CameraRepairCounts::operator+=(const CameraRepairCounts& o) {
+  on_ray += o.on_ray;
+  ray_missed += o.ray_missed;
+  no_pixel += o.no_pixel;
+  kept += o.kept;
+  frames_without_camera += o.frames_without_camera;
+  return *this;
+}
+
+namespace {
+
+// filter/depth_repair.hpp's orthographic rule along `axis`: the offset across the axis kept, the
+// depth offset that gives the bone `length`, signed as `vote`; a segment at least as long is kept.
+Vec3 orthographic_offset(const Vec3& offset, const Vec3& axis, double length, double vote) {
+  if (offset.squaredNorm() >= length * length) return offset;
+  const Vec3 across = offset - offset.dot(axis) * axis;
+  const double depth = std::sqrt(std::max(0.0, length * length - across.squaredNorm()));
+  return across + (vote < 0.0 ? -depth : depth) * axis;
+}
+
+}  // namespace
+
+CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const DepthRepairParams& params,
+                                             const PinholeCamera& camera, const Vec3* t,
+                                             std::span<const float> confidence, std::span<const Vec2> pixels,
+                                             std::span<const float> pixel_confidence, std::span<Vec3> points,
+                                             std::span<const Vec3> previous) {
+  assert(points.size() == model.parents.size() && confidence.size() == points.size());
+  assert(pixels.size() == points.size() && pixel_confidence.size() == points.size());
+  assert(previous.empty() || previous.size() == points.size());
+  CameraRepairCounts counts;
+  if (t == nullptr) counts.frames_without_camera = 1;
+  const Vec3 centre = t != nullptr ? camera.centre_keyrig(*t) : Vec3::Zero();
+  const Vec3 optical = camera.axis_keyrig();
+  const double min_conf = params.min_confidence;
+  // As repair_depth_frame: measured offsets from the parents first (children before parents),
+  // then the tree rebuilt parents first, so that the frame needs no scratch memory.
+  for (auto it = model.order.rbegin(); it != model.order.rend(); ++it) {
+    const int i = *it;
+    const int p = model.parents[static_cast<size_t>(i)];
+    if (p >= 0) points[static_cast<size_t>(i)] -= points[static_cast<size_t>(p)];
+  }
+  for (int i : model.order) {
+    const size_t si = static_cast<size_t>(i);
+    const int p = model.parents[si];
+    const bool on_image = t != nullptr && pixel_confidence[si] >= min_conf && pixels[si].allFinite();
+    if (p < 0) {
+      if (on_image && confidence[si] >= min_conf && points[si].allFinite()) {
+        const Vec3 d = camera.ray_keyrig(pixels[si]);
+        const double s = d.dot(points[si] - centre);
+        if (s > 0.0) points[si] = centre + s * d;
+      }
+      continue;
+    }
+    const size_t sp = static_cast<size_t>(p);
+    const Vec3 offset = points[si];
+    const Vec3& parent = points[sp];  // repaired already
+    const double length = model.length_m[si];
+    if (!(confidence[si] >= min_conf && confidence[sp] >= min_conf) || !std::isfinite(length) || !offset.allFinite()) {
+      points[si] = parent + offset;
+      ++counts.kept;
+      continue;
+    }
+    const Vec3 prev_offset = previous.empty() ? Vec3::Zero() : Vec3(previous[si] - previous[sp]);
+    if (!on_image) {
+      points[si] = parent + orthographic_offset(offset, optical, length,
+                                                (offset + params.temporal_weight * prev_offset).dot(optical));
+      ++counts.no_pixel;
+      continue;
+    }
+    const Vec3 d = camera.ray_keyrig(pixels[si]);
+    const double vote = (offset + params.temporal_weight * prev_offset).dot(d);
+    const Vec3 to_centre = centre - parent;
+    const double b = d.dot(to_centre);
+    const double disc = b * b - (to_centre.squaredNorm() - length * length);
+    if (disc >= 0.0) {
+      const double h = std::sqrt(disc);
+      const double s = vote < 0.0 ? -b - h : -b + h;  // the child nearer to (−) or beyond (+) its parent
+      if (s > 0.0) {
+        points[si] = centre + s * d;
+        ++counts.on_ray;
+        continue;
+      }
+    }
+    points[si] = parent + orthographic_offset(offset, d, length, vote);
+    ++counts.ray_missed;
+  }
+  return counts;
+}
+
+Status repair_depth_camera_in_place(keypoints::KeypointClip& clip, const std::vector<int>& parents,
+                                    const keypoints::ImagePoints& image, const CameraFitParams& camera_params,
+                                    const DepthRepairParams& params, const BoneLengthParams& length_params,
+                                    PinholeCamera* camera_out, CameraRepairCounts* counts_out) {
+  KEYRIG_TRY_STATUS(params.validate());
+  KEYRIG_TRY_STATUS(length_params.validate());
+  KEYRIG_TRY_STATUS(camera_params.validate());
+  if (parents.size() != static_cast<size_t>(clip.point_count()) || parents.empty())
+    return make_error(ErrorCode::InvalidArgument,
+                      "point tree has " + std::to_string(parents.size()) + " points, clip has " +
+                          std::to_string(clip.point_count()),
+                      clip.source);
+  KEYRIG_TRY_STATUS(keypoints::check_image_points(image, clip));
+  auto camera = fit_camera(clip, image, camera_params);
+  if (!camera) return camera.error();
+  const DepthModel model =
+      make_depth_model(parents, calibrate_bone_lengths(clip, keypoints::point_tree_bones(parents), length_params));
+  const size_t n = static_cast<size_t>(clip.point_count());
+  CameraRepairCounts counts;
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    const size_t base = static_cast<size_t>(f) * n;
+    const auto points = std::span<Vec3>(clip.positions).subspan(base, n);
+    const auto conf = std::span<const float>(clip.confidence).subspan(base, n);
+    const auto pixels = std::span<const Vec2>(image.pixels).subspan(base, n);
+    const auto pconf = std::span<const float>(image.confidence).subspan(base, n);
+    const std::span<const Vec3> previous =
+        f > 0 ? std::span<const Vec3>(clip.positions).subspan(base - n, n) : std::span<const Vec3>{};
+    Vec3 t;
+    const bool fitted = fit_frame_translation(*camera, points, conf, pixels, pconf, params.min_confidence, t);
+    counts += repair_depth_camera_frame(model, params, *camera, fitted ? &t : nullptr, conf, pixels, pconf, points,
+                                        previous);
+  }
+  if (camera_out) *camera_out = *camera;
+  if (counts_out) *counts_out = counts;
+  return Ok{};
+}
+
+}  // namespace keyrig::filter

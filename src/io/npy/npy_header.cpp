@@ -1,0 +1,68 @@
+#include "io/npy/npy_header.hpp"
+
+#include <cstring>
+#include <regex>
+
+namespace keyrig::io::npy_detail {
+
+Result<NpyArray> parse_npy_header(std::span<const std::byte> bytes, const std::string& name, const Limits& limits) {
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  const size_t n = bytes.size();
+  auto fail = [&](ErrorCode code, const std::string& msg) { return make_error(code, msg, name); };
+  if (n > limits.max_file_bytes) return fail(ErrorCode::Limit, "file too large");
+  if (n < 10 || std::memcmp(b, "\x93NUMPY", 6) != 0) return fail(ErrorCode::Parse, "not a NumPy .npy file (no \\x93NUMPY magic)");
+  const int major = b[6];
+  size_t header_len = 0, header_start = 0;
+  if (major == 1) {
+    header_len = static_cast<size_t>(b[8]) | (static_cast<size_t>(b[9]) << 8);
+    header_start = 10;
+  } else if (major == 2 || major == 3) {
+    if (n < 12) return fail(ErrorCode::Parse, "truncated .npy header");
+    header_len = static_cast<size_t>(b[8]) | (static_cast<size_t>(b[9]) << 8) | (static_cast<size_t>(b[10]) << 16) |
+                 (static_cast<size_t>(b[11]) << 24);
+    header_start = 12;
+  } else {
+    return fail(ErrorCode::Unsupported, "NumPy format version " + std::to_string(major) + " is not supported (1–3 are)");
+  }
+  if (header_len > 65536 || header_start + header_len > n) return fail(ErrorCode::Parse, "truncated .npy header");
+  const std::string header(reinterpret_cast<const char*>(b + header_start), header_len);
+  std::smatch m;
+  if (!std::regex_search(header, m, std::regex(R"('descr'\s*:\s*'([^']*)')")))
+    return fail(ErrorCode::Parse, "the .npy header has no 'descr'");
+  const std::string descr = m[1];
+  if (descr != "<f4" && descr != "<f8")
+    return fail(ErrorCode::Format, "dtype '" + descr + "' is not supported (expected '<f4' or '<f8', little-endian floats)");
+  if (!std::regex_search(header, m, std::regex(R"('fortran_order'\s*:\s*(True|False))")))
+    return fail(ErrorCode::Parse, "the .npy header has no 'fortran_order'");
+  if (m[1] == "True") return fail(ErrorCode::Format, "Fortran-order arrays are not supported (save with C order)");
+  if (!std::regex_search(header, m, std::regex(R"('shape'\s*:\s*\(([^)]*)\))")))
+    return fail(ErrorCode::Parse, "the .npy header has no 'shape'");
+  NpyArray a;
+  const std::string dims = m[1];
+  const std::regex num(R"(\d+)");
+  for (auto it = std::sregex_iterator(dims.begin(), dims.end(), num); it != std::sregex_iterator(); ++it) {
+    if (it->str().size() > 12) return fail(ErrorCode::Limit, "array dimension too large");
+    a.shape.push_back(std::stoll(it->str()));
+  }
+  a.element_bytes = descr == "<f4" ? 4 : 8;
+  a.data_start = header_start + header_len;
+  return a;
+}
+
+bool npy_has_elements(std::span<const std::byte> bytes, const NpyArray& array, size_t count) {
+  return (bytes.size() - array.data_start) / array.element_bytes >= count;
+}
+
+double npy_element(std::span<const std::byte> bytes, const NpyArray& array, size_t index) {
+  const std::byte* p = bytes.data() + array.data_start + index * array.element_bytes;
+  if (array.element_bytes == 4) {
+    float x;
+    std::memcpy(&x, p, 4);
+    return x;
+  }
+  double x;
+  std::memcpy(&x, p, 8);
+  return x;
+}
+
+}  // namespace keyrig::io::npy_detail
