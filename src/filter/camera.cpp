@@ -33,15 +33,17 @@ Mat23 nearest_orthonormal_rows(const Mat23& b) {
   return svd.matrixU() * svd.matrixV().leftCols<2>().transpose();
 }
 
-// Gauss–Newton on the perspective reprojection error for a small rotation ω (R ← (I + [ω]×) R),
-// alternating with each frame's translation (fit_frame_translation): the scaled-orthographic start
-// is biased by the perspective of a subject close to the camera.
+// Gauss–Newton on the perspective reprojection error over the rotation, R ← exp([ω]×) R, and every
+// frame's translation, with the translations eliminated per frame (Schur complement: a 3×3 system
+// for ω); the translations are then re-fitted (fit_frame_translation). The scaled-orthographic
+// start is biased by the perspective of a subject close to the camera.
 void refine_rotation(const keypoints::KeypointClip& clip, const keypoints::ImagePoints& image, double min_confidence,
                      PinholeCamera& cam) {
+  using Mat3 = Eigen::Matrix3d;
   const size_t n = static_cast<size_t>(clip.point_count());
   for (int iter = 0; iter < 10; ++iter) {
-    Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
-    Vec3 jtr = Vec3::Zero();
+    Mat3 s_ww = Mat3::Zero();
+    Vec3 g_w = Vec3::Zero();
     for (int f = 0; f < clip.frame_count(); ++f) {
       const size_t base = static_cast<size_t>(f) * n;
       const auto points = std::span<const Vec3>(clip.positions).subspan(base, n);
@@ -50,29 +52,39 @@ void refine_rotation(const keypoints::KeypointClip& clip, const keypoints::Image
       const auto pconf = std::span<const float>(image.confidence).subspan(base, n);
       Vec3 t;
       if (!fit_frame_translation(cam, points, conf, pixels, pconf, min_confidence, t)) continue;
+      Mat3 a_ww = Mat3::Zero(), a_wt = Mat3::Zero(), a_tt = Mat3::Zero();
+      Vec3 b_w = Vec3::Zero(), b_t = Vec3::Zero();
       for (size_t i = 0; i < n; ++i) {
-        if (conf[i] < min_confidence || pconf[i] < min_confidence) continue;
+        if (conf[i] < min_confidence || pconf[i] < min_confidence || !points[i].allFinite() || !pixels[i].allFinite())
+          continue;
         const Vec3 q = cam.camera_from_keyrig * points[i];
         const Vec3 c = q + t;
-        Eigen::Matrix<double, 2, 3> proj;
-        proj << 1.0, 0.0, -c.x() / c.z(), 0.0, 1.0, -c.y() / c.z();
-        proj *= cam.focal_px / c.z();
-        Eigen::Matrix3d q_cross;  // d(q + ω × q)/dω = −[q]×
-        q_cross << 0.0, q.z(), -q.y(), -q.z(), 0.0, q.x(), q.y(), -q.x(), 0.0;
-        const Eigen::Matrix<double, 2, 3> j = proj * q_cross;
+        Eigen::Matrix<double, 2, 3> jt;  // d pixel / d t
+        jt << 1.0, 0.0, -c.x() / c.z(), 0.0, 1.0, -c.y() / c.z();
+        jt *= cam.focal_px / c.z();
+        Mat3 minus_q_cross;  // d(q + ω × q)/dω = −[q]×
+        minus_q_cross << 0.0, q.z(), -q.y(), -q.z(), 0.0, q.x(), q.y(), -q.x(), 0.0;
+        const Eigen::Matrix<double, 2, 3> jw = jt * minus_q_cross;
         const Vec2 r = cam.project(c) - pixels[i];
-        jtj += j.transpose() * j;
-        jtr += j.transpose() * r;
+        a_ww += jw.transpose() * jw;
+        a_wt += jw.transpose() * jt;
+        a_tt += jt.transpose() * jt;
+        b_w += jw.transpose() * r;
+        b_t += jt.transpose() * r;
       }
+      const Eigen::LDLT<Mat3> tt(a_tt);
+      if (tt.info() != Eigen::Success || !(tt.vectorD().minCoeff() > 0.0)) continue;
+      s_ww += a_ww - a_wt * tt.solve(a_wt.transpose());
+      g_w += b_w - a_wt * tt.solve(b_t);
     }
-    const Eigen::LDLT<Eigen::Matrix3d> ldlt(jtj);
+    const Eigen::LDLT<Mat3> ldlt(s_ww);
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) return;
-    const Vec3 omega = -ldlt.solve(jtr);
+    const Vec3 omega = -ldlt.solve(g_w);
     if (!omega.allFinite()) return;
     const double angle = omega.norm();
-    if (angle > 1e-15)
+    if (angle > 0.0)
       cam.camera_from_keyrig = Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix() * cam.camera_from_keyrig;
-    if (angle < 1e-10) return;
+    if (angle < 1e-12) return;
   }
 }
 

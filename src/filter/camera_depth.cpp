@@ -34,7 +34,7 @@ Vec3 orthographic_offset(const Vec3& offset, const Vec3& axis, double length, do
 }  // namespace
 
 CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const DepthRepairParams& params,
-                                             const PinholeCamera& camera, const Vec3* t,
+                                             const PinholeCamera& camera, const Vec3* t, double depth_gain,
                                              std::span<const float> confidence, std::span<const Vec2> pixels,
                                              std::span<const float> pixel_confidence, std::span<Vec3> points,
                                              std::span<const Vec3> previous) {
@@ -88,7 +88,12 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
     const double disc = b * b - (to_centre.squaredNorm() - length * length);
     if (disc >= 0.0) {
       const double h = std::sqrt(disc);
-      const double s = vote < 0.0 ? -b - h : -b + h;  // the child nearer to (−) or beyond (+) its parent
+      // The root whose depth offset from the parent along the optical axis is nearer to the
+      // measured one (undone by depth_gain) plus the temporal prior.
+      const double target = depth_gain * offset.dot(optical) + params.temporal_weight * prev_offset.dot(optical);
+      const double near_depth = (centre + (-b - h) * d - parent).dot(optical);
+      const double far_depth = (centre + (-b + h) * d - parent).dot(optical);
+      const double s = std::abs(near_depth - target) <= std::abs(far_depth - target) ? -b - h : -b + h;
       if (s > 0.0) {
         points[si] = centre + s * d;
         ++counts.on_ray;
@@ -119,6 +124,24 @@ Status repair_depth_camera_in_place(keypoints::KeypointClip& clip, const std::ve
   const DepthModel model =
       make_depth_model(parents, calibrate_bone_lengths(clip, keypoints::point_tree_bones(parents), length_params));
   const size_t n = static_cast<size_t>(clip.point_count());
+  // The measured depth compression: measured |depth offset| along the optical axis against the
+  // depth offset the bone length asks for (orthographically), over bones that are not flat.
+  double measured = 0.0, needed = 0.0;
+  const Vec3 axis = camera->axis_keyrig();
+  for (int f = 0; f < clip.frame_count(); ++f)
+    for (int i : model.order) {
+      const int p = model.parents[static_cast<size_t>(i)];
+      const double l = model.length_m[static_cast<size_t>(i)];
+      if (p < 0 || !std::isfinite(l) || clip.conf(f, i) < params.min_confidence || clip.conf(f, p) < params.min_confidence)
+        continue;
+      const Vec3 o = clip.position(f, i) - clip.position(f, p);
+      const double across2 = (o - o.dot(axis) * axis).squaredNorm();
+      const double need2 = l * l - across2;
+      if (!(need2 > 0.09 * l * l)) continue;
+      measured += std::abs(o.dot(axis));
+      needed += std::sqrt(need2);
+    }
+  const double depth_gain = needed > 0.0 ? 1.0 / std::clamp(measured / needed, 0.2, 1.0) : 1.0;
   CameraRepairCounts counts;
   for (int f = 0; f < clip.frame_count(); ++f) {
     const size_t base = static_cast<size_t>(f) * n;
@@ -130,9 +153,10 @@ Status repair_depth_camera_in_place(keypoints::KeypointClip& clip, const std::ve
         f > 0 ? std::span<const Vec3>(clip.positions).subspan(base - n, n) : std::span<const Vec3>{};
     Vec3 t;
     const bool fitted = fit_frame_translation(*camera, points, conf, pixels, pconf, params.min_confidence, t);
-    counts += repair_depth_camera_frame(model, params, *camera, fitted ? &t : nullptr, conf, pixels, pconf, points,
-                                        previous);
+    counts += repair_depth_camera_frame(model, params, *camera, fitted ? &t : nullptr, depth_gain, conf, pixels, pconf,
+                                        points, previous);
   }
+  counts.depth_gain = depth_gain;
   if (camera_out) *camera_out = *camera;
   if (counts_out) *counts_out = counts;
   return Ok{};

@@ -8,10 +8,12 @@
 //   measured distance from the camera);
 // * a child P with parent Q (repaired) and bone length L: the ray C + s·d (C the optical centre,
 //   d the unit ray through the child's pixel) meets the sphere |X − Q| = L where
-//   s² + 2s·d·(C − Q) + |C − Q|² − L² = 0. Of the two roots (the child in front of or behind its
-//   parent along the ray) the one on the side of the measured depth offset, (measured child −
-//   measured parent)·d, plus temporal_weight × the previous repaired frame's offset·d, is taken —
-//   the orthographic mode's sign rule along the ray;
+//   s² + 2s·d·(C − Q) + |C − Q|² − L² = 0. Of the two roots (the child nearer to or further from
+//   the camera) the one whose depth offset from its parent along the optical axis is nearer to
+//   depth_gain × the measured one (measured child − measured parent) plus temporal_weight × the
+//   previous repaired frame's is taken. depth_gain undoes the tracker's depth compression: the
+//   whole-clip repair estimates it (mean measured |depth offset| over the offset the bone lengths
+//   ask for, over bones not lying across the camera plane; the gain is its inverse, 1 to 5);
 // * when the ray misses the sphere (the pixel is further from the parent's image than the bone
 //   can reach), the child's 2D point is unconfident, or the root behind the camera, the child gets
 //   the orthographic rule of filter/depth_repair.hpp with its ray as the depth axis (measured
@@ -40,16 +42,18 @@ struct CameraRepairCounts {
   long no_pixel = 0;     // 2D point unconfident (or no frame translation): orthographic rule
   long kept = 0;         // unconfident in 3D or no bone length: measured offset kept
   int frames_without_camera = 0;  // frames whose translation could not be fitted
+  double depth_gain = 1.0;        // whole-clip repair: the estimated inverse depth compression
   CameraRepairCounts& operator+=(const CameraRepairCounts& o);
 };
 
 // One frame: `points`, `confidence`, `pixels` and `pixel_confidence` have one entry per tree point
 // (asserted); `points` is rewritten in place. `t`: the frame's camera translation
 // (fit_frame_translation on the measured points), or nullptr when it could not be fitted.
+// `depth_gain` (≥ 1): measured depth offsets are multiplied by it before the root choice.
 // `previous`: the previous repaired frame, or empty. params.depth_axis is not used (the rays and
 // the optical axis are). Does not allocate.
 CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const DepthRepairParams& params,
-                                             const PinholeCamera& camera, const math::Vec3* t,
+                                             const PinholeCamera& camera, const math::Vec3* t, double depth_gain,
                                              std::span<const float> confidence, std::span<const math::Vec2> pixels,
                                              std::span<const float> pixel_confidence, std::span<math::Vec3> points,
                                              std::span<const math::Vec3> previous = {});
