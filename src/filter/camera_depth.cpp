@@ -100,7 +100,11 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
         continue;
       }
     }
-    points[si] = parent + orthographic_offset(offset, d, length, vote);
+    // Missed: the point of the sphere nearest to the ray (the bone points at its 2D point as
+    // closely as its length allows).
+    const Vec3 nearest = centre - b * d - parent;
+    const double dist = nearest.norm();
+    points[si] = parent + (dist > 0.0 ? Vec3((length / dist) * nearest) : orthographic_offset(offset, d, length, vote));
     ++counts.ray_missed;
   }
   return counts;

@@ -153,7 +153,7 @@ TEST(CameraDepth, ExactWithExactInputsAndRootOnItsRay) {
   for (size_t i = 0; i < 8; ++i) EXPECT_LT((p[i] - truth[i]).norm(), 1e-9) << "point " << i;
 }
 
-TEST(CameraDepth, FallsBackToTheOrthographicRuleWhenTheRayMissesOrThePixelIsMissing) {
+TEST(CameraDepth, MissedRaysAndMissingPixelsFallBack) {
   const Synthetic s = synthetic(4);
   const PinholeCamera cam = true_camera();
   const Vec3 t = translation_of(cam);
@@ -168,8 +168,11 @@ TEST(CameraDepth, FallsBackToTheOrthographicRuleWhenTheRayMissesOrThePixelIsMiss
   EXPECT_EQ(counts.ray_missed, 1);
   EXPECT_EQ(counts.no_pixel, 1);
   EXPECT_EQ(counts.on_ray, 5);
-  // Measured segments longer than the bone are kept by the orthographic rule.
-  EXPECT_LT(((p[2] - p[1]) - (truth[2] - truth[1])).norm(), 1e-9);
+  // A missed ray: the point of the bone's sphere nearest to the ray.
+  EXPECT_NEAR((p[2] - p[1]).norm(), 0.2, 1e-9);
+  const Vec3 d = cam.ray_keyrig(s.image.pixel(0, 2)), c = cam.centre_keyrig(t);
+  auto ray_distance = [&](const Vec3& x) { return ((x - c) - (x - c).dot(d) * d).norm(); };
+  EXPECT_NEAR(ray_distance(p[2]), ray_distance(p[1]) - 0.2, 1e-9);
   EXPECT_LT((p[4] - truth[4]).norm(), 1e-9);
   // No translation: every point gets the orthographic rule along the optical axis.
   std::vector<Vec3> q = truth;

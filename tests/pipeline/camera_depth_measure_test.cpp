@@ -172,9 +172,10 @@ TEST(CameraDepthMeasure, ProjectedWalkCameraAgainstOrthographicRepair) {
   std::printf("[camera]   known camera: MPJPE %.1f mm, bone spread %.3f, wrong sign %.1f %%; %ld on rays, %ld missed\n",
               1000 * e_known, bone_spread(known), 100 * flip_rate(known, s.clean, axis), known_counts.on_ray,
               known_counts.ray_missed);
-  // What holds today (docs/feet-and-depth.md): with the known camera the rays beat the
-  // orthographic rule; with the fitted one (rotation a few degrees off here) they do not yet.
-  EXPECT_LT(e_known, e_ortho);
+  // The camera path beats the orthographic one; with the known camera by 20 %, with the fitted
+  // one (rotation a few degrees off here) by little (docs/feet-and-depth.md).
+  EXPECT_LT(e_known, 0.85 * e_ortho);
+  EXPECT_LT(e_cam, e_ortho);
   EXPECT_LT(bone_spread(cam), bone_spread(s.noisy));
   EXPECT_LT(bone_spread(known), bone_spread(*ortho));
   for (double q : {0.75, 0.9}) {

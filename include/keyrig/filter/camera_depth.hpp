@@ -15,10 +15,13 @@
 //   whole-clip repair estimates it (mean measured |depth offset| over the offset the bone lengths
 //   ask for, over bones not lying across the camera plane; the gain is its inverse, 1 to 5);
 // * when the ray misses the sphere (the pixel is further from the parent's image than the bone
-//   can reach), the child's 2D point is unconfident, or the root behind the camera, the child gets
-//   the orthographic rule of filter/depth_repair.hpp with its ray as the depth axis (measured
-//   offset across the ray kept, depth offset for the bone length); points unconfident in 3D (or
-//   with an unconfident parent), and bones without a length, keep their measured offset.
+//   can reach) or meets it behind the camera, the child goes to the point of the sphere nearest
+//   to the ray (the bone keeps its length and points at the 2D point as closely as it can; the
+//   orthographic rule, measured offset kept, was worse on the projected CMU walk: 60.0 against
+//   57.7 mm with the fitted camera, docs/feet-and-depth.md);
+// * when the child's 2D point is unconfident, it gets the orthographic rule of
+//   filter/depth_repair.hpp along the optical axis; points unconfident in 3D (or with an
+//   unconfident parent), and bones without a length, keep their measured offset.
 // A frame whose translation cannot be fitted (fewer than 2 points confident in 3D and 2D) gets the
 // orthographic rule along the optical axis for every point.
 #pragma once
