@@ -7,9 +7,10 @@
 namespace keyrig::filter {
 
 Status FootContactParams::validate() const {
-  if (!(enter_height_m > 0.0 && enter_speed_mps > 0.0 && speed_window_s > 0.0))
+  if (!(enter_height_m > 0.0 && enter_speed_mps > 0.0 && speed_window_s > 0.0 && stream_enter_window_s > 0.0 &&
+        stream_enter_speed_mps > 0.0))
     return make_error(ErrorCode::InvalidArgument, "foot contact thresholds must be positive", "FootContactParams");
-  if (!(exit_height_m >= enter_height_m && exit_speed_mps >= enter_speed_mps))
+  if (!(exit_height_m >= enter_height_m && exit_speed_mps >= enter_speed_mps && exit_speed_mps >= stream_enter_speed_mps))
     return make_error(ErrorCode::InvalidArgument, "foot contact exit thresholds must not be below the enter ones",
                       "FootContactParams");
   return Ok{};
@@ -62,21 +63,35 @@ std::vector<bool> detect_contacts(std::span<const math::Vec3> track, std::span<c
 FootContactDetector::FootContactDetector(const FootContactParams& params, double floor_height_m)
     : params_(params), floor_(floor_height_m) {}
 
+// Speed over the trailing `window_s` ending at the newest sample (at least the previous frame);
+// `horizontal`: x and z only.
+double FootContactDetector::trailing_speed(double window_s, bool horizontal) const {
+  const double now = times_[static_cast<size_t>(head_)];
+  int oldest = head_;
+  for (int k = 1; k < count_; ++k) {
+    const int i = (head_ - k + kHistory) % kHistory;
+    oldest = i;
+    if (now - times_[static_cast<size_t>(i)] >= window_s) break;
+  }
+  const double dt = now - times_[static_cast<size_t>(oldest)];
+  if (!(dt > 0.0)) return 0.0;
+  math::Vec3 d = positions_[static_cast<size_t>(head_)] - positions_[static_cast<size_t>(oldest)];
+  if (horizontal) d.y() = 0.0;
+  return d.norm() / dt;
+}
+
 bool FootContactDetector::update(double time_s, const math::Vec3& position) {
   head_ = (head_ + 1) % kHistory;
   times_[static_cast<size_t>(head_)] = time_s;
   positions_[static_cast<size_t>(head_)] = position;
   count_ = std::min(count_ + 1, kHistory);
-  // Oldest sample still inside the trailing window (at least the previous frame).
-  int oldest = head_;
-  for (int k = 1; k < count_; ++k) {
-    const int i = (head_ - k + kHistory) % kHistory;
-    oldest = i;
-    if (time_s - times_[static_cast<size_t>(i)] >= params_.speed_window_s) break;
+  const double height = position.y() - floor_;
+  if (contact_) {
+    contact_ = !(height > params_.exit_height_m || trailing_speed(params_.speed_window_s, false) > params_.exit_speed_mps);
+  } else {
+    contact_ = height < params_.enter_height_m &&
+               trailing_speed(params_.stream_enter_window_s, true) < params_.stream_enter_speed_mps;
   }
-  const double dt = time_s - times_[static_cast<size_t>(oldest)];
-  const double speed = dt > 0.0 ? (position - positions_[static_cast<size_t>(oldest)]).norm() / dt : 0.0;
-  contact_ = next_state(contact_, position.y() - floor_, speed, params_);
   return contact_;
 }
 

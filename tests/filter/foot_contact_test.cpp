@@ -69,11 +69,37 @@ TEST(FootContact, CausalDetectorAgreesAwayFromTransitions) {
   EXPECT_GT(disagree, 0);   // it is causal: it cannot see the lift-off coming
 }
 
+// A foot landing while it slows down: 1.5 m/s forward, 2 cm above the floor, braking to rest
+// over 60 ms, 120 fps. The causal detector must engage by the frame the foot's speed falls below
+// 0.3 m/s (eval::contact_frames' threshold) plus one: a trailing 0.1 s window of 3D speed engaged
+// 5 frames later, while the foot slid on.
+TEST(FootContact, CausalDetectorEngagesAsALandingFootStops) {
+  const double dt = 1.0 / 120.0, t0 = 0.2, brake = 0.06;
+  FootContactDetector det({}, 0.0);
+  double x = 0.0;
+  int slow = -1, engaged = -1;
+  for (int f = 0; f < 120; ++f) {
+    const double t = f * dt;
+    const double v = t < t0 ? 1.5 : 1.5 * std::max(0.0, 1.0 - (t - t0) / brake);
+    x += v * dt;
+    if (slow < 0 && v < 0.3) slow = f;
+    // Sinking onto the floor as it lands: vertical speed is not skating.
+    const double y = 0.02 + 0.03 * std::max(0.0, 1.0 - t / (t0 + brake));
+    if (det.update(t, Vec3(x, y, 0.0)) && engaged < 0) engaged = f;
+  }
+  ASSERT_GE(slow, 0);
+  ASSERT_GE(engaged, 0);
+  EXPECT_LE(engaged, slow + 1) << "speed below 0.3 m/s at frame " << slow;
+  EXPECT_GE(engaged, slow - 4);  // not while it still moves fast
+}
+
 TEST(FootContact, ValidateRejectsExitBelowEnter) {
   EXPECT_TRUE(FootContactParams{}.validate().ok());
   const FootContactParams inverted{.enter_height_m = 0.1, .exit_height_m = 0.05};
   EXPECT_EQ(inverted.validate().error().code, ErrorCode::InvalidArgument);
   EXPECT_EQ(FootContactParams{.speed_window_s = 0.0}.validate().error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(FootContactParams{.stream_enter_window_s = 0.0}.validate().error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(FootContactParams{.stream_enter_speed_mps = 0.8}.validate().error().code, ErrorCode::InvalidArgument);
 }
 
 }  // namespace

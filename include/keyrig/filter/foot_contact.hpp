@@ -6,6 +6,11 @@
 // `exit_speed_mps` (exit thresholds ≥ enter thresholds, so the state does not flicker). A jump
 // leaves the ground by itself: both feet rise above the exit height. Speed is the 3D distance
 // travelled over `speed_window_s` divided by that time, which averages tracker jitter out.
+// The causal detector enters on the horizontal (x, z) speed over a short trailing window instead
+// (`stream_enter_window_s`, below `stream_enter_speed_mps`): a trailing 0.1 s window still holds
+// the landing's fast frames and engaged 9–12 frames (at 120 fps) into a contact while the foot
+// slid; the vertical speed of a landing foot is not skating. It leaves as offline (3D speed over
+// `speed_window_s`), so noise on the short window does not release a planted foot.
 // Positions in metres, keyrig frame (+Y up); heights measured along +Y from `floor_height_m`.
 #pragma once
 
@@ -24,7 +29,12 @@ struct FootContactParams {
   double enter_speed_mps = 0.35;  // default 0.35 m/s
   double exit_speed_mps = 0.7;    // default 0.7 m/s
   double speed_window_s = 0.1;    // default 0.1 s
-  // Errors (InvalidArgument): non-positive values, exit thresholds below enter thresholds.
+  // Causal detector only (FootContactDetector): entry on horizontal speed over this trailing
+  // window (at least the previous frame), default 0.025 s, below this speed, default 0.6 m/s.
+  double stream_enter_window_s = 0.025;
+  double stream_enter_speed_mps = 0.6;
+  // Errors (InvalidArgument): non-positive values, exit thresholds below enter thresholds (the
+  // stream entry speed too).
   [[nodiscard]] Status validate() const;
 };
 
@@ -37,7 +47,8 @@ double floor_height_of(std::span<const math::Vec3> track);
 std::vector<bool> detect_contacts(std::span<const math::Vec3> track, std::span<const double> times_s,
                                   const FootContactParams& params, double floor_height_m);
 
-// Causal: one foot, frame by frame, speed over the trailing window. Does not allocate after
+// Causal: one foot, frame by frame; enters on the horizontal speed over the short trailing
+// window, leaves on the 3D speed over the trailing `speed_window_s`. Does not allocate after
 // construction (the history is a fixed ring of kHistory samples).
 class FootContactDetector {
  public:
@@ -49,6 +60,8 @@ class FootContactDetector {
   void set_floor(double floor_height_m) { floor_ = floor_height_m; }
 
  private:
+  double trailing_speed(double window_s, bool horizontal) const;
+
   static constexpr int kHistory = 64;
   FootContactParams params_;
   double floor_ = 0.0;
