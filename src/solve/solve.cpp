@@ -378,10 +378,15 @@ struct PointEval {
 
 PointEval eval(const SolvePlan& plan, SolvePlan::PointSlot s, std::span<const Vec3> pts,
                std::span<const float> conf) {
+  const int* idx = plan.point_indices.data() + s.begin;
+  if (s.count == 1) {  // most slots: one point, no mean (x / 1 == x, so the same bits)
+    const auto k = static_cast<size_t>(idx[0]);
+    return {pts[k], std::min(1.0f, conf[k])};
+  }
   PointEval e;
   e.conf = 1.0f;
   for (int i = 0; i < s.count; ++i) {
-    const auto k = static_cast<size_t>(plan.point_indices[static_cast<size_t>(s.begin + i)]);
+    const auto k = static_cast<size_t>(idx[i]);
     e.p += pts[k];
     e.conf = std::min(e.conf, conf[k]);
   }
@@ -507,9 +512,14 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
 
     const SolvePlan::Joint& pj = plan.joints[uj];
     if (pj.driven) {
-      ws.from.clear();
-      ws.to.clear();
-      ws.weights.clear();
+      // Scratch written by index (sized once; no per-reference capacity checks).
+      const auto ref_count = static_cast<size_t>(pj.ref_count);
+      if (ws.weights.size() < ref_count) {
+        ws.from.resize(ref_count);
+        ws.to.resize(ref_count);
+        ws.weights.resize(ref_count);
+      }
+      size_t valid = 0;
       const Quat parent_from_world = world_rot_parent.conjugate();
       const Quat& rest_rot = rest.rotation;
       int strongest = -1;
@@ -541,21 +551,23 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
           }
         }
         if (!(target.norm() > 1e-9) || !target.allFinite() || !(w > 0.0)) continue;
-        if (strongest < 0 || w > ws.weights[static_cast<size_t>(strongest)]) strongest = static_cast<int>(ws.weights.size());
-        ws.from.push_back(ref.rest_dir_local);  // in the joint's frame; rotated below
-        ws.to.push_back(parent_from_world * target);
-        ws.weights.push_back(w);
+        if (strongest < 0 || w > ws.weights[static_cast<size_t>(strongest)]) strongest = static_cast<int>(valid);
+        ws.from[valid] = ref.rest_dir_local;  // in the joint's frame; rotated below
+        ws.to[valid] = parent_from_world * target;
+        ws.weights[valid] = w;
+        ++valid;
       }
-      const size_t valid = ws.weights.size();
       if (valid == 0) {
         local.rotation = previous;
         ++report.held;
       } else {
         // Rest directions in the parent's frame with the joint at its rest rotation.
-        for (auto& f : ws.from) f = rest_rot * f;
+        for (size_t k = 0; k < valid; ++k) ws.from[k] = rest_rot * ws.from[k];
         bool done = false;
         if (valid >= 2) {
-          const math::WahbaSolution sol = math::solve_wahba(ws.from, ws.to, ws.weights);
+          const math::WahbaSolution sol = math::solve_wahba(std::span<const Vec3>(ws.from.data(), valid),
+                                                            std::span<const Vec3>(ws.to.data(), valid),
+                                                            std::span<const double>(ws.weights.data(), valid));
           if (sol.well_posed) {
             local.rotation = (sol.rotation * rest_rot).normalized();
             ++report.wahba;

@@ -1,8 +1,10 @@
-// solve_wahba (closed-form eigen start + Newton) against solve_wahba_svd, the plain SVD kept as
-// the reference: same rotation to 1e-11 rad and the same well-posedness, on random problems of 2-6
-// references (consistent, noisy, inconsistent, mirrored) and on near-degenerate ones.
+// solve_wahba (quaternion eigenproblem; closed-form eigen start + Newton; SVD) against
+// solve_wahba_svd, the plain SVD kept as the reference: same rotation to 1e-11 rad and the same
+// well-posedness, on random problems of 2-6 references (consistent, noisy, inconsistent,
+// mirrored) and on near-degenerate ones; 1e-12 rad where the quaternion path is taken.
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <random>
 
 #include "keyrig/math/rotation.hpp"
@@ -16,6 +18,17 @@ Vec3 random_unit(std::mt19937& rng) {
   return Vec3(n(rng), n(rng), n(rng)).normalized();
 }
 
+// p'(λ)/λ³ of the quaternion matrix's characteristic polynomial at its largest root, from the
+// SVD of B: the separation solve_wahba's quaternion path requires to be ≥ 0.1.
+double separation(const std::vector<Vec3>& from, const std::vector<Vec3>& to, const std::vector<double>& w) {
+  Mat3 b = Mat3::Zero();
+  for (size_t i = 0; i < from.size(); ++i) b += w[i] * to[i].normalized() * from[i].normalized().transpose();
+  const Vec3 s = Eigen::JacobiSVD<Mat3>(b).singularValues();
+  const double d = b.determinant() < 0.0 ? -1.0 : 1.0;
+  const double lambda = s(0) + s(1) + d * s(2);
+  return 8.0 * (s(1) + d * s(2)) * (s(0) + d * s(2)) * (s(0) + s(1)) / (lambda * lambda * lambda);
+}
+
 void expect_same(const std::vector<Vec3>& from, const std::vector<Vec3>& to, const std::vector<double>& w,
                  const std::string& what) {
   const WahbaSolution fast = solve_wahba(from, to, w);
@@ -23,7 +36,9 @@ void expect_same(const std::vector<Vec3>& from, const std::vector<Vec3>& to, con
   ASSERT_EQ(fast.well_posed, ref.well_posed) << what;
   if (!ref.well_posed) return;
   EXPECT_NEAR(std::abs(fast.rotation.dot(ref.rotation)), 1.0, 1e-12) << what;
-  EXPECT_LT(angle_of(fast.rotation * ref.rotation.conjugate()), 1e-11) << what;  // radians
+  // Radians; tighter where the quaternion path is taken (with a margin on its 0.1 threshold).
+  const double tolerance = separation(from, to, w) > 0.12 ? 1e-12 : 1e-11;
+  EXPECT_LT(angle_of(fast.rotation * ref.rotation.conjugate()), tolerance) << what;
   EXPECT_NEAR(fast.rotation.norm(), 1.0, 1e-14) << what;
 }
 

@@ -22,10 +22,13 @@ Mat3 closed_form_rotation_between(const Vec3& a_unit, const Vec3& b_unit);
 
 // Weighted Wahba / Kabsch problem: the rotation R minimising Σ w_i |to_i − R·from_i|² over
 // unit-normalised pairs (zero-length pairs and zero weights are skipped): the proper rotation
-// (det = +1) of the SVD of B = Σ w_i to_i from_iᵀ. solve_wahba computes it from the
-// closed-form eigen-decomposition of BᵀB refined by Newton steps (about 3x faster), and defers
-// near-degenerate problems to the SVD; solve_wahba_svd is the plain SVD, kept as the reference
-// (tests check that both agree to 1e-11 rad).
+// (det = +1) of the SVD of B = Σ w_i to_i from_iᵀ. solve_wahba takes, in order: Davenport's
+// quaternion eigenproblem solved as QUEST does (Newton on the characteristic polynomial, eigenvector
+// from the adjugate; no trigonometry) when its largest eigenvalue is well separated, which is
+// nearly always; else the closed-form eigen-decomposition of BᵀB refined by Newton steps; else,
+// for near-degenerate problems, the SVD. solve_wahba_svd is the plain SVD, kept as the
+// reference: tests check that both agree to 1e-12 rad on the quaternion path and 1e-11 rad
+// on the others.
 struct WahbaSolution {
   Quat rotation = Quat::Identity();
   // False when the references do not fix a rotation (fewer than two pairs that are not
