@@ -27,6 +27,22 @@ namespace {
 
 using Mat23 = Eigen::Matrix<double, 2, 3>;
 
+// Frame f of a clip and of its image points: 3D points, their confidence, pixels, theirs.
+struct FrameViews {
+  std::span<const Vec3> points;
+  std::span<const float> confidence;
+  std::span<const Vec2> pixels;
+  std::span<const float> pixel_confidence;
+};
+FrameViews frame_views(const keypoints::KeypointClip& clip, const keypoints::ImagePoints& image, int f) {
+  const size_t n = static_cast<size_t>(clip.point_count());
+  const size_t base = static_cast<size_t>(f) * n;
+  return {std::span<const Vec3>(clip.positions).subspan(base, n),
+          std::span<const float>(clip.confidence).subspan(base, n),
+          std::span<const Vec2>(image.pixels).subspan(base, n),
+          std::span<const float>(image.confidence).subspan(base, n)};
+}
+
 // The 2×3 matrix with orthonormal rows nearest to `b` (orthogonal Procrustes: U Vᵀ of its SVD).
 Mat23 nearest_orthonormal_rows(const Mat23& b) {
   const Eigen::JacobiSVD<Mat23> svd(b, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -45,11 +61,7 @@ void refine_rotation(const keypoints::KeypointClip& clip, const keypoints::Image
     Mat3 s_ww = Mat3::Zero();
     Vec3 g_w = Vec3::Zero();
     for (int f = 0; f < clip.frame_count(); ++f) {
-      const size_t base = static_cast<size_t>(f) * n;
-      const auto points = std::span<const Vec3>(clip.positions).subspan(base, n);
-      const auto conf = std::span<const float>(clip.confidence).subspan(base, n);
-      const auto pixels = std::span<const Vec2>(image.pixels).subspan(base, n);
-      const auto pconf = std::span<const float>(image.confidence).subspan(base, n);
+      const auto [points, conf, pixels, pconf] = frame_views(clip, image, f);
       Vec3 t;
       if (!fit_frame_translation(cam, points, conf, pixels, pconf, min_confidence, t)) continue;
       Mat3 a_ww = Mat3::Zero(), a_wt = Mat3::Zero(), a_tt = Mat3::Zero();
@@ -226,11 +238,7 @@ ReprojectionError reprojection_error(const keypoints::KeypointClip& clip, const 
   const size_t n = static_cast<size_t>(clip.point_count());
   double sum2 = 0.0;
   for (int f = 0; f < clip.frame_count(); ++f) {
-    const size_t base = static_cast<size_t>(f) * n;
-    const auto points = std::span<const Vec3>(clip.positions).subspan(base, n);
-    const auto conf = std::span<const float>(clip.confidence).subspan(base, n);
-    const auto pixels = std::span<const Vec2>(image.pixels).subspan(base, n);
-    const auto pconf = std::span<const float>(image.confidence).subspan(base, n);
+    const auto [points, conf, pixels, pconf] = frame_views(clip, image, f);
     Vec3 t;
     if (!fit_frame_translation(camera, points, conf, pixels, pconf, min_confidence, t)) continue;
     ++out.frames;
