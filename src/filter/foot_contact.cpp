@@ -16,6 +16,14 @@ Status FootContactParams::validate() const {
   return Ok{};
 }
 
+FootContactParams FootContactParams::scaled(double factor) const {
+  FootContactParams s = *this;
+  for (double* v : {&s.enter_height_m, &s.exit_height_m, &s.enter_speed_mps, &s.exit_speed_mps,
+                    &s.stream_enter_speed_mps})
+    *v *= factor;
+  return s;
+}
+
 double floor_height_of(std::span<const math::Vec3> track) {
   std::vector<double> h;
   for (const math::Vec3& p : track)

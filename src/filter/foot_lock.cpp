@@ -58,6 +58,25 @@ std::vector<LegChain> humanoid_legs(const skeleton::Skeleton& skel, const keypoi
   return legs;
 }
 
+double leg_length(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs) {
+  if (legs.empty()) return 0.0;
+  const auto& w = skel.rest_world();
+  auto at = [&](int j) { return math::translation_of(w[static_cast<size_t>(j)]); };
+  double sum = 0.0;
+  for (const LegChain& l : legs) sum += (at(l.lower) - at(l.upper)).norm() + (at(l.foot) - at(l.lower)).norm();
+  return sum / static_cast<double>(legs.size());
+}
+
+FootLockParams FootLockParams::for_rig(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs) {
+  FootLockParams p;
+  const double factor = leg_length(skel, legs) / kReferenceLegLengthM;
+  if (factor > 1.0) {
+    p.contact = p.contact.scaled(factor);
+    p.max_release_speed_mps *= factor;
+  }
+  return p;
+}
+
 Status FootLockParams::validate() const {
   KEYRIG_TRY_STATUS(contact.validate());
   if (release_frames < 0)

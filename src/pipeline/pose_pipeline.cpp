@@ -7,11 +7,13 @@
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_lock.hpp"
 #include "keyrig/filter/ground.hpp"
+#include "keyrig/filter/ground_placement.hpp"
 #include "keyrig/filter/joint_limits.hpp"
 #include "keyrig/io/joint_map_io.hpp"
 #include "keyrig/keypoints/marker_cluster.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
 #include "keyrig/pipeline/stream_pose.hpp"
+#include "keyrig/skeleton/fk.hpp"
 
 namespace keyrig::pipeline {
 
@@ -84,6 +86,10 @@ Status PoseOptions::validate() const {
   if (image_points && filter == filter::FilterMode::Stream)
     return make_error(ErrorCode::InvalidArgument,
                       "image points need the whole clip to fit the camera: use --filter offline or none", "--image-points");
+  if (ground == GroundMode::Place && filter == filter::FilterMode::Stream)
+    return make_error(ErrorCode::InvalidArgument,
+                      "ground placement needs the whole clip: use --filter offline or none, or --ground keep",
+                      "--ground");
   KEYRIG_TRY_STATUS(camera.validate());
   KEYRIG_TRY_STATUS(cleanup.validate());
   return rotation.validate();
@@ -175,15 +181,17 @@ Result<LegSkeleton> leg_skeleton(const skeleton::Skeleton& skel, const std::vect
   return out;
 }
 
-// Foot lock on the solved poses; rotations written back (joints it moves that the solve did not
-// drive, e.g. a foot without toe points, are added to the channels). The poses handed to
-// filter::lock_feet hold only the leg skeleton's joints (leg_skeleton): the foot lock reads and
-// writes nothing else, and 216,000 full poses would take hundreds of megabytes.
-Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, bool lock, int threads,
-                    solve::SolvedClip& solved, std::vector<std::vector<bool>>& out_contact) {
+// Ground placement and foot lock on the solved poses. Placement: one vertical offset of the root
+// (and of attached joints whose parents do not move with it) from the foot joints' tracks
+// (filter::ground_offset), written to `solved`. Lock: rotations written back (joints it moves that
+// the solve did not drive, e.g. a foot without toe points, are added to the channels). The poses
+// handed to filter::lock_feet hold only the leg skeleton's joints (leg_skeleton): the foot lock
+// reads and writes nothing else, and 216,000 full poses would take hundreds of megabytes.
+Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, bool place,
+                    std::optional<double> rest_sole_height_m, bool lock, int threads, solve::SolvedClip& solved, double& out_offset, std::vector<std::vector<bool>>& out_contact) {
   const std::vector<filter::LegChain> full_legs = filter::humanoid_legs(skel, choice.match);
-  if (full_legs.empty()) lock = false;
-  if (!lock) return Ok{};
+  if (full_legs.empty()) lock = place = false;
+  if (!lock && !place) return Ok{};
   auto sub = leg_skeleton(skel, full_legs);
   if (!sub) return sub.error();
   const size_t frames = solved.times_s.size();
@@ -214,7 +222,47 @@ Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, boo
       if (root_sub >= 0) local[static_cast<size_t>(root_sub)].translation = solved.root_translations[f];
     }
   });
-  auto report = filter::lock_feet(sub->skel, sub->legs, solved.times_s, poses);
+  if (place && root_sub >= 0) {
+    std::vector<std::vector<math::Vec3>> tracks(sub->legs.size(), std::vector<math::Vec3>(frames));
+    parallel_for(frames, threads, [&](size_t begin, size_t end) {
+      std::vector<math::Mat4> world(sub->joints.size());
+      for (size_t f = begin; f < end; ++f) {
+        skeleton::compute_world(sub->skel, poses[f].local, world);
+        for (size_t k = 0; k < sub->legs.size(); ++k)
+          tracks[k][f] = math::translation_of(world[static_cast<size_t>(sub->legs[k].foot)]);
+      }
+    });
+    out_offset = filter::ground_offset(tracks, filter::standing_foot_height(skel, full_legs, rest_sole_height_m));
+    // The root and each translated joint with no moving ancestor (an IK-target foot under the
+    // armature, not under the hips) move by the offset; their parents keep their rest transforms.
+    const math::Vec3 up(0.0, out_offset, 0.0);
+    auto world_from_parent = [&](int j) {
+      const int p = skel.parent(j);
+      return p >= 0 ? skel.rest_world()[static_cast<size_t>(p)] : skel.world_from_root_parent(j);
+    };
+    auto moves_with_root = [&](int j) {
+      for (int a = skel.parent(j); a >= 0; a = skel.parent(a))
+        if (a == solved.root_joint || std::find(solved.translation_joints.begin(), solved.translation_joints.end(),
+                                                a) != solved.translation_joints.end())
+          return true;
+      return false;
+    };
+    const math::Vec3 root_shift = filter::local_shift(world_from_parent(solved.root_joint), up);
+    for (math::Vec3& t : solved.root_translations) t += root_shift;
+    for (size_t f = 0; f < frames; ++f) poses[f].local[static_cast<size_t>(root_sub)].translation += root_shift;
+    for (size_t k = 0; k < nt; ++k) {
+      const int j = solved.translation_joints[k];
+      if (moves_with_root(j)) continue;
+      const math::Vec3 shift = filter::local_shift(world_from_parent(j), up);
+      for (size_t f = 0; f < frames; ++f) solved.translations[f * nt + k] += shift;
+      for (size_t i = 0; i < sub->joints.size(); ++i)
+        if (translation_of[i] == static_cast<int>(k))
+          for (size_t f = 0; f < frames; ++f) poses[f].local[i].translation += shift;
+    }
+  }
+  if (!lock) return Ok{};
+  auto report = filter::lock_feet(sub->skel, sub->legs, solved.times_s, poses,
+                                  filter::FootLockParams::for_rig(skel, full_legs));
   if (!report) return report.error();
   out_contact = std::move(report->contact);
   std::vector<int> joints = solved.rotation_joints;
@@ -312,6 +360,14 @@ FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const 
   return map.builtin_humanoid ? FeetMode::Lock : FeetMode::Free;
 }
 
+GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, DepthMode depth,
+                          const skeleton::Skeleton& skel, const MapChoice& map) {
+  if (filter::humanoid_legs(skel, map.match).empty()) return GroundMode::Keep;
+  if (requested != GroundMode::Default) return requested;
+  const bool mocap = map.builtin_humanoid && depth != DepthMode::Auto;
+  return mocap && filter != filter::FilterMode::Stream ? GroundMode::Place : GroundMode::Keep;
+}
+
 Status check_root_range(const solve::SolvedClip& solved, const std::string& source) {
   for (size_t f = 0; f < solved.root_translations.size(); ++f)
     if (!solved.root_translations[f].cast<float>().allFinite())
@@ -378,7 +434,9 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.cleanup = std::move(*cleaned);
   result.feet = resolve_feet(options.feet, skel, result.map);
   result.joint_limits = planned->joint_limits;
-  KEYRIG_TRY_STATUS(post_process(skel, result.map, result.feet == FeetMode::Lock, threads, result.solved,
+  result.ground = resolve_ground(options.ground, options.filter, depth, skel, result.map);
+  KEYRIG_TRY_STATUS(post_process(skel, result.map, result.ground == GroundMode::Place, options.rest_sole_height_m,
+                                 result.feet == FeetMode::Lock, threads, result.solved, result.ground_offset_m,
                                  result.contact));
   result.prepared = std::move(cleaned_clip);
   return result;

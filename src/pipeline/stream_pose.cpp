@@ -151,14 +151,14 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
                                     const std::function<void(int, int)>& progress, const PoseOptions& options) {
   KEYRIG_TRY_STATUS(params.validate());
   KEYRIG_TRY_STATUS(options.validate());
-  const filter::FootLockParams lock_params;
-  KEYRIG_TRY_STATUS(lock_params.validate());
   auto planned = plan_pose(skel, raw_clip, map_path, params.min_confidence, options);
   if (!planned) return planned.error();
   const solve::SolvePlan& plan = planned->plan;
   if (plan.point_count != raw_clip.point_count() || raw_clip.point_count() == 0)
     return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", raw_clip.source);
   const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, planned->map.match);
+  const filter::FootLockParams lock_params = filter::FootLockParams::for_rig(skel, legs);
+  KEYRIG_TRY_STATUS(lock_params.validate());
   const FeetMode feet = resolve_feet(options.feet, skel, planned->map);
   const DepthMode depth = resolve_depth(options.depth, raw_clip.layout);
 

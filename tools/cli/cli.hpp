@@ -67,6 +67,7 @@ struct PoseArgs {
   // Empty: the default for the input (docs/feet-and-depth.md).
   std::string depth;  // auto | none | SCALE
   std::string feet;   // lock | free
+  std::string ground;  // place | keep
   std::optional<bool> joint_limits;  // empty: the pipeline's default (off)
   std::string filter = "offline";  // none | stream | offline (filter/cleanup.hpp)
   // 2D image points of the keypoints (.npy; docs/feet-and-depth.md, "Camera depth repair"), the

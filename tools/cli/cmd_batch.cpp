@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "keyrig/skin/lowest_vertex.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
@@ -36,6 +37,7 @@ void run_job(const BatchArgs& a, const io::GltfModel& model, const solve::SolveP
   auto options = parse_pose_options(pa);
   if (!options) return void(job.error = options.error());
   options->threads = threads;
+  options->rest_sole_height_m = skin::lowest_vertex_height(model.skeleton, model.meshes, model.skeleton.rest_world());
   auto result = pipeline::pose_clip(model.skeleton, *clip, params, pa.map, {}, *options);
   if (!result) return void(job.error = result.error());
   const io::NewAnimation anim = pipeline::to_new_animation(result->solved, io::file_stem(job.clip));

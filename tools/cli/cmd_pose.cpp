@@ -8,6 +8,7 @@
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/io/image_points_io.hpp"
+#include "keyrig/skin/lowest_vertex.hpp"
 #include "keyrig/pipeline/keypoint_source.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 
@@ -54,6 +55,8 @@ Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
   o.camera.fov_deg = a.camera_fov;
   if (a.feet == "lock") o.feet = pipeline::FeetMode::Lock;
   if (a.feet == "free") o.feet = pipeline::FeetMode::Free;
+  if (a.ground == "place") o.ground = pipeline::GroundMode::Place;
+  if (a.ground == "keep") o.ground = pipeline::GroundMode::Keep;
   return o;
 }
 
@@ -95,6 +98,7 @@ int run_pose(const PoseArgs& a) {
     gltf = std::move(*m);
   }
   const skeleton::Skeleton& rig = gltf ? gltf->skeleton : *bvh_rig;
+  if (gltf) options->rest_sole_height_m = skin::lowest_vertex_height(rig, gltf->meshes, rig.rest_world());
   auto clip = read_pose_clip(a, rig);
   if (!clip) return report(clip.error());
   if (!a.image_points.empty()) {
@@ -139,7 +143,10 @@ int run_pose(const PoseArgs& a) {
               result->feet == pipeline::FeetMode::Lock ? "locked" : "free");
   if (result->feet == pipeline::FeetMode::Lock)
     std::printf(" (%ld foot-frames in contact)", contact_frames);
-  std::printf("; joint limits %s\n", result->joint_limits ? "on" : "off");
+  std::printf("; joint limits %s", result->joint_limits ? "on" : "off");
+  if (result->ground == pipeline::GroundMode::Place)
+    std::printf("; placed on the ground (root %+.3f m)", result->ground_offset_m);
+  std::printf("\n");
   if (result->camera) {
     const filter::PinholeCamera& cam = *result->camera;
     const math::Vec3 axis = cam.axis_keyrig();

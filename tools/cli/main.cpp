@@ -41,6 +41,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 179.0))->capture_default_str();
   p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock with the built-in humanoid maps, free with the identity map and --map files)")
       ->check(CLI::IsMember({"lock", "free"}));
+  p->add_option("--ground", pose.ground, "Root height: place (the rig's standing foot on its floor, one offset for the clip) or keep (the subject's, scaled; default: place for mocap through the built-in humanoid maps, offline; keep otherwise)")
+      ->check(CLI::IsMember({"place", "keep"}));
   // A function flag: CLI11 gives a std::optional<bool> flag a value even when it is not given.
   p->add_flag_function("--joint-limits,!--no-joint-limits", [&pose](std::int64_t n) { pose.joint_limits = n > 0; },
               "Apply the humanoid joint limits while solving (off by default; docs/feet-and-depth.md)");
@@ -87,6 +89,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "stream", "offline"}))->capture_default_str();
   bt->add_option("--depth", batch.options.depth, "Monocular depth, as for pose: auto, none or a factor");
   bt->add_option("--feet", batch.options.feet, "Foot contact, as for pose")->check(CLI::IsMember({"lock", "free"}));
+  bt->add_option("--ground", batch.options.ground, "Root height, as for pose")->check(CLI::IsMember({"place", "keep"}));
   bt->add_flag_function("--joint-limits,!--no-joint-limits",
                         [&batch](std::int64_t n) { batch.options.joint_limits = n > 0; }, "Joint limits, as for pose");
 

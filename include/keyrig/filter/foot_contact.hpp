@@ -36,6 +36,9 @@ struct FootContactParams {
   // Errors (InvalidArgument): non-positive values, exit thresholds below enter thresholds (the
   // stream entry speed too).
   [[nodiscard]] Status validate() const;
+  // The heights and speeds multiplied by `factor` (windows kept): for a rig `factor` times the size
+  // of the one they were tuned for.
+  [[nodiscard]] FootContactParams scaled(double factor) const;
 };
 
 // The floor under one foot track: the 5th percentile of its heights (y), robust to a few

@@ -35,14 +35,25 @@ struct LegChain {
 // (neither below the upper leg nor above it). Else empty.
 std::vector<LegChain> humanoid_legs(const skeleton::Skeleton& skel, const keypoints::HumanoidMatch& match);
 
+// Mean rest length of the legs, hip → knee → foot joint (metres); 0 without legs.
+double leg_length(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs);
+
 struct FootLockParams {
+  // Defaults tuned for a human-sized leg; see for_rig.
   FootContactParams contact;
   int release_frames = 6;  // at least this many frames for a released foot to return to its solved position
   // Default 0.5 m/s: the fade after release adds at most this speed to the foot (a longer fade for
   // a larger offset, so the foot does not pop); 0 = always release_frames.
   double max_release_speed_mps = 0.5;
   [[nodiscard]] Status validate() const;
+  // The defaults for a rig: the contact thresholds scaled by leg_length / kReferenceLegLengthM when
+  // the rig's legs are longer than that (the retargeted motion is scaled with the rig: the
+  // Quaternius robot, leg 1.54 m, lifts and moves its feet about twice as far as a person, and with
+  // the human thresholds its lock found contact on 50 of 686 foot-frames of CMU 02_01). Shorter
+  // legs keep them (they were tuned on CesiumMan, leg 0.54 m).
+  static FootLockParams for_rig(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs);
 };
+inline constexpr double kReferenceLegLengthM = 0.8;  // hip → ankle of an adult
 
 // Frame-by-frame lock: feed each frame's pose and each leg's contact flag (from a
 // FootContactDetector, or from detect_contacts offline). `pose` is edited in place (the legs'

@@ -54,6 +54,16 @@ enum class FeetMode {
   Free,     // feet as solved
   Lock,     // foot contact detected on the rig's feet and held by two-bone leg IK
 };
+// Root height (filter/ground_placement.hpp, docs/feet-and-depth.md "Ground placement").
+enum class GroundMode {
+  Default,  // Place for mocap retargeted through a built-in humanoid map (depth none or a scale:
+            // BVH, C3D/TRC, keypoint files of other layouts) onto a rig with humanoid legs, offline
+            // and unfiltered; Keep otherwise: the identity map (the rig's own motion is on its
+            // floor), map files, depth auto (the gravity prior already levels the subject onto its
+            // floor), --filter stream (the offset needs the whole clip)
+  Keep,     // the subject's root height, scaled by the root scale
+  Place,    // one vertical offset of the root puts the rig's standing foot at its standing height
+};
 struct PoseOptions {
   // None: keypoints solved as read. Stream: causal, frame by frame (what live use gets): outliers
   // and gaps held, One Euro on keypoints, One Euro on swing/twist after the solve. Offline
@@ -73,6 +83,11 @@ struct PoseOptions {
   std::optional<keypoints::ImagePoints> image_points;
   filter::CameraFitParams camera;  // field of view (--camera-fov), rotation fit
   FeetMode feet = FeetMode::Default;     // default: see FeetMode::Default
+  GroundMode ground = GroundMode::Default;  // default: see GroundMode::Default
+  // The rig's lowest point in its rest pose (world y, metres): its meshes' lowest vertex skinned at
+  // rest (skin::lowest_vertex_height; the CLI passes it). Placement keeps the rig's feet that far
+  // above their soles (filter::standing_foot_height); empty (no mesh): foot joints on y = 0.
+  std::optional<double> rest_sole_height_m;
   // Humanoid presets (filter/joint_limits.hpp), applied inside the solve joint by joint; needs a
   // recognised humanoid rig. Default (empty): off. They change no clean-mocap retarget, but clamp
   // rigs whose rest pose is not neutral (video2bvh's cxk.bvh head: docs/feet-and-depth.md).
@@ -82,7 +97,8 @@ struct PoseOptions {
   // bit; core/parallel.hpp). Overrides the stages' own `threads` fields.
   int threads = 0;
   // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"), threads
-  // negative, image_points with stream filtering; those of the nested validate()s.
+  // negative, image_points with stream filtering, ground Place with stream filtering; those of the
+  // nested validate()s.
   [[nodiscard]] Status validate() const;
 };
 
@@ -93,6 +109,8 @@ struct PoseResult {
   // What pose_clip did beyond the solve (options resolved from their defaults).
   DepthMode depth = DepthMode::None;
   FeetMode feet = FeetMode::Free;
+  GroundMode ground = GroundMode::Keep;
+  double ground_offset_m = 0.0;             // Place: the root's world height change (metres, +Y)
   bool joint_limits = false;
   keypoints::KeypointClip prepared;         // the clip the solver saw (after cleaning and depth)
   std::optional<filter::PinholeCamera> camera;  // Auto with image points: the fitted camera
@@ -105,8 +123,8 @@ struct PoseResult {
 // and the map against the rig, and solves the clip. `progress(done, total)` as solve_clip.
 // In order: keypoint cleaning (options.filter: swaps → velocity gate → gaps → smoothing) → depth
 // (options.depth) → solve, with joint limits applied joint by joint when on → rotation filtering
-// → feet that are not below their lower legs put back on them (solve::follow_attachments) → foot
-// lock (options.feet). The solver's root scale comes from the prepared clip's bone
+// → feet that are not below their lower legs put back on them (solve::follow_attachments) → ground
+// placement (options.ground) → foot lock (options.feet). The solver's root scale comes from the prepared clip's bone
 // lengths, which depth repair calibrates.
 // Errors: those of params.validate() and options.validate(), of the map and of the solve.
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& clip,
@@ -136,6 +154,9 @@ DepthMode resolve_depth(DepthMode requested, const std::string& layout);
 // FeetMode::Default resolved: Lock with the built-in humanoid maps; Free whenever the rig has no
 // humanoid legs.
 FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const MapChoice& map);
+// GroundMode::Default resolved (see there) from the resolved depth and feet-relevant map.
+GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, DepthMode depth,
+                          const skeleton::Skeleton& skel, const MapChoice& map);
 // Format when a root translation would leave 32-bit float range.
 Status check_root_range(const solve::SolvedClip& solved, const std::string& source);
 

@@ -1,0 +1,55 @@
+// keyrig/filter/ground_placement.hpp — puts a retargeted rig on its own floor: one vertical offset
+// of the root so that the rig's standing foot is at the height its feet have when the rig stands.
+//
+// Retargeting keeps the subject's root height scaled by the root scale; the subject's ankle
+// height, leg proportions and mocap floor are not the rig's, so the rig's feet float or sink
+// (CMU 02_01 onto the Quaternius robot: 0.14 m above its floor). The floor is y = 0. A rig's
+// standing foot height is its foot joint's height above its sole: in the rest pose, the lowest
+// foot joint's height above the lowest point of the skinned mesh (skin::lowest_vertex_height). That
+// holds for a rest pose that is not standing too (girl.glb's rest pose is mid-run: right foot
+// joint 0.37 m up, the left one on the ground). A rig without a mesh (BVH) has no sole: its foot
+// joints stand on the floor.
+// Heights in metres, keyrig frame (+Y up).
+#pragma once
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/filter/foot_lock.hpp"
+#include "keyrig/math/types.hpp"
+#include "keyrig/skeleton/skeleton.hpp"
+
+namespace keyrig::filter {
+
+struct GroundPlacementParams {
+  // Default 0.2: the quantile, over frames, of the lowest foot's height above its standing height
+  // that is moved to 0. Low, because the lowest foot is flat (at standing height) in mid-stance
+  // and higher at heel strike, heel rise and in the air; not the minimum, which one glitch or a
+  // deep lunge would set. Frames where every foot is in the air (jumps, runs) are only the upper
+  // part of this distribution: they do not pull the rig down.
+  double quantile = 0.1;
+  // Errors (InvalidArgument): quantile outside [0, 1].
+  [[nodiscard]] Status validate() const;
+};
+
+// The height (world y, metres) of the rig's foot joints when it stands on y = 0: the lowest of
+// the legs' foot joints in the rest pose minus `rest_sole_height_m` (the rig's lowest point in the
+// rest pose, world y); 0 without it (no mesh). NaN without legs.
+double standing_foot_height(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs,
+                            std::optional<double> rest_sole_height_m);
+
+// The vertical offset (metres, add to the root's world height) that puts the rig on its floor:
+// minus the `params.quantile` of, per frame, the lowest foot track's height above
+// `standing_height_m`. `tracks[leg][frame]` are foot joint positions (world, metres); tracks of
+// unequal length are asserted; non-finite heights are skipped. 0 when no frame has a finite height.
+double ground_offset(const std::vector<std::vector<math::Vec3>>& tracks, double standing_height_m,
+                     const GroundPlacementParams& params = {});
+
+// The change of a joint's local translation (in its parent's frame) that moves it, and so its
+// subtree, by `world_shift` (metres) when its parent does not move: `world_from_parent` is the
+// parent's world transform (for a root, world_from_root_parent). Its scale is undone too.
+math::Vec3 local_shift(const math::Mat4& world_from_parent, const math::Vec3& world_shift);
+
+}  // namespace keyrig::filter

@@ -1,0 +1,54 @@
+#include "keyrig/filter/ground_placement.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+namespace keyrig::filter {
+
+Status GroundPlacementParams::validate() const {
+  if (!(quantile >= 0.0 && quantile <= 1.0))
+    return make_error(ErrorCode::InvalidArgument, "quantile must be in [0, 1], got " + std::to_string(quantile),
+                      "GroundPlacementParams");
+  return Ok{};
+}
+
+double standing_foot_height(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs,
+                            std::optional<double> rest_sole_height_m) {
+  double lowest = std::numeric_limits<double>::quiet_NaN();
+  for (const LegChain& l : legs) {
+    const double y = math::translation_of(skel.rest_world()[static_cast<size_t>(l.foot)]).y();
+    if (std::isfinite(y) && !(y >= lowest)) lowest = y;  // also replaces the initial NaN
+  }
+  if (std::isnan(lowest)) return lowest;
+  return rest_sole_height_m ? lowest - *rest_sole_height_m : 0.0;
+}
+
+double ground_offset(const std::vector<std::vector<math::Vec3>>& tracks, double standing_height_m,
+                     const GroundPlacementParams& params) {
+  if (tracks.empty()) return 0.0;
+  const size_t frames = tracks.front().size();
+  std::vector<double> lowest;
+  lowest.reserve(frames);
+  for (size_t f = 0; f < frames; ++f) {
+    double low = std::numeric_limits<double>::infinity();
+    for (const auto& track : tracks) {
+      assert(track.size() == frames);
+      const double y = track[f].y();
+      if (std::isfinite(y)) low = std::min(low, y);
+    }
+    if (std::isfinite(low)) lowest.push_back(low - standing_height_m);
+  }
+  if (lowest.empty() || !std::isfinite(standing_height_m)) return 0.0;
+  const double q = std::clamp(params.quantile, 0.0, 1.0);
+  const auto k = static_cast<size_t>(q * static_cast<double>(lowest.size() - 1));
+  std::nth_element(lowest.begin(), lowest.begin() + static_cast<std::ptrdiff_t>(k), lowest.end());
+  return -lowest[k];
+}
+
+math::Vec3 local_shift(const math::Mat4& world_from_parent, const math::Vec3& world_shift) {
+  return world_from_parent.block<3, 3>(0, 0).inverse() * world_shift;
+}
+
+}  // namespace keyrig::filter

@@ -1,0 +1,340 @@
+// Issue 4, "Root motion and ground": a mocap clip retargeted onto another rig stands on the rig's
+// floor. CMU 02_01 and the Bandai Namco walk as `keyrig pose MODEL CLIP.bvh` reads them (depth
+// none, feet locked, offline), posed with --ground keep (the subject's root height, scaled: the
+// behaviour before) and the default (place). Measured per rig foot joint against its standing
+// height (filter::standing_foot_height): the lowest it gets over the clip, and its mean over the
+// subject's contact frames (eval::contact_frames on the keypoints' ankles). The printed numbers
+// are the ones in docs/feet-and-depth.md ("Ground placement").
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <span>
+
+#include "keyrig/eval/motion_metrics.hpp"
+#include "keyrig/filter/ground_placement.hpp"
+#include "keyrig/pipeline/keypoint_source.hpp"
+#include "keyrig/pipeline/pose_pipeline.hpp"
+#include "keyrig/pipeline/rig_file.hpp"
+#include "keyrig/skeleton/fk.hpp"
+#include "keyrig/skin/lowest_vertex.hpp"
+#include "support/data_dir.hpp"
+
+namespace keyrig {
+namespace {
+
+using math::Vec3;
+
+struct FeetHeights {
+  double sole_q10_m = 0.0;             // 10th percentile over frames of the mesh's lowest vertex (y)
+  double sole_min_m = 0.0;             // its minimum
+  double lowest_m = 1e9;               // min over frames and feet of (foot y − standing height)
+  double foot_mean_m[2] = {0.0, 0.0};  // mean of it over the subject's contact frames, per foot
+  std::vector<std::vector<double>> height;  // [leg][frame]
+};
+
+FeetHeights measure(const skeleton::Skeleton& skel, std::optional<double> sole, const keypoints::KeypointClip& clip,
+                    const pipeline::PoseResult& r, std::span<const skin::SkinnedMesh> meshes = {}) {
+  FeetHeights out;
+  const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, r.map.match);
+  EXPECT_EQ(legs.size(), 2u);
+  const double standing = filter::standing_foot_height(skel, legs, sole);
+  out.height.assign(legs.size(), {});
+  std::vector<double> soles;
+  // The feet's vertices only: those whose largest weight is on a leg's foot or below it (the robot's
+  // arms are longer than its legs, so its hands reach below its soles whatever the root height).
+  std::vector<skin::SkinnedMesh> feet;
+  if (!meshes.empty()) {
+    std::vector<bool> foot_joint(static_cast<size_t>(skel.joint_count()), false);
+    for (const auto& l : legs) foot_joint[static_cast<size_t>(l.foot)] = true;
+    for (int j = 0; j < skel.joint_count(); ++j)
+      if (skel.parent(j) >= 0 && foot_joint[static_cast<size_t>(skel.parent(j))]) foot_joint[static_cast<size_t>(j)] = true;
+    for (const skin::SkinnedMesh& m : meshes) {
+      skin::SkinnedMesh f;
+      for (size_t v = 0; v < m.positions.size(); ++v) {
+        const auto& w = m.weights[v];
+        const size_t top = static_cast<size_t>(std::max_element(w.begin(), w.end()) - w.begin());
+        if (!foot_joint[m.joints[v][top]]) continue;
+        f.positions.push_back(m.positions[v]);
+        f.joints.push_back(m.joints[v]);
+        f.weights.push_back(w);
+      }
+      feet.push_back(std::move(f));
+    }
+  }
+  skeleton::Pose pose;
+  for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
+    solve::pose_at(skel, r.solved, static_cast<int>(f), pose);
+    const std::vector<math::Mat4> world = skeleton::compute_world(skel, pose);
+    if (!feet.empty()) soles.push_back(skin::lowest_vertex_height(skel, feet, world).value_or(1e9));
+    for (size_t k = 0; k < legs.size(); ++k) {
+      const double h = math::translation_of(world[static_cast<size_t>(legs[k].foot)]).y() - standing;
+      out.height[k].push_back(h);
+      out.lowest_m = std::min(out.lowest_m, h);
+    }
+  }
+  if (!soles.empty()) {
+    std::sort(soles.begin(), soles.end());
+    out.sole_min_m = soles.front();
+    out.sole_q10_m = soles[soles.size() / 10];
+  }
+  for (size_t k = 0; k < legs.size() && k < 2; ++k) {
+    const std::vector<bool> c = eval::contact_frames(clip, clip.find(k == 0 ? "left_ankle" : "right_ankle"));
+    double sum = 0.0;
+    long n = 0;
+    for (size_t f = 0; f < c.size(); ++f)
+      if (c[f]) sum += out.height[k][f], ++n;
+    out.foot_mean_m[k] = n > 0 ? sum / static_cast<double>(n) : std::nan("");
+  }
+  return out;
+}
+
+struct Clip {
+  const char* path;
+  const char* units;
+};
+constexpr Clip kWalk{"bvh/cmu/02_01.bvh", "0.056444"};
+constexpr Clip kBandai{"bvh/bandai_namco/dataset-1_walk_normal_001.bvh", "cm"};
+
+keypoints::KeypointClip read_clip(const Clip& c, const skeleton::Skeleton& rig) {
+  pipeline::KeypointSourceOptions ko;
+  ko.units = c.units;
+  auto clip = pipeline::read_keypoint_source(test::require_data_file(c.path), ko, rig);
+  EXPECT_TRUE(clip) << clip.error().to_string();
+  return std::move(*clip);
+}
+
+struct Rig {
+  skeleton::Skeleton skel;
+  std::vector<skin::SkinnedMesh> meshes;
+  std::optional<double> sole;  // the meshes' lowest vertex at rest, as the CLI passes it
+};
+
+Rig read_rig(const std::string& model) {
+  auto rig = pipeline::read_rig_file(test::require_data_file("models/" + model));
+  EXPECT_TRUE(rig) << rig.error().to_string();
+  if (!rig) return {};
+  const auto sole = skin::lowest_vertex_height(rig->skeleton, rig->meshes, rig->skeleton.rest_world());
+  return {rig->skeleton, rig->meshes, sole};
+}
+
+// As `keyrig pose MODEL CLIP.bvh`: mocap, no depth repair, offline, feet locked by default.
+pipeline::PoseOptions options(const Rig& rig, pipeline::GroundMode ground) {
+  return {.depth = pipeline::DepthMode::None, .ground = ground, .rest_sole_height_m = rig.sole};
+}
+
+// A rig's standing foot height is its lowest foot joint's height above its mesh's lowest point, in
+// the rest pose. girl.glb's rest pose is mid-run (right foot joint 0.372 m up): its left foot,
+// on the ground, counts. The robot's mesh reaches 2 cm below y = 0 at rest: its soles, 4.5 cm
+// under its foot joints, go on the floor. Without a mesh the foot joints stand on y = 0.
+TEST(GroundPlacement, StandingFootHeightIsTheAnkleAboveTheSole) {
+  const struct {
+    const char* model;
+    double expected_m;
+  } cases[] = {{"gltf/girl.glb", 0.038}, {"gltf/CesiumMan.glb", 0.086}, {"gltf/robot_quaternius.glb", 0.045}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.model);
+    const Rig rig = read_rig(c.model);
+    const auto legs = filter::humanoid_legs(rig.skel, keypoints::match_humanoid(rig.skel));
+    ASSERT_EQ(legs.size(), 2u);
+    ASSERT_TRUE(rig.sole.has_value());
+    std::printf("[ground] %s: lowest rest vertex %+.4f m, standing foot height %.4f m\n", c.model, *rig.sole,
+                filter::standing_foot_height(rig.skel, legs, rig.sole));
+    EXPECT_NEAR(filter::standing_foot_height(rig.skel, legs, rig.sole), c.expected_m, 0.002);
+    EXPECT_EQ(filter::standing_foot_height(rig.skel, legs, std::nullopt), 0.0);
+  }
+  const Rig girl = read_rig("gltf/girl.glb");
+  const auto legs = filter::humanoid_legs(girl.skel, keypoints::match_humanoid(girl.skel));
+  EXPECT_NEAR(math::translation_of(girl.skel.rest_world()[static_cast<size_t>(legs[1].foot)]).y(), 0.372, 0.002);
+  EXPECT_TRUE(std::isnan(filter::standing_foot_height(girl.skel, {}, girl.sole)));
+}
+
+// The offset: the `quantile` of the per-frame lowest foot, so a foot in the air (the other one
+// standing, or both in a jump) does not move it, and a lone glitch below the floor does not set it.
+TEST(GroundPlacement, OffsetIsTheLowQuantileOfThePerFrameLowestFoot) {
+  std::vector<std::vector<Vec3>> tracks(2);
+  for (int f = 0; f < 100; ++f) {
+    const double stance = 0.30 + 0.001 * (f % 10);  // 0.300 … 0.309 m
+    const double swing = 0.30 + 0.2 * std::sin(std::numbers::pi * (f % 20) / 20.0);
+    const bool jump = f >= 60 && f < 80;  // both feet 0.5 m up
+    tracks[f % 40 < 20 ? 0 : 1].push_back(Vec3(0.0, jump ? 0.8 : stance, 0.01 * f));
+    tracks[f % 40 < 20 ? 1 : 0].push_back(Vec3(0.0, jump ? 0.9 : swing + 0.001, 0.0));
+  }
+  tracks[0][5].y() = -1.0;  // one glitch
+  // Standing at 0.1 m: the stance foot 0.2 m up, so the rig goes down by about 0.2 m.
+  const double offset = filter::ground_offset(tracks, 0.1, {.quantile = 0.2});
+  EXPECT_NEAR(offset, -0.202, 0.0015);
+  // The minimum is the glitch's.
+  EXPECT_NEAR(filter::ground_offset(tracks, 0.1, {.quantile = 0.0}), 1.1, 1e-12);
+  EXPECT_EQ(filter::ground_offset({}, 0.1), 0.0);
+  EXPECT_FALSE(filter::GroundPlacementParams{.quantile = 1.5}.validate());
+  // A shift in the parent's frame: a root under a 90° Z-up node with scale 2.
+  math::Mat4 world_from_parent = math::Mat4::Identity();
+  world_from_parent.block<3, 3>(0, 0) = 2.0 * math::Mat3(Eigen::AngleAxisd(-std::numbers::pi / 2, Vec3::UnitX()));
+  const Vec3 local = filter::local_shift(world_from_parent, Vec3(0.0, 0.3, 0.0));
+  EXPECT_LT((world_from_parent.block<3, 3>(0, 0) * local - Vec3(0.0, 0.3, 0.0)).norm(), 1e-12);
+  EXPECT_NEAR(local.z(), 0.15, 1e-12);  // Z up in the parent, halved by its scale
+}
+
+class GroundMeasure : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GroundMeasure, MocapWalksStandOnTheRigsFloor) {
+  const Rig rig_skel = read_rig(GetParam());
+  const skeleton::Skeleton& skel = rig_skel.skel;
+  const bool robot = GetParam() == "gltf/robot_quaternius.glb";
+  const auto legs = filter::humanoid_legs(skel, keypoints::match_humanoid(skel));
+  // Tolerances scale with the rig as the contact thresholds do (FootLockParams::for_rig): the
+  // robot's legs are 1.9 times a person's, and so are its steps.
+  const double size = std::max(1.0, filter::leg_length(skel, legs) / filter::kReferenceLegLengthM);
+  for (const Clip& c : {kWalk, kBandai}) {
+    SCOPED_TRACE(c.path);
+    const keypoints::KeypointClip clip = read_clip(c, skel);
+    auto keep = pipeline::pose_clip(skel, clip, {}, {}, {}, options(rig_skel, pipeline::GroundMode::Keep));
+    auto placed = pipeline::pose_clip(skel, clip, {}, {}, {}, options(rig_skel, pipeline::GroundMode::Default));
+    ASSERT_TRUE(keep && placed);
+    EXPECT_EQ(keep->ground, pipeline::GroundMode::Keep);
+    EXPECT_EQ(keep->ground_offset_m, 0.0);
+    EXPECT_EQ(placed->ground, pipeline::GroundMode::Place);
+    EXPECT_EQ(placed->feet, pipeline::FeetMode::Lock);
+    const FeetHeights k = measure(skel, rig_skel.sole, clip, *keep, rig_skel.meshes),
+                      p = measure(skel, rig_skel.sole, clip, *placed, rig_skel.meshes);
+    long contacts = 0;
+    for (const auto& leg : placed->contact)
+      for (bool in : leg) contacts += in ? 1 : 0;
+    std::printf("[ground] %-26s %-46s lowest foot keep %+.3f m, placed %+.3f m; mean in the subject's contact "
+                "frames keep %+.3f / %+.3f, placed %+.3f / %+.3f m (left / right); root offset %+.3f m; rig "
+                "contact foot-frames %ld of %d (size x%.2f); mesh's lowest vertex keep %+.3f (min %+.3f), placed "
+                "%+.3f (min %+.3f) m (10th percentile over frames)\n",
+                GetParam().c_str(), c.path, k.lowest_m, p.lowest_m, k.foot_mean_m[0], k.foot_mean_m[1],
+                p.foot_mean_m[0], p.foot_mean_m[1], placed->ground_offset_m, contacts, 2 * clip.frame_count(), size,
+                k.sole_q10_m, k.sole_min_m, p.sole_q10_m, p.sole_min_m);
+    // What a viewer shows, the foot meshes' lowest vertex: CesiumMan's and the girl's within 3 cm
+    // of y = 0 on 90% of the frames (toes and heels dip as the mocap's foot pitch meets the rig's
+    // foot), never more than 5 cm through. Not the robot's: its feet are IK targets that follow the
+    // shin rigidly, so a 30 cm foot pitches with the shin and its toe or heel goes 0.2–0.4 m
+    // below its foot joint with or without the placement (open; docs/feet-and-depth.md).
+    if (!robot) {
+      EXPECT_NEAR(p.sole_q10_m, 0.0, 0.03);
+      EXPECT_GT(p.sole_min_m, -0.05);
+      EXPECT_GT(k.sole_q10_m, 0.04);  // before: the soles floated 4–7 cm
+    }
+    // Feet on the floor: the lowest foot at most 2 cm through it, each standing foot on average
+    // within [-1, +3] cm of its standing height (heel strike and heel rise lift the ankle), both
+    // scaled with the rig.
+    EXPECT_GT(p.lowest_m, -0.02 * size);
+    EXPECT_LT(p.lowest_m, 0.02 * size);
+    for (int foot = 0; foot < 2; ++foot) {
+      EXPECT_GT(p.foot_mean_m[foot], -0.01 * size) << foot;
+      EXPECT_LT(p.foot_mean_m[foot], 0.03 * size) << foot;
+    }
+    // The lock holds the feet for a good part of a walk (a foot stands about 60% of a gait cycle;
+    // with the human thresholds the robot's lock found 50 of 686 foot-frames on 02_01).
+    EXPECT_GT(contacts, 2 * clip.frame_count() / 4);
+    if (robot) {
+      EXPECT_GT(k.lowest_m, 0.1);  // before: the robot floated
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Humanoids, GroundMeasure,
+                         ::testing::Values("gltf/robot_quaternius.glb", "gltf/CesiumMan.glb", "gltf/girl.glb"),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param.substr(5);
+                           return n.substr(0, n.find('.'));
+                         });
+
+// The offset is vertical and the same on every frame: the rig's motion is otherwise the one solved
+// (with the feet free every joint moves by exactly the offset or not at all), and the robot's
+// IK-target feet, which are not below its hips, come along.
+TEST(GroundPlacement, OffsetMovesTheWholeRigStraightUp) {
+  const Rig rig_skel = read_rig("gltf/robot_quaternius.glb");
+  const skeleton::Skeleton& skel = rig_skel.skel;
+  const keypoints::KeypointClip clip = read_clip(kWalk, skel);
+  pipeline::PoseOptions keep = options(rig_skel, pipeline::GroundMode::Keep);
+  keep.feet = pipeline::FeetMode::Free;
+  pipeline::PoseOptions place = keep;
+  place.ground = pipeline::GroundMode::Place;
+  auto a = pipeline::pose_clip(skel, clip, {}, {}, {}, keep);
+  auto b = pipeline::pose_clip(skel, clip, {}, {}, {}, place);
+  ASSERT_TRUE(a && b);
+  EXPECT_LT(b->ground_offset_m, -0.1);  // the robot floated 0.14 m
+  EXPECT_TRUE(b->contact.empty());      // feet free: no lock
+  const Vec3 up(0.0, b->ground_offset_m, 0.0);
+  double worst = 0.0;
+  int moved = 0;
+  skeleton::Pose pa, pb;
+  for (int f = 0; f < clip.frame_count(); f += 7) {
+    solve::pose_at(skel, a->solved, f, pa);
+    solve::pose_at(skel, b->solved, f, pb);
+    const auto ja = skeleton::joint_positions(skel, pa), jb = skeleton::joint_positions(skel, pb);
+    moved = 0;
+    for (size_t j = 0; j < ja.size(); ++j) {
+      const Vec3 d = jb[j] - ja[j];
+      worst = std::max(worst, std::min(d.norm(), (d - up).norm()));
+      moved += (d - up).norm() < 1e-9 ? 1 : 0;
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GE(moved, skel.joint_count() - 4);
+  for (const char* foot : {"Foot.L", "Foot.R"}) {
+    const int j = skel.find(foot);
+    ASSERT_GE(j, 0) << foot;
+    solve::pose_at(skel, a->solved, 100, pa);
+    solve::pose_at(skel, b->solved, 100, pb);
+    EXPECT_NEAR(skeleton::joint_positions(skel, pb)[static_cast<size_t>(j)].y() -
+                    skeleton::joint_positions(skel, pa)[static_cast<size_t>(j)].y(),
+                b->ground_offset_m, 1e-9);
+  }
+}
+
+// A jump leaves the ground: the offset does not follow the feet up.
+TEST(GroundPlacement, JumpsStillLeaveTheGround) {
+  const Rig rig_skel = read_rig("gltf/CesiumMan.glb");
+  const skeleton::Skeleton& skel = rig_skel.skel;
+  keypoints::KeypointClip clip = read_clip(kWalk, skel);
+  auto flat = pipeline::pose_clip(skel, clip, {}, {}, {}, options(rig_skel, pipeline::GroundMode::Place));
+  const int a = 150, n = 60;  // frames 150–209 (0.5 s at 120 fps) lifted by up to 30 cm
+  for (int f = a; f < a + n; ++f) {
+    const double lift = 0.30 * std::sin(std::numbers::pi * (f - a) / n);
+    for (int p = 0; p < clip.point_count(); ++p)
+      clip.positions[static_cast<size_t>(f * clip.point_count() + p)].y() += lift;
+  }
+  auto r = pipeline::pose_clip(skel, clip, {}, {}, {}, options(rig_skel, pipeline::GroundMode::Place));
+  ASSERT_TRUE(flat && r) << r.error().to_string();
+  EXPECT_NEAR(r->ground_offset_m, flat->ground_offset_m, 0.01);
+  const FeetHeights h = measure(skel, rig_skel.sole, clip, *r);
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_FALSE(r->contact[k][static_cast<size_t>(a + n / 2)]) << k;
+    EXPECT_GT(h.height[k][static_cast<size_t>(a + n / 2)], 0.15) << "foot " << k;
+  }
+  EXPECT_GT(h.lowest_m, -0.02);
+}
+
+// Defaults: mocap through a built-in map is placed offline; the rig's own motion (identity map),
+// monocular input (depth auto) and streams keep the root height; --ground place in a stream is a
+// clear error.
+TEST(GroundPlacement, DefaultsByInput) {
+  const Rig rig_skel = read_rig("gltf/CesiumMan.glb");
+  const skeleton::Skeleton& skel = rig_skel.skel;
+  const keypoints::KeypointClip clip = read_clip(kWalk, skel);
+  pipeline::PoseOptions automatic = options(rig_skel, pipeline::GroundMode::Default);
+  automatic.depth = pipeline::DepthMode::Auto;
+  auto a = pipeline::pose_clip(skel, clip, {}, {}, {}, automatic);
+  ASSERT_TRUE(a) << a.error().to_string();
+  EXPECT_EQ(a->ground, pipeline::GroundMode::Keep);
+  EXPECT_EQ(a->ground_offset_m, 0.0);
+  pipeline::PoseOptions stream = options(rig_skel, pipeline::GroundMode::Default);
+  stream.filter = filter::FilterMode::Stream;
+  auto s = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
+  ASSERT_TRUE(s) << s.error().to_string();
+  EXPECT_EQ(s->ground, pipeline::GroundMode::Keep);
+  stream.ground = pipeline::GroundMode::Place;
+  auto bad = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().to_string().find("--ground"), std::string::npos) << bad.error().to_string();
+}
+
+}  // namespace
+}  // namespace keyrig
