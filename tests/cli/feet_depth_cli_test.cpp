@@ -1,4 +1,4 @@
-// End-to-end: `keyrig pose --depth auto|none|SCALE --feet lock|free --joint-limits`.
+// End-to-end: `keyrig pose --depth auto|none|SCALE --feet lock|free --ground place|keep --joint-limits`.
 #include <gtest/gtest.h>
 
 #include "support/data_dir.hpp"
@@ -45,4 +45,31 @@ TEST(CliFeetDepth, MocapClipsGetNoDepthRepairByDefault) {
   const test::CliResult r = test::run_cli({"pose", model, bvh, "-o", test::scratch_dir("feet_depth_cli") + "/run.glb"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("depth none; feet locked"), std::string::npos) << r.output;
+}
+
+// `--ground place|keep`: a mocap walk retargeted onto the robot (which floated 0.14 m) is placed by
+// default and says by how much; keep leaves the root as solved; a stream cannot be placed.
+TEST(CliFeetDepth, GroundPlacementIsTheDefaultForMocapAndCanBeKept) {
+  const std::string bvh = test::require_data_file("bvh/cmu/02_01.bvh");
+  const std::string model = test::require_data_file("models/gltf/robot_quaternius.glb");
+  const std::string dir = test::scratch_dir("feet_depth_cli");
+  auto run = [&](std::vector<std::string> extra, const std::string& out) {
+    std::vector<std::string> a = {"pose", model, bvh, "--units", "0.056444", "-o", dir + "/" + out};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return test::run_cli(a);
+  };
+  const test::CliResult d = run({}, "ground_default.glb");
+  ASSERT_EQ(d.exit_code, 0) << d.output;
+  const size_t at = d.output.find("placed on the ground (root ");
+  ASSERT_NE(at, std::string::npos) << d.output;
+  const double offset = std::stod(d.output.substr(at + std::string("placed on the ground (root ").size()));
+  EXPECT_LT(offset, -0.1) << d.output;
+  EXPECT_GT(offset, -0.2) << d.output;
+  const test::CliResult k = run({"--ground", "keep"}, "ground_keep.glb");
+  ASSERT_EQ(k.exit_code, 0) << k.output;
+  EXPECT_EQ(k.output.find("placed on the ground"), std::string::npos) << k.output;
+  const test::CliResult s = run({"--ground", "place", "--filter", "stream"}, "ground_stream.glb");
+  EXPECT_NE(s.exit_code, 0) << s.output;
+  EXPECT_NE(s.output.find("--ground"), std::string::npos) << s.output;
+  EXPECT_EQ(run({"--ground", "float"}, "bad.glb").exit_code, 64);
 }
