@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "keyrig/core/parallel.hpp"
 #include "keyrig/filter/depth_repair.hpp"
+#include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/foot_lock.hpp"
 #include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/ground_placement.hpp"
@@ -187,7 +189,7 @@ Result<LegSkeleton> leg_skeleton(const skeleton::Skeleton& skel, const std::vect
 // the solve did not drive, e.g. a foot without toe points, are added to the channels). The poses
 // handed to filter::lock_feet hold only the leg skeleton's joints (leg_skeleton): the foot lock
 // reads and writes nothing else, and 216,000 full poses would take hundreds of megabytes.
-Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, bool place,
+Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, const solve::SolvePlan& plan, bool place,
                     std::optional<double> rest_sole_height_m, bool lock, int threads, solve::SolvedClip& solved, double& out_offset, std::vector<std::vector<bool>>& out_contact) {
   const std::vector<filter::LegChain> full_legs = filter::humanoid_legs(skel, choice.match);
   if (full_legs.empty()) lock = place = false;
@@ -261,6 +263,14 @@ Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, boo
     }
   }
   if (!lock) return Ok{};
+  // Feet with no keypoints of their own kept level under the lock (feet_to_level).
+  const std::vector<bool> level = feet_to_level(skel, full_legs, plan);
+  if (std::find(level.begin(), level.end(), true) != level.end()) {
+    parallel_for(frames, threads, [&](size_t begin, size_t end) {
+      std::vector<math::Mat4> world(sub->joints.size());
+      for (size_t f = begin; f < end; ++f) filter::level_feet(sub->skel, sub->legs, level, poses[f], world);
+    });
+  }
   auto report = filter::lock_feet(sub->skel, sub->legs, solved.times_s, poses,
                                   filter::FootLockParams::for_rig(skel, full_legs));
   if (!report) return report.error();
@@ -360,6 +370,20 @@ FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const 
   return map.builtin_humanoid ? FeetMode::Lock : FeetMode::Free;
 }
 
+std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vector<filter::LegChain>& legs,
+                                const solve::SolvePlan& plan) {
+  auto rest_height = [&](const filter::LegChain& l) {
+    return math::translation_of(skel.rest_world()[static_cast<size_t>(l.foot)]).y();
+  };
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const filter::LegChain& l : legs) lowest = std::min(lowest, rest_height(l));
+  std::vector<bool> level;
+  for (const filter::LegChain& l : legs)
+    level.push_back(!std::binary_search(plan.driven_joints.begin(), plan.driven_joints.end(), l.foot) &&
+                    rest_height(l) <= lowest + 0.05);
+  return level;
+}
+
 GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, DepthMode depth,
                           const skeleton::Skeleton& skel, const MapChoice& map) {
   if (filter::humanoid_legs(skel, map.match).empty()) return GroundMode::Keep;
@@ -435,7 +459,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.feet = resolve_feet(options.feet, skel, result.map);
   result.joint_limits = planned->joint_limits;
   result.ground = resolve_ground(options.ground, options.filter, depth, skel, result.map);
-  KEYRIG_TRY_STATUS(post_process(skel, result.map, result.ground == GroundMode::Place, options.rest_sole_height_m,
+  KEYRIG_TRY_STATUS(post_process(skel, result.map, result.plan, result.ground == GroundMode::Place, options.rest_sole_height_m,
                                  result.feet == FeetMode::Lock, threads, result.solved, result.ground_offset_m,
                                  result.contact));
   result.prepared = std::move(cleaned_clip);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "keyrig/filter/depth_repair.hpp"
+#include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/zero_phase.hpp"
 #include "keyrig/keypoints/layouts.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
@@ -131,6 +132,7 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
     if (!plan_->attachments.empty()) solve::follow_attachments(*skel_, *plan_, out_pose, world_);
   }
   if (locker_) {
+    if (!config_.level_feet.empty()) filter::level_feet(*skel_, config_.legs, config_.level_feet, out_pose, world_);
     skeleton::compute_world(*skel_, out_pose.local, world_);
     for (size_t k = 0; k < config_.legs.size(); ++k) {
       const math::Vec3 foot = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
@@ -173,7 +175,10 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   cfg.depth_scale = options.depth_scale;
   cfg.filter_rotations = options.filter_rotations;
   cfg.rotation = options.rotation;
-  if (feet == FeetMode::Lock) cfg.legs = legs;
+  if (feet == FeetMode::Lock) {
+    cfg.legs = legs;
+    cfg.level_feet = feet_to_level(skel, legs, plan);
+  }
   cfg.lock = lock_params;
   // The stream's nominal rate (a header value, known before the frames), else its first step.
   if (raw_clip.fps > 0.0) {

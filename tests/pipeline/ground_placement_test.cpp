@@ -210,16 +210,13 @@ TEST_P(GroundMeasure, MocapWalksStandOnTheRigsFloor) {
                 GetParam().c_str(), c.path, k.lowest_m, p.lowest_m, k.foot_mean_m[0], k.foot_mean_m[1],
                 p.foot_mean_m[0], p.foot_mean_m[1], placed->ground_offset_m, contacts, 2 * clip.frame_count(), size,
                 k.sole_q10_m, k.sole_min_m, p.sole_q10_m, p.sole_min_m);
-    // What a viewer shows, the foot meshes' lowest vertex: CesiumMan's and the girl's within 3 cm
-    // of y = 0 on 90% of the frames (toes and heels dip as the mocap's foot pitch meets the rig's
-    // foot), never more than 5 cm through. Not the robot's: its feet are IK targets that follow the
-    // shin rigidly, so a 30 cm foot pitches with the shin and its toe or heel goes 0.2–0.4 m
-    // below its foot joint with or without the placement (open; docs/feet-and-depth.md).
-    if (!robot) {
-      EXPECT_NEAR(p.sole_q10_m, 0.0, 0.03);
-      EXPECT_GT(p.sole_min_m, -0.05);
-      EXPECT_GT(k.sole_q10_m, 0.04);  // before: the soles floated 4–7 cm
-    }
+    // What a viewer shows, the foot meshes' lowest vertex: within 2 cm of y = 0 on 90% of the
+    // frames, never more than 3 cm through (per rig size). Feet with no keypoints of their own are
+    // kept level under the lock (filter/foot_level.hpp); pitched with the shin, the robot's 30 cm
+    // feet put a toe or heel 0.2–0.4 m through the floor, CesiumMan's 2.5 cm.
+    EXPECT_NEAR(p.sole_q10_m, 0.0, 0.02 * size);
+    EXPECT_GT(p.sole_min_m, -0.03 * size);
+    EXPECT_GT(k.sole_q10_m, 0.04);  // before: the soles floated 4–15 cm
     // Feet on the floor: the lowest foot at most 2 cm through it, each standing foot on average
     // within [-1, +3] cm of its standing height (heel strike and heel rise lift the ankle), both
     // scaled with the rig.

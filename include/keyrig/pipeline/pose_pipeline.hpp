@@ -10,6 +10,7 @@
 #include "keyrig/core/result.hpp"
 #include "keyrig/filter/camera_depth.hpp"
 #include "keyrig/filter/cleanup.hpp"
+#include "keyrig/filter/foot_lock.hpp"
 #include "keyrig/filter/rotation_filter.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
@@ -154,6 +155,12 @@ DepthMode resolve_depth(DepthMode requested, const std::string& layout);
 // FeetMode::Default resolved: Lock with the built-in humanoid maps; Free whenever the rig has no
 // humanoid legs.
 FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const MapChoice& map);
+// Per leg: whether the foot lock keeps its foot level (filter/foot_level.hpp): a foot the plan does
+// not drive (no heel or toe points: BVH and Human3.6M-17 clips end at the ankle) that stands in the
+// rest pose (within 5 cm of the lowest foot joint; girl.glb's rest pose is mid-run, its right foot
+// up and pointing down, and level means the rest-pose orientation).
+std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vector<filter::LegChain>& legs,
+                                const solve::SolvePlan& plan);
 // GroundMode::Default resolved (see there) from the resolved depth and feet-relevant map.
 GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, DepthMode depth,
                           const skeleton::Skeleton& skel, const MapChoice& map);

@@ -39,6 +39,7 @@ struct StreamPoseConfig {
   bool filter_rotations = true;
   filter::RotationFilterParams rotation;
   std::vector<filter::LegChain> legs;    // non-empty: foot lock on these legs
+  std::vector<bool> level_feet;          // per leg (or empty): kept level (feet_to_level)
   filter::FootLockParams lock;
   double frame_time_s = 1.0 / 30.0;      // nominal, for the release fade's per-frame cap
 };
