@@ -101,15 +101,30 @@ int run_pose(const PoseArgs& a) {
   if (gltf) options->rest_sole_height_m = skin::lowest_vertex_height(rig, gltf->meshes, rig.rest_world());
   auto clip = read_pose_clip(a, rig);
   if (!clip) return report(clip.error());
-  if (!a.image_points.empty()) {
+  // 2D image points: a .npy file, MediaPipe JSON image landmarks (--image-points FILE.json), or
+  // the keypoint file's own image landmarks when it is MediaPipe JSON and only --image-size is given.
+  const std::string keypoints_ext = io::file_extension(a.keypoints);
+  const bool own_landmarks = a.image_points.empty() && !a.image_size.empty() &&
+                             (keypoints_ext == ".json" || keypoints_ext == ".jsonl");
+  if (!a.image_points.empty() || own_landmarks) {
+    const std::string image_path = own_landmarks ? a.keypoints : a.image_points;
     auto size = io::parse_image_size(a.image_size);
     if (a.image_size.empty())
       return report(make_error(ErrorCode::InvalidArgument, "image points need the image size: pass --image-size WxH",
                                a.image_points));
     if (!size) return report(size.error());
-    auto image = io::read_npy_image_points(a.image_points, *clip, {.width_px = size->first, .height_px = size->second});
+    const io::ImagePointOptions image_options{.width_px = size->first, .height_px = size->second};
+    const std::string image_ext = io::file_extension(image_path);
+    auto image = image_ext == ".json" || image_ext == ".jsonl"
+                     ? io::read_mediapipe_image_points(image_path, *clip, image_options)
+                     : io::read_npy_image_points(image_path, *clip, image_options);
     if (!image) return report(image.error());
     options->image_points = std::move(*image);
+  } else if (!a.image_size.empty()) {
+    return report(make_error(ErrorCode::InvalidArgument,
+                             "--image-size needs 2D points: --image-points FILE (.npy or MediaPipe JSON), or MediaPipe "
+                             "JSON keypoints with image landmarks",
+                             "--image-size"));
   }
 
   Progress progress("solving");

@@ -34,9 +34,12 @@ int main(int argc, char** argv) {
                 "Monocular depth: auto (restore bone lengths, level the floor), none, or a factor for camera depth "
                 "(default: auto for MediaPipe/H36M/COCO/BODY_25 keypoints, none for BVH, C3D/TRC and other clips)");
   p->add_option("--image-points", pose.image_points,
-                "2D image points of the keypoints (.npy (frames, points, 2|3), pixels; 25 points = OpenPose BODY_25): "
-                "--depth auto then repairs depth with a fitted pinhole camera (docs/feet-and-depth.md)");
-  p->add_option("--image-size", pose.image_size, "Image size of --image-points, WIDTHxHEIGHT in pixels");
+                "2D image points of the keypoints (.npy (frames, points, 2|3), pixels; 25 points = OpenPose BODY_25; "
+                "or MediaPipe JSON image landmarks): --depth auto then repairs depth with a fitted pinhole camera "
+                "(docs/feet-and-depth.md)");
+  p->add_option("--image-size", pose.image_size,
+                "Image size of the 2D points, WIDTHxHEIGHT in pixels; alone, with MediaPipe JSON keypoints that hold "
+                "image landmarks next to their world landmarks, uses those");
   p->add_option("--camera-fov", pose.camera_fov, "Camera field of view across the longer image side, degrees")
       ->check(CLI::Range(1.0, 179.0))->capture_default_str();
   p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock with the built-in humanoid maps, free with the identity map and --map files)")

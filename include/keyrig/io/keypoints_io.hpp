@@ -55,6 +55,12 @@ struct KeypointReadOptions {
   std::string marker_up;
   // C3D: keep the complete frames of a file whose data ends early (else Parse).
   bool c3d_allow_truncated = false;
+  // MediaPipe JSON only: read each frame object's *image* landmarks instead of its world ones
+  // ("image_landmarks", "pose_landmarks", or "landmarks" next to "worldLandmarks": MediaPipe
+  // Tasks' PoseLandmarkerResult), as read: x, y normalized to [0, 1] of the image's width and height
+  // (origin top-left, y down), z as given; no axis change, no floor shift. Bare-array frames (world
+  // landmarks only) are a Format error. See io/image_points_io.hpp.
+  bool mediapipe_image_landmarks = false;
   Limits limits{};
 };
 

@@ -30,7 +30,41 @@ struct Builder {
   std::vector<bool> detected;        // per frame: false for an empty / null frame
   std::optional<bool> has_time;      // fixed by the first frame
   std::int64_t max_frames = 0;
+  bool image = false;                // image landmarks (normalized, as read) instead of world ones
 };
+
+// A frame object's world landmarks: the MediaPipe APIs' names first, then keyrig's "landmarks".
+constexpr const char* kWorldKeys[] = {"worldLandmarks", "world_landmarks", "pose_world_landmarks"};
+constexpr const char* kImageKeys[] = {"image_landmarks", "pose_landmarks"};
+
+// The landmark array of a frame object that `b` reads, or an error naming the keys looked for.
+Result<std::pair<const Json*, std::string>> frame_landmarks(const Json& frame, const std::string& ptr,
+                                                            const WhereFn& at, const Builder& b) {
+  const Json* world = nullptr;
+  const char* world_key = nullptr;
+  for (const char* k : kWorldKeys)
+    if (const auto it = frame.find(k); it != frame.end()) {
+      world = &*it;
+      world_key = k;
+      break;
+    }
+  const auto plain = frame.find("landmarks");
+  if (!b.image) {
+    if (world) return std::make_pair(world, pointer_join(ptr, world_key));
+    if (plain != frame.end()) return std::make_pair(&*plain, pointer_join(ptr, "landmarks"));
+    return make_error(ErrorCode::Format,
+                      "expected a frame object to have \"worldLandmarks\" or \"landmarks\" (an array of 33 landmarks)",
+                      at(pointer_join(ptr, "landmarks")));
+  }
+  for (const char* k : kImageKeys)
+    if (const auto it = frame.find(k); it != frame.end()) return std::make_pair(&*it, pointer_join(ptr, k));
+  // MediaPipe Tasks' PoseLandmarkerResult: "landmarks" are the image ones next to "worldLandmarks".
+  if (world && plain != frame.end()) return std::make_pair(&*plain, pointer_join(ptr, "landmarks"));
+  return make_error(ErrorCode::Format,
+                    "expected a frame object with image landmarks: \"image_landmarks\", \"pose_landmarks\", or "
+                    "\"landmarks\" next to \"worldLandmarks\"",
+                    at(ptr));
+}
 
 // Reads one frame: an array of 33 landmarks, [] / null (no pose detected: every point missing),
 // or {"t": s | "timestamp_ms": ms, "landmarks": [...]}.
@@ -43,13 +77,10 @@ Status read_frame(const Json& frame, const std::string& ptr, const WhereFn& at, 
   std::string lptr = ptr;
   std::optional<double> time;
   if (frame.is_object()) {
-    const auto lm = frame.find("landmarks");
-    if (lm == frame.end())
-      return make_error(ErrorCode::Format,
-                        "expected a frame object to have \"landmarks\" (an array of 33 landmarks)",
-                        at(pointer_join(ptr, "landmarks")));
-    landmarks = &*lm;
-    lptr = pointer_join(ptr, "landmarks");
+    auto lm = frame_landmarks(frame, ptr, at, b);
+    if (!lm) return lm.error();
+    landmarks = lm->first;
+    lptr = lm->second;
     if (const auto t = frame.find("t"); t != frame.end()) {
       if (!t->is_number())
         return make_error(ErrorCode::Format, "expected \"t\" in seconds, found " + describe(*t),
@@ -62,6 +93,10 @@ Status read_frame(const Json& frame, const std::string& ptr, const WhereFn& at, 
                           at(pointer_join(ptr, "timestamp_ms")));
       time = ms->get<double>() / 1000.0;
     }
+  } else if (b.image && !frame.is_null()) {
+    return make_error(ErrorCode::Format,
+                      "expected a frame object with image landmarks; a bare array of landmarks is world landmarks",
+                      at(ptr));
   }
   if (!b.has_time) b.has_time = time.has_value();
   if (*b.has_time != time.has_value())
@@ -128,7 +163,11 @@ Status read_frame(const Json& frame, const std::string& ptr, const WhereFn& at, 
       conf *= v->get<double>();
     }
     if (!std::isfinite(conf)) conf = 0.0;  // e.g. 1e300 * 1e300; clamped like any other value
-    b.clip.positions.emplace_back(xyz[0], -xyz[1], -xyz[2]);
+    if (b.image) {
+      b.clip.positions.emplace_back(xyz[0], xyz[1], xyz[2]);  // normalized image x, y; z as read
+    } else {
+      b.clip.positions.emplace_back(xyz[0], -xyz[1], -xyz[2]);
+    }
     b.clip.confidence.push_back(static_cast<float>(std::clamp(conf, 0.0, 1.0)));
   }
   b.detected.push_back(true);
@@ -145,6 +184,7 @@ Result<KeypointClip> finish(Builder b, const Json* fps_value, const WhereFn& at)
   } else if (b.has_time && *b.has_time) {
     b.clip.fps = estimate_fps(b.clip, kDefaultFps);
   }
+  if (b.image) return std::move(b.clip);  // image coordinates: no floor
   const std::vector<std::string>& names = b.clip.names;
   std::vector<std::size_t> feet;
   for (const char* n : {"left_ankle", "right_ankle", "left_heel", "right_heel", "left_foot_index",
@@ -178,6 +218,7 @@ Builder make_builder(const std::string& name, const KeypointReadOptions& options
   b.clip.source = name;
   b.clip.fps = kDefaultFps;
   b.max_frames = options.limits.max_frames;
+  b.image = options.mediapipe_image_landmarks;
   return b;
 }
 
@@ -290,7 +331,11 @@ std::optional<KeypointClip> fast_document(simdjson::dom::element doc, const std:
       if (visibility) conf *= *visibility;
       if (presence) conf *= *presence;
       if (!std::isfinite(conf)) conf = 0.0;
+      if (b.image) {
+      b.clip.positions.emplace_back(xyz[0], xyz[1], xyz[2]);  // normalized image x, y; z as read
+    } else {
       b.clip.positions.emplace_back(xyz[0], -xyz[1], -xyz[2]);
+    }
       b.clip.confidence.push_back(static_cast<float>(std::clamp(conf, 0.0, 1.0)));
     }
     b.detected.push_back(true);
@@ -313,6 +358,7 @@ bool parse_fast(std::string_view text, simdjson::dom::element& doc) {
 
 std::optional<KeypointClip> mediapipe_fast_from_dom(simdjson::dom::element doc, const std::string& name,
                                                     const KeypointReadOptions& options) {
+  if (options.mediapipe_image_landmarks) return std::nullopt;  // frame objects: the general path
   try {
     return fast_document(doc, name, options);
   } catch (const std::exception&) {
