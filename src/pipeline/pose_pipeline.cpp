@@ -1,6 +1,7 @@
 #include "keyrig/pipeline/pose_pipeline.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -16,6 +17,7 @@
 #include "keyrig/keypoints/point_tree.hpp"
 #include "keyrig/pipeline/stream_pose.hpp"
 #include "keyrig/skeleton/fk.hpp"
+#include "keyrig/skin/lowest_vertex.hpp"
 
 namespace keyrig::pipeline {
 
@@ -236,10 +238,13 @@ Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, con
     });
     out_offset = filter::ground_offset(tracks, filter::standing_foot_height(skel, full_legs, rest_sole_height_m));
     // The root and each translated joint with no moving ancestor (an IK-target foot under the
-    // armature, not under the hips) move by the offset; their parents keep their rest transforms.
+    // armature, not under the hips) move by the offset; their parents keep their rest transforms
+    // (joints above the root and off the driven tree are not posed by the solve: solve.hpp).
     const math::Vec3 up(0.0, out_offset, 0.0);
     auto world_from_parent = [&](int j) {
       const int p = skel.parent(j);
+      assert(p < 0 || std::find(solved.rotation_joints.begin(), solved.rotation_joints.end(), p) ==
+                          solved.rotation_joints.end());  // at rest on every frame
       return p >= 0 ? skel.rest_world()[static_cast<size_t>(p)] : skel.world_from_root_parent(j);
     };
     auto moves_with_root = [&](int j) {
@@ -385,11 +390,22 @@ std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vecto
 }
 
 GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, DepthMode depth,
-                          const skeleton::Skeleton& skel, const MapChoice& map) {
+                          const skeleton::Skeleton& skel, const MapChoice& map, bool has_sole) {
   if (filter::humanoid_legs(skel, map.match).empty()) return GroundMode::Keep;
   if (requested != GroundMode::Default) return requested;
   const bool mocap = map.builtin_humanoid && depth != DepthMode::Auto;
-  return mocap && filter != filter::FilterMode::Stream ? GroundMode::Place : GroundMode::Keep;
+  return mocap && has_sole && filter != filter::FilterMode::Stream ? GroundMode::Place : GroundMode::Keep;
+}
+
+std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes) {
+  const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, keypoints::match_humanoid(skel));
+  if (legs.empty() || meshes.empty()) return std::nullopt;
+  std::vector<bool> feet(static_cast<size_t>(skel.joint_count()), false);
+  for (const filter::LegChain& l : legs) feet[static_cast<size_t>(l.foot)] = true;
+  for (int j = 0; j < skel.joint_count(); ++j)  // parents first: whole subtrees (toes)
+    if (skel.parent(j) >= 0 && feet[static_cast<size_t>(skel.parent(j))]) feet[static_cast<size_t>(j)] = true;
+  if (auto soles = skin::lowest_vertex_height(skel, meshes, skel.rest_world(), feet)) return soles;
+  return skin::lowest_vertex_height(skel, meshes, skel.rest_world());
 }
 
 Status check_root_range(const solve::SolvedClip& solved, const std::string& source) {
@@ -458,7 +474,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.cleanup = std::move(*cleaned);
   result.feet = resolve_feet(options.feet, skel, result.map);
   result.joint_limits = planned->joint_limits;
-  result.ground = resolve_ground(options.ground, options.filter, depth, skel, result.map);
+  result.ground =
+      resolve_ground(options.ground, options.filter, depth, skel, result.map, options.rest_sole_height_m.has_value());
   KEYRIG_TRY_STATUS(post_process(skel, result.map, result.plan, result.ground == GroundMode::Place, options.rest_sole_height_m,
                                  result.feet == FeetMode::Lock, threads, result.solved, result.ground_offset_m,
                                  result.contact));

@@ -13,6 +13,7 @@
 #include <numbers>
 #include <span>
 
+#include "keyrig/demo/synthetic_clip.hpp"
 #include "keyrig/eval/motion_metrics.hpp"
 #include "keyrig/filter/ground_placement.hpp"
 #include "keyrig/pipeline/keypoint_source.hpp"
@@ -116,7 +117,7 @@ Rig read_rig(const std::string& model) {
   auto rig = pipeline::read_rig_file(test::require_data_file("models/" + model));
   EXPECT_TRUE(rig) << rig.error().to_string();
   if (!rig) return {};
-  const auto sole = skin::lowest_vertex_height(rig->skeleton, rig->meshes, rig->skeleton.rest_world());
+  const auto sole = pipeline::rest_sole_height(rig->skeleton, rig->meshes);
   return {rig->skeleton, rig->meshes, sole};
 }
 
@@ -309,9 +310,9 @@ TEST(GroundPlacement, JumpsStillLeaveTheGround) {
   EXPECT_GT(h.lowest_m, -0.02);
 }
 
-// Defaults: mocap through a built-in map is placed offline; the rig's own motion (identity map),
-// monocular input (depth auto) and streams keep the root height; --ground place in a stream is a
-// clear error.
+// Defaults: mocap through a built-in map is placed offline on a rig with a mesh; monocular input
+// (depth auto), streams and rigs without a sole height keep the root height; --ground place in a
+// stream is a clear error.
 TEST(GroundPlacement, DefaultsByInput) {
   const Rig rig_skel = read_rig("gltf/CesiumMan.glb");
   const skeleton::Skeleton& skel = rig_skel.skel;
@@ -327,10 +328,58 @@ TEST(GroundPlacement, DefaultsByInput) {
   auto s = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
   ASSERT_TRUE(s) << s.error().to_string();
   EXPECT_EQ(s->ground, pipeline::GroundMode::Keep);
+  // Without a sole height (a rig without a mesh, or a caller that does not pass it) the default
+  // keeps the root: putting the foot joints on y = 0 would sink a mesh by its ankle height.
+  pipeline::PoseOptions no_sole = options(rig_skel, pipeline::GroundMode::Default);
+  no_sole.rest_sole_height_m.reset();
+  auto n = pipeline::pose_clip(skel, clip, {}, {}, {}, no_sole);
+  ASSERT_TRUE(n) << n.error().to_string();
+  EXPECT_EQ(n->ground, pipeline::GroundMode::Keep);
+  auto with_sole = pipeline::pose_clip(skel, clip, {}, {}, {}, options(rig_skel, pipeline::GroundMode::Default));
+  ASSERT_TRUE(with_sole) << with_sole.error().to_string();
+  EXPECT_EQ(with_sole->ground, pipeline::GroundMode::Place);
   stream.ground = pipeline::GroundMode::Place;
   auto bad = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().to_string().find("--ground"), std::string::npos) << bad.error().to_string();
+}
+
+// Which feet are kept level: those the map does not drive that stand in the rest pose. The girl's
+// right foot (up and pointing down in her mid-run rest pose) is not; a MediaPipe clip's heel and
+// toe points drive the feet, so none is.
+TEST(GroundPlacement, FeetToLevel) {
+  const Rig girl = read_rig("gltf/girl.glb");
+  const auto legs = filter::humanoid_legs(girl.skel, keypoints::match_humanoid(girl.skel));
+  const keypoints::KeypointClip walk = read_clip(kWalk, girl.skel);
+  auto h36m = pipeline::plan_pose(girl.skel, walk, {}, 0.5, {});
+  ASSERT_TRUE(h36m) << h36m.error().to_string();
+  EXPECT_EQ(pipeline::feet_to_level(girl.skel, legs, h36m->plan), (std::vector<bool>{true, false}));
+  const keypoints::KeypointClip mp = demo::synthesize_mediapipe_clip();
+  auto mediapipe = pipeline::plan_pose(girl.skel, mp, {}, 0.5, {});
+  ASSERT_TRUE(mediapipe) << mediapipe.error().to_string();
+  EXPECT_EQ(pipeline::feet_to_level(girl.skel, legs, mediapipe->plan), (std::vector<bool>{false, false}));
+  const Rig cesium = read_rig("gltf/CesiumMan.glb");
+  const auto cesium_legs = filter::humanoid_legs(cesium.skel, keypoints::match_humanoid(cesium.skel));
+  auto c = pipeline::plan_pose(cesium.skel, read_clip(kWalk, cesium.skel), {}, 0.5, {});
+  ASSERT_TRUE(c) << c.error().to_string();
+  EXPECT_EQ(pipeline::feet_to_level(cesium.skel, cesium_legs, c->plan), (std::vector<bool>{true, true}));
+}
+
+// The stream levels feet as offline does: the robot's soles stay near the floor in a stream too
+// (its root kept: streams are not placed, so measured against the foot joints).
+TEST(GroundPlacement, StreamKeepsFeetLevelToo) {
+  const Rig rig = read_rig("gltf/robot_quaternius.glb");
+  const keypoints::KeypointClip clip = read_clip(kWalk, rig.skel);
+  pipeline::PoseOptions stream = options(rig, pipeline::GroundMode::Keep);
+  stream.filter = filter::FilterMode::Stream;
+  auto r = pipeline::pose_clip(rig.skel, clip, {}, {}, {}, stream);
+  ASSERT_TRUE(r) << r.error().to_string();
+  const FeetHeights h = measure(rig.skel, rig.sole, clip, *r, rig.meshes);
+  // Level feet: the soles sit at the foot joints' height (within 2 cm per rig size), not 0.2–0.4 m
+  // below them as a foot pitched with the shin put them.
+  std::printf("[ground] robot stream: lowest foot joint %+.3f m, soles 10th percentile %+.3f (min %+.3f) m\n",
+              h.lowest_m, h.sole_q10_m, h.sole_min_m);
+  EXPECT_GT(h.sole_min_m, h.lowest_m - 0.04);
 }
 
 }  // namespace

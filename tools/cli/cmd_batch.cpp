@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "keyrig/skin/lowest_vertex.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
@@ -28,7 +27,7 @@ struct Job {
   std::string summary;
 };
 
-void run_job(const BatchArgs& a, const io::GltfModel& model, const solve::SolveParams& params, int threads,
+void run_job(const BatchArgs& a, const io::GltfModel& model, std::optional<double> sole, const solve::SolveParams& params, int threads,
              Job& job) {
   PoseArgs pa = a.options;
   pa.keypoints = job.clip;
@@ -37,7 +36,7 @@ void run_job(const BatchArgs& a, const io::GltfModel& model, const solve::SolveP
   auto options = parse_pose_options(pa);
   if (!options) return void(job.error = options.error());
   options->threads = threads;
-  options->rest_sole_height_m = skin::lowest_vertex_height(model.skeleton, model.meshes, model.skeleton.rest_world());
+  options->rest_sole_height_m = sole;
   auto result = pipeline::pose_clip(model.skeleton, *clip, params, pa.map, {}, *options);
   if (!result) return void(job.error = result.error());
   const io::NewAnimation anim = pipeline::to_new_animation(result->solved, io::file_stem(job.clip));
@@ -83,8 +82,9 @@ int run_batch(const BatchArgs& a) {
   // The cores left over when there are fewer clips than cores go to each clip's own stages.
   const int per_clip = static_cast<int>(std::max<size_t>(1, hw / std::max<size_t>(1, workers)));
   std::atomic<size_t> next{0};
+  const std::optional<double> sole = pipeline::rest_sole_height(model->skeleton, model->meshes);  // once per model
   auto work = [&] {
-    for (size_t k; (k = next.fetch_add(1)) < jobs.size();) run_job(a, *model, params, per_clip, jobs[k]);
+    for (size_t k; (k = next.fetch_add(1)) < jobs.size();) run_job(a, *model, sole, params, per_clip, jobs[k]);
   };
   std::vector<std::thread> threads;
   for (size_t t = 1; t < workers; ++t) threads.emplace_back(work);

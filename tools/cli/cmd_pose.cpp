@@ -8,7 +8,6 @@
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/io/image_points_io.hpp"
-#include "keyrig/skin/lowest_vertex.hpp"
 #include "keyrig/pipeline/keypoint_source.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 
@@ -98,7 +97,7 @@ int run_pose(const PoseArgs& a) {
     gltf = std::move(*m);
   }
   const skeleton::Skeleton& rig = gltf ? gltf->skeleton : *bvh_rig;
-  if (gltf) options->rest_sole_height_m = skin::lowest_vertex_height(rig, gltf->meshes, rig.rest_world());
+  if (gltf) options->rest_sole_height_m = pipeline::rest_sole_height(rig, gltf->meshes);
   auto clip = read_pose_clip(a, rig);
   if (!clip) return report(clip.error());
   // 2D image points: a .npy file, MediaPipe JSON image landmarks (--image-points FILE.json), or

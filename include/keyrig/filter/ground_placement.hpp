@@ -3,9 +3,9 @@
 //
 // Retargeting keeps the subject's root height scaled by the root scale; the subject's ankle
 // height, leg proportions and mocap floor are not the rig's, so the rig's feet float or sink
-// (CMU 02_01 onto the Quaternius robot: 0.14 m above its floor). The floor is y = 0. A rig's
-// standing foot height is its foot joint's height above its sole: in the rest pose, the lowest
-// foot joint's height above the lowest point of the skinned mesh (skin::lowest_vertex_height). That
+// (CMU 02_01 onto the Quaternius robot: its lowest foot 0.12 m above standing height). The floor is
+// y = 0. A rig's standing foot height is its foot joint's height above its sole: in the rest pose,
+// the lowest foot joint's height above the feet meshes' lowest vertex (pipeline::rest_sole_height). That
 // holds for a rest pose that is not standing too (girl.glb's rest pose is mid-run: right foot
 // joint 0.37 m up, the left one on the ground). A rig without a mesh (BVH) has no sole: its foot
 // joints stand on the floor.
@@ -24,19 +24,21 @@
 namespace keyrig::filter {
 
 struct GroundPlacementParams {
-  // Default 0.2: the quantile, over frames, of the lowest foot's height above its standing height
+  // Default 0.1: the quantile, over frames, of the lowest foot's height above its standing height
   // that is moved to 0. Low, because the lowest foot is flat (at standing height) in mid-stance
   // and higher at heel strike, heel rise and in the air; not the minimum, which one glitch or a
-  // deep lunge would set. Frames where every foot is in the air (jumps, runs) are only the upper
-  // part of this distribution: they do not pull the rig down.
+  // deep lunge would set. Frames where every foot is in the air (jumps, runs) sit at the top of
+  // this distribution, but they count in its rank: a share a of them makes the value the
+  // q / (1 − a) quantile of the standing frames, i.e. lowers the rig somewhat (a jump over 17% of
+  // CMU 02_01: under 1 cm, tested).
   double quantile = 0.1;
   // Errors (InvalidArgument): quantile outside [0, 1].
   [[nodiscard]] Status validate() const;
 };
 
 // The height (world y, metres) of the rig's foot joints when it stands on y = 0: the lowest of
-// the legs' foot joints in the rest pose minus `rest_sole_height_m` (the rig's lowest point in the
-// rest pose, world y); 0 without it (no mesh). NaN without legs.
+// the legs' foot joints in the rest pose minus `rest_sole_height_m` (the rig's soles in the rest
+// pose, world y); 0 without it (no mesh). NaN without legs.
 double standing_foot_height(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs,
                             std::optional<double> rest_sole_height_m);
 

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "keyrig/core/result.hpp"
@@ -16,6 +17,7 @@
 #include "keyrig/keypoints/humanoid.hpp"
 #include "keyrig/keypoints/joint_map.hpp"
 #include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/skin/lbs.hpp"
 #include "keyrig/solve/solve.hpp"
 
 namespace keyrig::pipeline {
@@ -58,8 +60,9 @@ enum class FeetMode {
 // Root height (filter/ground_placement.hpp, docs/feet-and-depth.md "Ground placement").
 enum class GroundMode {
   Default,  // Place for mocap retargeted through a built-in humanoid map (depth none or a scale:
-            // BVH, C3D/TRC, keypoint files of other layouts) onto a rig with humanoid legs, offline
-            // and unfiltered; Keep otherwise: the identity map (the rig's own motion is on its
+            // BVH, C3D/TRC, keypoint files of other layouts) onto a rig with humanoid legs and a
+            // known sole height (PoseOptions::rest_sole_height_m: a mesh), offline and unfiltered;
+            // Keep otherwise: a rig without a mesh (no sole to put on the floor), the identity map (the rig's own motion is on its
             // floor), map files, depth auto (the gravity prior already levels the subject onto its
             // floor), --filter stream (the offset needs the whole clip)
   Keep,     // the subject's root height, scaled by the root scale
@@ -85,9 +88,9 @@ struct PoseOptions {
   filter::CameraFitParams camera;  // field of view (--camera-fov), rotation fit
   FeetMode feet = FeetMode::Default;     // default: see FeetMode::Default
   GroundMode ground = GroundMode::Default;  // default: see GroundMode::Default
-  // The rig's lowest point in its rest pose (world y, metres): its meshes' lowest vertex skinned at
-  // rest (skin::lowest_vertex_height; the CLI passes it). Placement keeps the rig's feet that far
-  // above their soles (filter::standing_foot_height); empty (no mesh): foot joints on y = 0.
+  // The rig's soles in its rest pose (world y, metres): rest_sole_height (the CLI passes it).
+  // Placement keeps the rig's feet that far above their soles (filter::standing_foot_height);
+  // empty (no mesh): GroundMode::Default keeps the root height, and Place puts the foot joints on y = 0.
   std::optional<double> rest_sole_height_m;
   // Humanoid presets (filter/joint_limits.hpp), applied inside the solve joint by joint; needs a
   // recognised humanoid rig. Default (empty): off. They change no clean-mocap retarget, but clamp
@@ -155,6 +158,11 @@ DepthMode resolve_depth(DepthMode requested, const std::string& layout);
 // FeetMode::Default resolved: Lock with the built-in humanoid maps; Free whenever the rig has no
 // humanoid legs.
 FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const MapChoice& map);
+// PoseOptions::rest_sole_height_m for a rig: the lowest rest-pose vertex of its feet (vertices
+// whose largest weight is on a humanoid leg's foot joint or below it, skin::lowest_vertex_height),
+// so that a cape, tail or prop below the feet does not count; the whole mesh's when no vertex is
+// on a foot; empty without legs or meshes. World y, metres.
+std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes);
 // Per leg: whether the foot lock keeps its foot level (filter/foot_level.hpp): a foot the plan does
 // not drive (no heel or toe points: BVH and Human3.6M-17 clips end at the ankle) that stands in the
 // rest pose (within 5 cm of the lowest foot joint; girl.glb's rest pose is mid-run, its right foot
@@ -163,7 +171,7 @@ std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vecto
                                 const solve::SolvePlan& plan);
 // GroundMode::Default resolved (see there) from the resolved depth and feet-relevant map.
 GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, DepthMode depth,
-                          const skeleton::Skeleton& skel, const MapChoice& map);
+                          const skeleton::Skeleton& skel, const MapChoice& map, bool has_sole);
 // Format when a root translation would leave 32-bit float range.
 Status check_root_range(const solve::SolvedClip& solved, const std::string& source);
 

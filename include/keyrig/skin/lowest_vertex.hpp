@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "keyrig/math/types.hpp"
 #include "keyrig/skeleton/skeleton.hpp"
@@ -13,9 +14,11 @@
 namespace keyrig::skin {
 
 // The smallest world y of the meshes' vertices skinned with `world_from_joint` (joint_count
-// entries, asserted); empty without vertices or when none is finite. Allocates one mesh's
-// worth of positions.
+// entries, asserted), counting only vertices whose largest weight is on a joint with
+// `joint_mask[joint]` (joint_count entries) when the mask is not empty; empty without such
+// vertices or when none is finite. Allocates one mesh's worth of positions.
 std::optional<double> lowest_vertex_height(const skeleton::Skeleton& skel, std::span<const SkinnedMesh> meshes,
-                                           std::span<const math::Mat4> world_from_joint);
+                                           std::span<const math::Mat4> world_from_joint,
+                                           const std::vector<bool>& joint_mask = {});
 
 }  // namespace keyrig::skin
