@@ -46,13 +46,8 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
   const Vec3 centre = t != nullptr ? camera.centre_keyrig(*t) : Vec3::Zero();
   const Vec3 optical = camera.axis_keyrig();
   const double min_conf = params.min_confidence;
-  // As repair_depth_frame: measured offsets from the parents first (children before parents),
-  // then the tree rebuilt parents first, so that the frame needs no scratch memory.
-  for (auto it = model.order.rbegin(); it != model.order.rend(); ++it) {
-    const int i = *it;
-    const int p = model.parents[static_cast<size_t>(i)];
-    if (p >= 0) points[static_cast<size_t>(i)] -= points[static_cast<size_t>(p)];
-  }
+  // As repair_depth_frame: measured offsets from the parents, then the tree rebuilt parents first.
+  model.to_parent_offsets(points);
   for (int i : model.order) {
     const size_t si = static_cast<size_t>(i);
     const int p = model.parents[si];

@@ -30,19 +30,22 @@ DepthModel make_depth_model(const std::vector<int>& parents, const BoneLengths& 
   return m;
 }
 
+void DepthModel::to_parent_offsets(std::span<math::Vec3> points) const {
+  assert(points.size() == parents.size());
+  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+    const int p = parents[static_cast<size_t>(*it)];
+    if (p >= 0) points[static_cast<size_t>(*it)] -= points[static_cast<size_t>(p)];
+  }
+}
+
 void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params,
                         std::span<const float> confidence, std::span<math::Vec3> points,
                         std::span<const math::Vec3> previous) {
   assert(points.size() == model.parents.size() && confidence.size() == points.size());
   assert(previous.empty() || previous.size() == points.size());
   const math::Vec3& axis = params.depth_axis;
-  // Two passes keep the per-frame path allocation-free: first turn every non-root position into
-  // its offset from its parent (children before parents, i.e. reverse order), then rebuild.
-  for (auto it = model.order.rbegin(); it != model.order.rend(); ++it) {
-    const int i = *it;
-    const int p = model.parents[static_cast<size_t>(i)];
-    if (p >= 0) points[static_cast<size_t>(i)] -= points[static_cast<size_t>(p)];
-  }
+  // Two passes keep the per-frame path allocation-free: offsets from the parents, then rebuilt.
+  model.to_parent_offsets(points);
   for (int i : model.order) {
     const size_t si = static_cast<size_t>(i);
     const int p = model.parents[si];

@@ -51,6 +51,10 @@ struct DepthModel {
   std::vector<int> parents;      // per point, -1 for roots (keypoints/point_tree.hpp)
   std::vector<int> order;        // parents first
   std::vector<double> length_m;  // per point: length of (parent → point); NaN = unknown
+  // In place, each non-root point becomes its offset from its parent (children before parents,
+  // so that no scratch memory is needed); roots are kept. The repairs then rebuild the tree
+  // parents first. `points` has one entry per point (asserted).
+  void to_parent_offsets(std::span<math::Vec3> points) const;
 };
 
 // Builds the model from a tree and calibrated lengths (BoneLengths.bones must be the tree's
