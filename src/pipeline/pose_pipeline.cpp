@@ -270,12 +270,11 @@ Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, con
   if (!lock) return Ok{};
   // Feet with no keypoints of their own kept level under the lock (feet_to_level).
   const std::vector<bool> level = feet_to_level(skel, full_legs, plan);
-  if (std::find(level.begin(), level.end(), true) != level.end()) {
+  const filter::FootLeveller leveller(sub->skel, sub->legs, level);
+  if (!leveller.empty())
     parallel_for(frames, threads, [&](size_t begin, size_t end) {
-      std::vector<math::Mat4> world(sub->joints.size());
-      for (size_t f = begin; f < end; ++f) filter::level_feet(sub->skel, sub->legs, level, poses[f], world);
+      for (size_t f = begin; f < end; ++f) leveller.apply(poses[f]);
     });
-  }
   auto report = filter::lock_feet(sub->skel, sub->legs, solved.times_s, poses,
                                   filter::FootLockParams::for_rig(skel, full_legs));
   if (!report) return report.error();

@@ -56,6 +56,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
       detectors_.emplace_back(config_.lock.contact, 0.0);
       floor_quantiles_.emplace_back(0.05);  // floor_height_of's 5th percentile, over the frames so far
     }
+    if (!config_.level_feet.empty()) leveller_.emplace(skel, config_.legs, config_.level_feet);
     locker_.emplace(skel, config_.legs, config_.lock.release_frames,
                     config_.lock.max_release_speed_mps * config_.frame_time_s);
   }
@@ -132,7 +133,7 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
     if (!plan_->attachments.empty()) solve::follow_attachments(*skel_, *plan_, out_pose, world_);
   }
   if (locker_) {
-    if (!config_.level_feet.empty()) filter::level_feet(*skel_, config_.legs, config_.level_feet, out_pose, world_);
+    if (leveller_) leveller_->apply(out_pose);
     skeleton::compute_world(*skel_, out_pose.local, world_);
     for (size_t k = 0; k < config_.legs.size(); ++k) {
       const math::Vec3 foot = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]);

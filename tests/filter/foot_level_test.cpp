@@ -41,9 +41,8 @@ TEST(FootLevel, FootKeepsItsRestOrientationTurnedByTheShinsHeading) {
     const Quat rest_world = math::rotation_of(skel.rest_world()[static_cast<size_t>(l.lower)]);
     pose.local[static_cast<size_t>(l.lower)].rotation = parent.conjugate() * turn * rest_world;
   }
-  std::vector<math::Mat4> world(static_cast<size_t>(skel.joint_count()));
   const std::vector<math::Mat4> before = skeleton::compute_world(skel, pose);
-  level_feet(skel, legs, {true, false}, pose, world);
+  FootLeveller(skel, legs, {true, false}).apply(pose);
   const std::vector<math::Mat4> after = skeleton::compute_world(skel, pose);
   const auto foot0 = static_cast<size_t>(legs[0].foot), foot1 = static_cast<size_t>(legs[1].foot);
   const Quat expected = about(Vec3::UnitY(), 25.0) * math::rotation_of(skel.rest_world()[foot0]);

@@ -19,6 +19,7 @@
 
 #include "keyrig/filter/cleanup.hpp"
 #include "keyrig/filter/depth_repair.hpp"
+#include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/foot_lock.hpp"
 #include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/rotation_filter.hpp"
@@ -94,6 +95,7 @@ class StreamPoser {
   std::vector<math::Quat> driven_scratch_;
   std::vector<filter::FootContactDetector> detectors_;
   std::vector<filter::RunningQuantile> floor_quantiles_;
+  std::optional<filter::FootLeveller> leveller_;
   std::optional<filter::FootLocker> locker_;
   std::vector<math::Mat4> world_;
   std::vector<bool> contact_;
