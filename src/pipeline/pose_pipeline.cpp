@@ -466,7 +466,10 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   }
   if (options.filter_rotations && options.filter != filter::FilterMode::None)
     follow_attachments(skel, planned->plan, *solved);
-  PoseResult result{std::move(planned->map), std::move(planned->plan), std::move(*solved)};
+  PoseResult result;
+  result.map = std::move(planned->map);
+  result.plan = std::move(planned->plan);
+  result.solved = std::move(*solved);
   result.depth = depth;
   result.camera = camera;
   result.camera_counts = camera_counts;

@@ -233,7 +233,10 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   KEYRIG_TRY_STATUS(check_root_range(solved, raw_clip.source));
   solved.root_scale = poser.root_scale();
   solved.totals = poser.totals();
-  PoseResult result{std::move(planned->map), std::move(planned->plan), std::move(solved)};
+  PoseResult result;
+  result.map = std::move(planned->map);
+  result.plan = std::move(planned->plan);
+  result.solved = std::move(solved);
   result.depth = depth;
   result.cleanup.mode = filter::FilterMode::Stream;
   result.cleanup.outliers = poser.cleanup_report();
