@@ -14,13 +14,26 @@ Status GroundPlacementParams::validate() const {
   return Ok{};
 }
 
-double standing_foot_height(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs,
-                            std::optional<double> rest_sole_height_m) {
+double lowest_rest_foot_height(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs) {
   double lowest = std::numeric_limits<double>::quiet_NaN();
   for (const LegChain& l : legs) {
     const double y = math::translation_of(skel.rest_world()[static_cast<size_t>(l.foot)]).y();
     if (std::isfinite(y) && !(y >= lowest)) lowest = y;  // also replaces the initial NaN
   }
+  return lowest;
+}
+
+std::vector<bool> foot_joints(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs) {
+  std::vector<bool> feet(static_cast<size_t>(skel.joint_count()), false);
+  for (const LegChain& l : legs) feet[static_cast<size_t>(l.foot)] = true;
+  for (int j = 0; j < skel.joint_count(); ++j)  // parents first: whole subtrees
+    if (skel.parent(j) >= 0 && feet[static_cast<size_t>(skel.parent(j))]) feet[static_cast<size_t>(j)] = true;
+  return feet;
+}
+
+double standing_foot_height(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs,
+                            std::optional<double> rest_sole_height_m) {
+  const double lowest = lowest_rest_foot_height(skel, legs);
   if (std::isnan(lowest)) return lowest;
   return rest_sole_height_m ? lowest - *rest_sole_height_m : 0.0;
 }

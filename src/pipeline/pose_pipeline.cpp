@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <limits>
 
 #include "keyrig/core/parallel.hpp"
 #include "keyrig/filter/depth_repair.hpp"
@@ -376,15 +375,11 @@ FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const 
 
 std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vector<filter::LegChain>& legs,
                                 const solve::SolvePlan& plan) {
-  auto rest_height = [&](const filter::LegChain& l) {
-    return math::translation_of(skel.rest_world()[static_cast<size_t>(l.foot)]).y();
-  };
-  double lowest = std::numeric_limits<double>::infinity();
-  for (const filter::LegChain& l : legs) lowest = std::min(lowest, rest_height(l));
+  const double lowest = filter::lowest_rest_foot_height(skel, legs);
   std::vector<bool> level;
   for (const filter::LegChain& l : legs)
     level.push_back(!std::binary_search(plan.driven_joints.begin(), plan.driven_joints.end(), l.foot) &&
-                    rest_height(l) <= lowest + 0.05);
+                    filter::lowest_rest_foot_height(skel, {l}) <= lowest + 0.05);
   return level;
 }
 
@@ -399,11 +394,8 @@ GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, Depth
 std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes) {
   const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, keypoints::match_humanoid(skel));
   if (legs.empty() || meshes.empty()) return std::nullopt;
-  std::vector<bool> feet(static_cast<size_t>(skel.joint_count()), false);
-  for (const filter::LegChain& l : legs) feet[static_cast<size_t>(l.foot)] = true;
-  for (int j = 0; j < skel.joint_count(); ++j)  // parents first: whole subtrees (toes)
-    if (skel.parent(j) >= 0 && feet[static_cast<size_t>(skel.parent(j))]) feet[static_cast<size_t>(j)] = true;
-  if (auto soles = skin::lowest_vertex_height(skel, meshes, skel.rest_world(), feet)) return soles;
+  if (auto soles = skin::lowest_vertex_height(skel, meshes, skel.rest_world(), filter::foot_joints(skel, legs)))
+    return soles;
   return skin::lowest_vertex_height(skel, meshes, skel.rest_world());
 }
 

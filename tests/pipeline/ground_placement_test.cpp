@@ -46,30 +46,12 @@ FeetHeights measure(const skeleton::Skeleton& skel, std::optional<double> sole, 
   std::vector<double> soles;
   // The feet's vertices only: those whose largest weight is on a leg's foot or below it (the robot's
   // arms are longer than its legs, so its hands reach below its soles whatever the root height).
-  std::vector<skin::SkinnedMesh> feet;
-  if (!meshes.empty()) {
-    std::vector<bool> foot_joint(static_cast<size_t>(skel.joint_count()), false);
-    for (const auto& l : legs) foot_joint[static_cast<size_t>(l.foot)] = true;
-    for (int j = 0; j < skel.joint_count(); ++j)
-      if (skel.parent(j) >= 0 && foot_joint[static_cast<size_t>(skel.parent(j))]) foot_joint[static_cast<size_t>(j)] = true;
-    for (const skin::SkinnedMesh& m : meshes) {
-      skin::SkinnedMesh f;
-      for (size_t v = 0; v < m.positions.size(); ++v) {
-        const auto& w = m.weights[v];
-        const size_t top = static_cast<size_t>(std::max_element(w.begin(), w.end()) - w.begin());
-        if (!foot_joint[m.joints[v][top]]) continue;
-        f.positions.push_back(m.positions[v]);
-        f.joints.push_back(m.joints[v]);
-        f.weights.push_back(w);
-      }
-      feet.push_back(std::move(f));
-    }
-  }
+  const std::vector<bool> feet = filter::foot_joints(skel, legs);
   skeleton::Pose pose;
   for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
     solve::pose_at(skel, r.solved, static_cast<int>(f), pose);
     const std::vector<math::Mat4> world = skeleton::compute_world(skel, pose);
-    if (!feet.empty()) soles.push_back(skin::lowest_vertex_height(skel, feet, world).value_or(1e9));
+    if (!meshes.empty()) soles.push_back(skin::lowest_vertex_height(skel, meshes, world, feet).value_or(1e9));
     for (size_t k = 0; k < legs.size(); ++k) {
       const double h = math::translation_of(world[static_cast<size_t>(legs[k].foot)]).y() - standing;
       out.height[k].push_back(h);

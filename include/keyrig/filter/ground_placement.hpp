@@ -36,6 +36,11 @@ struct GroundPlacementParams {
   [[nodiscard]] Status validate() const;
 };
 
+// The lowest of the legs' foot joints in the rest pose (world y, metres); NaN without legs.
+double lowest_rest_foot_height(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs);
+// Per joint: a leg's foot joint or a joint below it (toes); the feet's skin weights are on these.
+std::vector<bool> foot_joints(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs);
+
 // The height (world y, metres) of the rig's foot joints when it stands on y = 0: the lowest of
 // the legs' foot joints in the rest pose minus `rest_sole_height_m` (the rig's soles in the rest
 // pose, world y); 0 without it (no mesh). NaN without legs.
