@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 
 #include "keyrig/skeleton/fk.hpp"
@@ -93,8 +94,21 @@ FootLocker::FootLocker(const skeleton::Skeleton& skel, std::vector<LegChain> leg
       release_frames_(release_frames),
       max_release_step_m_(max_release_step_m),
       state_(legs_.size()),
+      floors_(legs_.size(), std::nan("")),
       world_(static_cast<size_t>(skel.joint_count())),
       solved_feet_(legs_.size(), math::Vec3::Zero()) {}
+
+void FootLocker::set_floor(size_t leg, double floor_height_m) {
+  assert(leg < floors_.size());
+  floors_[leg] = floor_height_m;
+}
+
+int FootLocker::fade_frames(double distance_m) const {
+  // Smoothstep's steepest slope is 1.5 per unit of t: over n + 1 steps a fade moves at most
+  // 1.5·distance/(n + 1) per frame, so a long distance gets a longer fade (no pop).
+  if (max_release_step_m_ <= 0.0) return release_frames_;
+  return std::max(release_frames_, static_cast<int>(std::ceil(1.5 * distance_m / max_release_step_m_)) - 1);
+}
 
 void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
   skeleton::compute_world(*skel_, pose.local, world_);
@@ -105,20 +119,25 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
     solved_feet_[k] = foot;
     math::Vec3 target = foot;
     if (contact[k]) {
-      if (!s.locked) s.target = foot;
+      const double floor = floors_[k];
+      if (!s.locked) {
+        s.target = foot;
+        s.settle_frames = std::isfinite(floor) ? fade_frames(std::abs(floor - foot.y())) : 0;
+        s.settle_step = 0;
+      }
       s.locked = true;
       s.release_left = 0;
       target = s.target;
+      if (std::isfinite(floor)) {  // the held height eases onto the floor (smoothstep from ~0 to 1)
+        s.settle_step = std::min(s.settle_step + 1, s.settle_frames + 1);
+        const double t = static_cast<double>(s.settle_step) / static_cast<double>(s.settle_frames + 1);
+        target.y() += (floor - target.y()) * t * t * (3.0 - 2.0 * t);
+      }
     } else {
       if (s.locked) {
         s.locked = false;
         s.release_offset = s.applied - foot;  // what the foot last showed, not an out-of-reach target
-        // Smoothstep's steepest slope is 1.5 per unit of t: over n + 1 steps the fade adds at most
-        // 1.5·|offset|/(n + 1) per frame, so a long offset gets a longer fade (no pop).
-        s.release_count = release_frames_;
-        if (max_release_step_m_ > 0.0)
-          s.release_count = std::max(
-              release_frames_, static_cast<int>(std::ceil(1.5 * s.release_offset.norm() / max_release_step_m_)) - 1);
+        s.release_count = fade_frames(s.release_offset.norm());
         s.release_left = s.release_count;
       }
       if (s.release_left > 0) {
@@ -177,14 +196,18 @@ Result<FootLockReport> lock_feet(const skeleton::Skeleton& skel, const std::vect
   if (times_s.size() != poses.size())
     return make_error(ErrorCode::InvalidArgument, "foot lock: times and poses differ in count", "lock_feet");
   FootLockReport report;
+  if (legs.empty()) return report;
   std::vector<std::vector<math::Vec3>> tracks(legs.size());
   std::vector<math::Mat4> world(static_cast<size_t>(skel.joint_count()));
   for (const skeleton::Pose& p : poses) {
     skeleton::compute_world(skel, p.local, world);
     for (size_t k = 0; k < legs.size(); ++k) tracks[k].push_back(origin_of(world[static_cast<size_t>(legs[k].foot)]));
   }
-  for (size_t k = 0; k < legs.size(); ++k)
-    report.contact.push_back(detect_contacts(tracks[k], times_s, params.contact, floor_height_of(tracks[k])));
+  std::vector<double> floors(legs.size());
+  for (size_t k = 0; k < legs.size(); ++k) {
+    floors[k] = floor_height_of(tracks[k]);
+    report.contact.push_back(detect_contacts(tracks[k], times_s, params.contact, floors[k]));
+  }
   std::vector<double> steps;
   for (size_t f = 1; f < times_s.size(); ++f) steps.push_back(times_s[f] - times_s[f - 1]);
   double dt = 0.0;
@@ -193,6 +216,11 @@ Result<FootLockReport> lock_feet(const skeleton::Skeleton& skel, const std::vect
     dt = steps[steps.size() / 2];
   }
   FootLocker locker(skel, legs, params.release_frames, params.max_release_speed_mps * dt);
+  // Both feet stand on one floor: the lower of the feet's own floors (on CMU 02_01 the subject's
+  // right ankle stands 1.4 cm above the left at CesiumMan's size; per-foot floors held the robot's
+  // right foot 4 cm up).
+  const double floor = *std::min_element(floors.begin(), floors.end());
+  for (size_t k = 0; k < legs.size(); ++k) locker.set_floor(k, floor);
   std::vector<bool> flags(legs.size());
   for (size_t f = 0; f < poses.size(); ++f) {
     for (size_t k = 0; k < legs.size(); ++k) flags[k] = report.contact[k][f];

@@ -141,6 +141,9 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
       detectors_[k].set_floor(floor_quantiles_[k].value());
       contact_[k] = detectors_[k].update(t_s, foot);
     }
+    double floor = floor_quantiles_.front().value();  // both feet on one floor, as filter::lock_feet
+    for (const filter::RunningQuantile& q : floor_quantiles_) floor = std::min(floor, q.value());
+    for (size_t k = 0; k < config_.legs.size(); ++k) locker_->set_floor(k, floor);
     locker_->apply(contact_, out_pose);
   }
 }

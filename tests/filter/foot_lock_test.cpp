@@ -146,6 +146,38 @@ TEST(FootLock, ReleaseOfALargeOffsetIsSpreadOverMoreFrames) {
   EXPECT_LT(frames_off, 40);
 }
 
+// Contact begins a few centimetres above the floor (anywhere under the entry height): the held
+// height eases onto the floor, at most `cap` per frame, and the foot keeps its horizontal place.
+// A floor above the foot (a foot dipping through it) lifts it the same way.
+TEST(FootLock, TheHeldHeightSettlesOntoTheFloor) {
+  const Rig r = demo_rig();
+  const double cap = 0.004;
+  for (const double drop : {0.03, -0.02}) {
+    SCOPED_TRACE(drop);
+    FootLocker locker(r.skel, r.legs, 4, cap);
+    const skeleton::Pose start = crouch(r, Vec3::Zero());
+    const Vec3 landed = foot_of(r, start, 0);
+    locker.set_floor(0, landed.y() - drop);  // the right leg's floor stays unknown: held as it landed
+    const Vec3 right_landed = foot_of(r, start, 1);
+    Vec3 previous = landed;
+    int settled_at = -1;
+    for (int f = 0; f < 40; ++f) {
+      skeleton::Pose p = crouch(r, Vec3(0.002 * f, 0.0, 0.003 * f));  // the body creeps on
+      locker.apply({true, true}, p);
+      const Vec3 foot = foot_of(r, p, 0);
+      EXPECT_LT(Eigen::Vector2d(foot.x() - landed.x(), foot.z() - landed.z()).norm(), 1e-6) << f;
+      EXPECT_LE((foot - previous).norm(), cap * 1.05) << f;
+      EXPECT_LE(std::abs(foot.y() - (landed.y() - drop)), std::abs(drop) + 1e-9) << "no overshoot, frame " << f;
+      if (settled_at < 0 && std::abs(foot.y() - (landed.y() - drop)) < 1e-6) settled_at = f;
+      EXPECT_LT((foot_of(r, p, 1) - right_landed).norm(), 1e-9) << f;
+      previous = foot;
+    }
+    // 3 cm at ≤ 4 mm per frame under a smoothstep (steepest slope 1.5): 11 frames and more.
+    EXPECT_GE(settled_at, static_cast<int>(1.5 * std::abs(drop) / cap) - 1);
+    EXPECT_LT(settled_at, 25);
+  }
+}
+
 TEST(FootLock, OfflineLockRemovesSlowSkating) {
   const Rig r = demo_rig();
   std::vector<skeleton::Pose> poses;

@@ -33,6 +33,7 @@ struct FeetHeights {
   double sole_min_m = 0.0;             // its minimum
   double lowest_m = 1e9;               // min over frames and feet of (foot y − standing height)
   double foot_mean_m[2] = {0.0, 0.0};  // mean of it over the subject's contact frames, per foot
+  double lock_mean_m[2] = {0.0, 0.0};  // mean of it over the frames the lock held the foot
   std::vector<std::vector<double>> height;  // [leg][frame]
 };
 
@@ -70,6 +71,10 @@ FeetHeights measure(const skeleton::Skeleton& skel, std::optional<double> sole, 
     for (size_t f = 0; f < c.size(); ++f)
       if (c[f]) sum += out.height[k][f], ++n;
     out.foot_mean_m[k] = n > 0 ? sum / static_cast<double>(n) : std::nan("");
+    sum = 0.0, n = 0;
+    for (size_t f = 0; k < r.contact.size() && f < r.contact[k].size(); ++f)
+      if (r.contact[k][f]) sum += out.height[k][f], ++n;
+    out.lock_mean_m[k] = n > 0 ? sum / static_cast<double>(n) : std::nan("");
   }
   return out;
 }
@@ -187,11 +192,12 @@ TEST_P(GroundMeasure, MocapWalksStandOnTheRigsFloor) {
     for (const auto& leg : placed->contact)
       for (bool in : leg) contacts += in ? 1 : 0;
     std::printf("[ground] %-26s %-46s lowest foot keep %+.3f m, placed %+.3f m; mean in the subject's contact "
-                "frames keep %+.3f / %+.3f, placed %+.3f / %+.3f m (left / right); root offset %+.3f m; rig "
+                "frames keep %+.3f / %+.3f, placed %+.3f / %+.3f m (left / right), in the locked frames placed "
+                "%+.3f / %+.3f m; root offset %+.3f m; rig "
                 "contact foot-frames %ld of %d (size x%.2f); mesh's lowest vertex keep %+.3f (min %+.3f), placed "
                 "%+.3f (min %+.3f) m (10th percentile over frames)\n",
                 GetParam().c_str(), c.path, k.lowest_m, p.lowest_m, k.foot_mean_m[0], k.foot_mean_m[1],
-                p.foot_mean_m[0], p.foot_mean_m[1], placed->ground_offset_m, contacts, 2 * clip.frame_count(), size,
+                p.foot_mean_m[0], p.foot_mean_m[1], p.lock_mean_m[0], p.lock_mean_m[1], placed->ground_offset_m, contacts, 2 * clip.frame_count(), size,
                 k.sole_q10_m, k.sole_min_m, p.sole_q10_m, p.sole_min_m);
     // What a viewer shows, the foot meshes' lowest vertex: within 2 cm of y = 0 on 90% of the
     // frames, never more than 3 cm through (per rig size). Feet with no keypoints of their own are
@@ -209,6 +215,10 @@ TEST_P(GroundMeasure, MocapWalksStandOnTheRigsFloor) {
       EXPECT_GT(p.foot_mean_m[foot], -0.01 * size) << foot;
       EXPECT_LT(p.foot_mean_m[foot], 0.03 * size) << foot;
     }
+    // Both feet stand on one floor while locked (FootLocker::set_floor): on average within 1 cm of
+    // each other per rig size. With each foot held where its contact began, the robot's right foot
+    // stood 3.4 cm above its left on 02_01 (+5.0 vs +1.6 cm); now 1.5 cm (+1.3 vs −0.2).
+    EXPECT_LT(std::abs(p.lock_mean_m[0] - p.lock_mean_m[1]), 0.01 * size);
     // The lock holds the feet for a good part of a walk (a foot stands about 60% of a gait cycle;
     // with the human thresholds the robot's lock found 50 of 686 foot-frames on 02_01).
     EXPECT_GT(contacts, 2 * clip.frame_count() / 4);

@@ -2,7 +2,11 @@
 // IK on its leg (solve/two_bone_ik.hpp), and lets it go smoothly after contact ends.
 //
 // During contact the foot joint's world position is held at the position it had on the first
-// contact frame; the upper and lower leg rotate (knee on the leg's current bend plane) and the
+// contact frame, except its height when the leg's floor is known (FootLocker::set_floor; lock_feet
+// and the stream give it): contact begins anywhere within the entry height above the floor (up to
+// 5 cm, 10 cm on a rig twice a person's size), so the held height eases onto the floor over the
+// first frames of the contact (the same smoothstep and rate limit as the release fade); the upper
+// and lower leg rotate (knee on the leg's current bend plane) and the
 // foot keeps its world orientation. After release, the remaining offset to the locked position
 // fades out over `release_frames` frames or more (smoothstep, longer for a larger offset: at most
 // `max_release_step_m` added per frame), so the foot does not pop. A target out of
@@ -67,23 +71,33 @@ class FootLocker {
              double max_release_step_m = 0.0);
   // `contact` has one flag per leg (asserted); reuse it between frames to avoid allocating.
   void apply(const std::vector<bool>& contact, skeleton::Pose& pose);
+  // The height (+Y, metres) a locked foot joint settles to on leg `leg`: lock_feet and the stream
+  // give both legs the lower of their foot joints' floors (floor_height_of each track offline; a
+  // running estimate of it in a stream). Until it is set,
+  // or when it is NaN, a locked foot keeps the height it had when contact began. May change
+  // between frames.
+  void set_floor(size_t leg, double floor_height_m);
   // Foot world positions of the last pose given to apply, before locking (per leg).
   const std::vector<math::Vec3>& solved_feet() const { return solved_feet_; }
 
  private:
   struct LegState {
     bool locked = false;
-    math::Vec3 target = math::Vec3::Zero();
+    math::Vec3 target = math::Vec3::Zero();  // where the lock began
+    int settle_frames = 0, settle_step = 0;   // easing the held height onto the floor
     math::Vec3 applied = math::Vec3::Zero();  // the target actually given to the IK last frame
     math::Vec3 release_offset = math::Vec3::Zero();
     int release_left = 0;
     int release_count = 0;  // frames of the current fade
   };
+  int fade_frames(double distance_m) const;  // frames of a fade over this distance (release_frames or more)
+
   const skeleton::Skeleton* skel_;
   std::vector<LegChain> legs_;
   int release_frames_;
   double max_release_step_m_ = 0.0;
   std::vector<LegState> state_;
+  std::vector<double> floors_;  // per leg, NaN = not known
   std::vector<math::Mat4> world_;
   std::vector<math::Vec3> solved_feet_;
 };
@@ -93,7 +107,8 @@ struct FootLockReport {
 };
 
 // Offline: foot tracks from FK, contacts per leg (detect_contacts, floor per foot =
-// floor_height_of its track), then FootLocker over the frames. `poses` edited in place.
+// floor_height_of its track), then FootLocker over the frames, locked feet settling on the lower
+// of the two floors. `poses` edited in place.
 // Errors: those of params.validate(); InvalidArgument when times and poses differ in size.
 Result<FootLockReport> lock_feet(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs,
                                  std::span<const double> times_s, std::vector<skeleton::Pose>& poses,
