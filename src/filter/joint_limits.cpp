@@ -49,12 +49,14 @@ struct Preset {
 };
 
 // Hinges: the straight limb sits slack inside the cone's edge, the cone's far edge is at
-// 2·half − slack of flexion. Elbows keep 4° of (soft) hyper-extension, which many people have;
-// a knee's straight leg is its edge, a hard stop (no soft zone, which would either bend straight
-// legs or let the knee pass straight), so a knee never reads bent backwards. Ranges are generous:
-// limits are there to stop impossible poses, not to second-guess the tracker.
+// 2·half − slack of flexion. Elbows keep 4° of (soft) hyper-extension, which many people have, and
+// knees 5° (more is genu recurvatum). The slack also lets tracker noise on a straight limb pass
+// unclamped: with the straight knee at a hard edge, a noisy straight leg was rectified (every
+// backward wobble cut off), and the stream foot lock on the 30 fps Bandai walk engaged a frame
+// late on several steps (skating 2.4 → 7.8 mm). Ranges are generous: limits are there to stop
+// impossible poses, not to second-guess the tracker.
 constexpr double kElbowSlackDeg = 4.0;
-constexpr double kKneeSlackDeg = 0.0;
+constexpr double kKneeSlackDeg = 5.0;
 constexpr Preset kPresets[] = {
     {keypoints::HumanBone::Spine, 0, 50, -45, 45},          {keypoints::HumanBone::Chest, 0, 50, -45, 45},
     {keypoints::HumanBone::Neck, 0, 60, -70, 70},           {keypoints::HumanBone::Head, 0, 55, -70, 70},
@@ -71,10 +73,11 @@ constexpr Preset kPresets[] = {
 }  // namespace
 
 JointLimits humanoid_joint_limits(const skeleton::Skeleton& skel, const keypoints::HumanoidMatch& match,
-                                  const math::Mat3& body_axes) {
+                                  const math::Mat3& body_axes, HumanoidLimitSet set) {
   JointLimits out;
   const math::Vec3 forward_world = body_axes.col(2);
   for (const Preset& p : kPresets) {
+    if (set == HumanoidLimitSet::Knees && p.flexion >= 0) continue;  // knees bend towards the back (−1)
     const int j = match[p.bone];
     if (j < 0) continue;
     const int parent = skel.parent(j);
@@ -100,7 +103,6 @@ JointLimits humanoid_joint_limits(const skeleton::Skeleton& skel, const keypoint
         flex.normalize();
         const bool knee = p.flexion < 0;
         const double offset = (p.half_angle_deg - (knee ? kKneeSlackDeg : kElbowSlackDeg)) * kDeg;
-        l.hard_cone = knee;
         l.cone_axis = (std::cos(offset) * straight + std::sin(offset) * flex).normalized();
       }
     }
@@ -128,7 +130,7 @@ void apply_joint_limit(const JointLimit& l, double softness_rad, math::Quat& q) 
   const double tau = twist_about(twist, r);
   const double tau_new = soft_range(tau, l.twist_min_rad, l.twist_max_rad, softness_rad);
   const double theta = std::acos(std::clamp(d.dot(l.cone_axis), -1.0, 1.0));
-  const double theta_new = soft_upper(theta, l.cone_half_angle_rad, l.hard_cone ? 0.0 : softness_rad);
+  const double theta_new = soft_upper(theta, l.cone_half_angle_rad, softness_rad);
   if (tau_new == tau && theta_new == theta) return;
   math::Vec3 d_new = d;
   if (theta_new != theta) {

@@ -356,9 +356,15 @@ Result<PosePlan> plan_pose(const skeleton::Skeleton& skel, const keypoints::Keyp
   }
   // Joint limits act inside the solve, joint by joint, so that each child is solved against its
   // limited parent (clamping afterwards would swing every descendant with its parent).
-  const bool limits_on = options.joint_limits.value_or(false) && choice->body_axes.has_value();
-  if (limits_on) solve::attach_joint_limits(*plan, filter::humanoid_joint_limits(skel, choice->match, *choice->body_axes));
-  return PosePlan{std::move(*choice), std::move(*plan), limits_on};
+  JointLimitMode limits = options.joint_limits;
+  if (limits == JointLimitMode::Default) limits = choice->builtin_humanoid ? JointLimitMode::Knees : JointLimitMode::Off;
+  if (!choice->body_axes) limits = JointLimitMode::Off;
+  if (limits != JointLimitMode::Off)
+    solve::attach_joint_limits(*plan, filter::humanoid_joint_limits(skel, choice->match, *choice->body_axes,
+                                                                    limits == JointLimitMode::All
+                                                                        ? filter::HumanoidLimitSet::All
+                                                                        : filter::HumanoidLimitSet::Knees));
+  return PosePlan{std::move(*choice), std::move(*plan), limits};
 }
 
 DepthMode resolve_depth(DepthMode requested, const std::string& layout) {

@@ -1,4 +1,4 @@
-// End-to-end: `keyrig pose --depth auto|none|SCALE --feet lock|free --ground place|keep --joint-limits`.
+// End-to-end: `keyrig pose --depth auto|none|SCALE --feet lock|free --ground place|keep --joint-limits knees|all|off`.
 #include <gtest/gtest.h>
 
 #include "support/data_dir.hpp"
@@ -21,11 +21,11 @@ TEST(CliFeetDepth, DefaultsFollowTheInputAndFlagsOverrideThem) {
   const test::CliResult d = with({}, "default.glb");
   ASSERT_EQ(d.exit_code, 0) << d.output;
   EXPECT_NE(d.output.find("depth auto; feet locked ("), std::string::npos) << d.output;
-  EXPECT_NE(d.output.find("joint limits off"), std::string::npos) << d.output;  // opt-in
-  const test::CliResult l = with({"--joint-limits"}, "limits.glb");
+  EXPECT_NE(d.output.find("joint limits knees"), std::string::npos) << d.output;  // the knees by default
+  const test::CliResult l = with({"--joint-limits", "all"}, "limits.glb");
   ASSERT_EQ(l.exit_code, 0) << l.output;
-  EXPECT_NE(l.output.find("joint limits on"), std::string::npos) << l.output;
-  const test::CliResult s = with({"--depth", "2.5", "--feet", "free", "--no-joint-limits"}, "scaled.glb");
+  EXPECT_NE(l.output.find("joint limits all"), std::string::npos) << l.output;
+  const test::CliResult s = with({"--depth", "2.5", "--feet", "free", "--joint-limits", "off"}, "scaled.glb");
   ASSERT_EQ(s.exit_code, 0) << s.output;
   EXPECT_NE(s.output.find("depth scaled; feet free; joint limits off"), std::string::npos) << s.output;
   const test::CliResult n = with({"--depth", "none"}, "none.glb");
@@ -37,6 +37,7 @@ TEST(CliFeetDepth, DefaultsFollowTheInputAndFlagsOverrideThem) {
     EXPECT_NE(b.output.find("--depth"), std::string::npos) << b.output;
   }
   EXPECT_EQ(with({"--feet", "skate"}, "bad.glb").exit_code, 64);
+  EXPECT_EQ(with({"--joint-limits", "some"}, "bad.glb").exit_code, 64);
 }
 
 TEST(CliFeetDepth, MocapClipsGetNoDepthRepairByDefault) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numbers>
 
 #include "keyrig/demo/humanoid_character.hpp"
@@ -59,8 +60,29 @@ TEST(JointLimits, KneesNeverBendBackwards) {
   EXPECT_NEAR(flexion_deg(r, pose, knee), -40.0, 1e-6);
   apply_joint_limits(limits, pose);
   const double after = flexion_deg(r, pose, knee);
-  EXPECT_GE(after, -1e-6);  // pushed to the edge (straight), never bent backwards
-  EXPECT_LT(after, 1e-6);   // not reflected forward
+  EXPECT_GE(after, -5.0 - 1e-6);  // pushed to the soft edge, 5° of hyper-extension at most
+  EXPECT_LT(after, -4.0);         // approached softly, not reflected forward
+  // Slight hyper-extension (tracker noise on a straight leg) passes unchanged.
+  const math::Quat slight = knee_bend(r, knee, -2.0 * kDeg);
+  pose.local[static_cast<size_t>(knee)].rotation = slight;
+  apply_joint_limits(limits, pose);
+  EXPECT_LT(pose.local[static_cast<size_t>(knee)].rotation.angularDistance(slight), 1e-9);
+}
+
+// keyrig pose's default set: the two knees, with the same limits as in the full set.
+TEST(JointLimits, TheKneeSetHoldsTheKneesOnly) {
+  const Rig r = demo_rig();
+  const JointLimits all = humanoid_joint_limits(r.skel, r.match, r.axes);
+  const JointLimits knees = humanoid_joint_limits(r.skel, r.match, r.axes, HumanoidLimitSet::Knees);
+  ASSERT_EQ(knees.limits.size(), 2u);
+  EXPECT_GT(all.limits.size(), 10u);
+  for (const JointLimit& k : knees.limits) {
+    EXPECT_TRUE(k.joint == r.match[HumanBone::LeftLowerLeg] || k.joint == r.match[HumanBone::RightLowerLeg]) << k.joint;
+    const auto same = std::find_if(all.limits.begin(), all.limits.end(), [&](const JointLimit& l) { return l.joint == k.joint; });
+    ASSERT_NE(same, all.limits.end());
+    EXPECT_LT((same->cone_axis - k.cone_axis).norm(), 1e-15);
+    EXPECT_EQ(same->cone_half_angle_rad, k.cone_half_angle_rad);
+  }
 }
 
 TEST(JointLimits, NormalBendsAndStraightLegsPassUnchanged) {

@@ -163,7 +163,7 @@ TEST(FeetAndDepth, DepthAutoBringsTheRigCloserToTheCleanSolve) {
   const KeypointClip raw = corrupt(clean, 0.4, 0.02, 0.0, 7);
   const io::GltfModel rig = cesium();
   const pipeline::PoseOptions base{.depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Free,
-                                   .joint_limits = false};
+                                   .joint_limits = pipeline::JointLimitMode::Off};
   pipeline::PoseOptions autod = base;
   autod.depth = pipeline::DepthMode::Auto;
   auto ref = pipeline::pose_clip(rig.skeleton, clean, {}, {}, {}, base);
@@ -390,11 +390,13 @@ TEST(FeetAndDepth, JointLimitsHoldEveryLimitedJointOnABackwardKnee) {
   const pipeline::PoseOptions base{
       .filter = filter::FilterMode::None, .depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Free};
   pipeline::PoseOptions on = base, off = base;
-  on.joint_limits = true;
-  off.joint_limits = false;
+  on.joint_limits = pipeline::JointLimitMode::All;
+  off.joint_limits = pipeline::JointLimitMode::Off;
   auto r_on = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, on);
   auto r_off = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, off);
-  ASSERT_TRUE(r_on.ok() && r_off.ok());
+  auto r_default = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, base);
+  ASSERT_TRUE(r_on.ok() && r_off.ok() && r_default.ok());
+  EXPECT_EQ(r_default->joint_limits, pipeline::JointLimitMode::Knees);  // the built-in map's default
   // Knee flexion on the rig, signed: + when the shin swings behind the thigh line.
   auto worst_flexion = [&](const pipeline::PoseResult& r) {
     const auto& m = r.map.match;
@@ -412,9 +414,13 @@ TEST(FeetAndDepth, JointLimitsHoldEveryLimitedJointOnABackwardKnee) {
   std::printf("[limits] left knee bent 40 deg backwards: worst rig knee flexion without limits %.1f deg, with %.1f deg\n",
               f_off, f_on);
   EXPECT_LT(f_off, -30.0);
-  // The knee reads straight, not bent backwards: the thigh keeps its twist (its bend reference is
-  // sign-checked against the rig's hinge, solve.cpp) and the knee's cone stops at straight.
-  EXPECT_GE(f_on, -0.01);
+  // The knee reads at most 5° past straight (its soft hyper-extension), not bent backwards: the
+  // thigh keeps its twist (its bend reference is sign-checked against the rig's hinge, solve.cpp)
+  // and the knee's cone stops there.
+  EXPECT_GE(f_on, -5.01);
+  const double f_default = worst_flexion(*r_default);  // the knee limits alone do it, and are the default
+  std::printf("[limits] same, default limits (knees): %.1f deg\n", f_default);
+  EXPECT_GE(f_default, -5.01);
   // And every limited joint stays inside its cone and twist range on every frame with them; without
   // them the backward knee itself is outside its cone.
   const filter::JointLimits presets = filter::humanoid_joint_limits(rig.skeleton, r_on->map.match, *r_on->map.body_axes);

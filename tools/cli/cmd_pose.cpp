@@ -34,7 +34,9 @@ Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
     return make_error(ErrorCode::InvalidArgument, "expected none, stream or offline, got '" + a.filter + "'",
                       "--filter");
   o.filter = *mode;
-  o.joint_limits = a.joint_limits;
+  if (a.joint_limits == "knees") o.joint_limits = pipeline::JointLimitMode::Knees;
+  if (a.joint_limits == "all") o.joint_limits = pipeline::JointLimitMode::All;
+  if (a.joint_limits == "off") o.joint_limits = pipeline::JointLimitMode::Off;
   if (a.depth.empty()) {
     // Mocap clips are not monocular: no depth repair unless asked for.
     if (io::file_extension(a.keypoints) == ".bvh") o.depth = pipeline::DepthMode::None;
@@ -157,7 +159,9 @@ int run_pose(const PoseArgs& a) {
               result->feet == pipeline::FeetMode::Lock ? "locked" : "free");
   if (result->feet == pipeline::FeetMode::Lock)
     std::printf(" (%ld foot-frames in contact)", contact_frames);
-  std::printf("; joint limits %s", result->joint_limits ? "on" : "off");
+  std::printf("; joint limits %s", result->joint_limits == pipeline::JointLimitMode::All     ? "all"
+                                   : result->joint_limits == pipeline::JointLimitMode::Knees ? "knees"
+                                                                                             : "off");
   if (result->ground == pipeline::GroundMode::Place)
     std::printf("; placed on the ground (root %+.3f m)", result->ground_offset_m);
   std::printf("\n");

@@ -46,9 +46,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lock", "free"}));
   p->add_option("--ground", pose.ground, "Root height: place (the rig's standing foot on its floor, one offset for the clip) or keep (the subject's, scaled; default: place for mocap through the built-in humanoid maps, offline; keep otherwise)")
       ->check(CLI::IsMember({"place", "keep"}));
-  // A function flag: CLI11 gives a std::optional<bool> flag a value even when it is not given.
-  p->add_flag_function("--joint-limits,!--no-joint-limits", [&pose](std::int64_t n) { pose.joint_limits = n > 0; },
-              "Apply the humanoid joint limits while solving (off by default; docs/feet-and-depth.md)");
+  p->add_option("--joint-limits", pose.joint_limits, "Humanoid joint limits while solving: knees (never bent backwards), all (also elbows, and cones and twist ranges about the rest pose for the other bones) or off (default: knees with the built-in humanoid maps, off otherwise; docs/feet-and-depth.md)")
+      ->check(CLI::IsMember({"knees", "all", "off"}));
   p->add_option("--filter", pose.filter,
                 "Motion cleaning: none, stream (causal, frame by frame, as live use) or offline (looks ahead; "
                 "zero-phase); both repair left/right swaps, gate teleports and fill gaps (docs/filtering.md)")
@@ -93,8 +92,8 @@ int main(int argc, char** argv) {
   bt->add_option("--depth", batch.options.depth, "Monocular depth, as for pose: auto, none or a factor");
   bt->add_option("--feet", batch.options.feet, "Foot contact, as for pose")->check(CLI::IsMember({"lock", "free"}));
   bt->add_option("--ground", batch.options.ground, "Root height, as for pose")->check(CLI::IsMember({"place", "keep"}));
-  bt->add_flag_function("--joint-limits,!--no-joint-limits",
-                        [&batch](std::int64_t n) { batch.options.joint_limits = n > 0; }, "Joint limits, as for pose");
+  bt->add_option("--joint-limits", batch.options.joint_limits, "Joint limits, as for pose")
+      ->check(CLI::IsMember({"knees", "all", "off"}));
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");

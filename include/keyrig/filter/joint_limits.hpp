@@ -29,7 +29,6 @@ struct JointLimit {
   math::Vec3 cone_axis = math::Vec3::UnitY();         // unit, parent frame
   double cone_half_angle_rad = 3.14159265358979;
   double twist_min_rad = -3.14159265358979, twist_max_rad = 3.14159265358979;
-  bool hard_cone = false;  // the cone's edge is a hard stop (no soft zone); default false
 };
 
 struct JointLimits {
@@ -37,14 +36,27 @@ struct JointLimits {
   double softness_rad = 0.05;  // width of the soft zone below each limit; default ≈ 2.9°
 };
 
+// Which presets humanoid_joint_limits builds.
+enum class HumanoidLimitSet {
+  // The knees only (keyrig pose's default). Their hinge cones measure flexion from the straight
+  // leg, so they do not depend on how the rest pose holds the legs, and the knee's bend direction
+  // is well defined from three points: the hip rotates the thigh by ±45° at most, far from the 90°
+  // at which a forward bend and a backward one look alike. An elbow's is not: the shoulder turns
+  // the upper arm by up to ±90°, and on the video2bvh dance the elbow cones clamped forearms of
+  // normally bent arms by up to 88° (100+ frames over 12°).
+  Knees,
+  All,  // every preset; the cones of the bones other than knees and elbows are centred on the rest pose
+};
+
 // Presets for the canonical bones found on `skel`, built from the rig's rest pose and its body
 // axes (columns left, up, forward; world; keypoints::humanoid_body_axes). Knees bend towards the
-// back from straight (a hard stop: never bent backwards) to 150°, elbows towards the front from
-// −4° (soft hyper-extension) to about 150°; hips, shoulders,
-// spine, neck, head, hands, feet and toes get wide anatomical cones and twist ranges (see the
-// table in joint_limits.cpp and docs/feet-and-depth.md). The hips (root) are not limited.
+// back from −5° (soft hyper-extension: never bent further backwards) to about 150°, elbows towards
+// the front from −4° to about 150°; with `All`, hips, shoulders,
+// spine, neck, head, hands, feet and toes get wide anatomical cones and twist ranges about their
+// rest directions (see the table in joint_limits.cpp and docs/feet-and-depth.md). The hips (root)
+// are not limited.
 JointLimits humanoid_joint_limits(const skeleton::Skeleton& skel, const keypoints::HumanoidMatch& match,
-                                  const math::Mat3& body_axes);
+                                  const math::Mat3& body_axes, HumanoidLimitSet set = HumanoidLimitSet::All);
 
 // Applies the limits to `pose` in place (parents first, as listed). Does not allocate.
 // Clamping a joint after its children were solved turns the children's world directions with

@@ -68,6 +68,16 @@ enum class GroundMode {
   Keep,     // the subject's root height, scaled by the root scale
   Place,    // one vertical offset of the root puts the rig's standing foot at its standing height
 };
+// Joint limits (filter/joint_limits.hpp), applied inside the solve joint by joint; they need a
+// recognised humanoid rig (body axes), else they are Off whatever was asked.
+enum class JointLimitMode {
+  Default,  // Knees with the built-in humanoid maps (tracker keypoints and mocap retargeted onto a
+            // humanoid); Off with the identity map (the rig's own motion) and map files
+  Off,
+  Knees,  // knees never bent backwards, past 5° of hyper-extension (filter::HumanoidLimitSet::Knees)
+  All,    // every humanoid preset, elbows too; the cones about rest directions clamp rigs whose
+          // rest pose is not neutral (video2bvh's cxk.bvh head: docs/feet-and-depth.md)
+};
 struct PoseOptions {
   // None: keypoints solved as read. Stream: causal, frame by frame (what live use gets): outliers
   // and gaps held, One Euro on keypoints, One Euro on swing/twist after the solve. Offline
@@ -92,10 +102,7 @@ struct PoseOptions {
   // Placement keeps the rig's feet that far above their soles (filter::standing_foot_height);
   // empty (no mesh): GroundMode::Default keeps the root height, and Place puts the foot joints on y = 0.
   std::optional<double> rest_sole_height_m;
-  // Humanoid presets (filter/joint_limits.hpp), applied inside the solve joint by joint; needs a
-  // recognised humanoid rig. Default (empty): off. They change no clean-mocap retarget, but clamp
-  // rigs whose rest pose is not neutral (video2bvh's cxk.bvh head: docs/feet-and-depth.md).
-  std::optional<bool> joint_limits;
+  JointLimitMode joint_limits = JointLimitMode::Default;  // default: see JointLimitMode::Default
   // Threads for the whole-clip stages (cleaning, bone lengths, solve, rotation smoothing, foot
   // lock input); 0 (default): one per hardware thread. Results do not depend on it (bit for
   // bit; core/parallel.hpp). Overrides the stages' own `threads` fields.
@@ -115,7 +122,7 @@ struct PoseResult {
   FeetMode feet = FeetMode::Free;
   GroundMode ground = GroundMode::Keep;
   double ground_offset_m = 0.0;             // Place: the root's world height change (metres, +Y)
-  bool joint_limits = false;
+  JointLimitMode joint_limits = JointLimitMode::Off;
   keypoints::KeypointClip prepared;         // the clip the solver saw (after cleaning and depth)
   std::optional<filter::PinholeCamera> camera;  // Auto with image points: the fitted camera
   filter::CameraRepairCounts camera_counts;     // and what the camera repair did
@@ -144,7 +151,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
 struct PosePlan {
   MapChoice map;
   solve::SolvePlan plan;
-  bool joint_limits = false;  // options.joint_limits resolved: attached to the plan
+  JointLimitMode joint_limits = JointLimitMode::Off;  // options.joint_limits resolved: attached to the plan
 };
 // The map (choose_map), its marker clusters compiled against `clip` (its calibration frame), the
 // plan compiled against the rig with humanoid feet that are IK targets attached to their lower
