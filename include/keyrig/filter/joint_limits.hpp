@@ -42,8 +42,8 @@ enum class HumanoidLimitSet {
   // leg, so they do not depend on how the rest pose holds the legs, and the knee's bend direction
   // is well defined from three points: the hip rotates the thigh by ±45° at most, far from the 90°
   // at which a forward bend and a backward one look alike. An elbow's is not: the shoulder turns
-  // the upper arm by up to ±90°, and on the video2bvh dance the elbow cones clamped forearms of
-  // normally bent arms by up to 88° (100+ frames over 12°).
+  // the upper arm by up to ±90°, and on the video2bvh dance the elbow cones moved the forearms of
+  // normally bent arms (34–54° of flexion) up to 88° off their keypoints on 4 of 900 frames.
   Knees,
   All,  // every preset; the cones of the bones other than knees and elbows are centred on the rest pose
 };
