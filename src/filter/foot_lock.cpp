@@ -119,20 +119,30 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
     solved_feet_[k] = foot;
     math::Vec3 target = foot;
     if (contact[k]) {
-      const double floor = floors_[k];
       if (!s.locked) {
         s.target = foot;
-        s.settle_frames = std::isfinite(floor) ? fade_frames(std::abs(floor - foot.y())) : 0;
-        s.settle_step = 0;
+        s.settling = false;
       }
       s.locked = true;
       s.release_left = 0;
-      target = s.target;
-      if (std::isfinite(floor)) {  // the held height eases onto the floor (smoothstep from ~0 to 1)
-        s.settle_step = std::min(s.settle_step + 1, s.settle_frames + 1);
-        const double t = static_cast<double>(s.settle_step) / static_cast<double>(s.settle_frames + 1);
-        target.y() += (floor - target.y()) * t * t * (3.0 - 2.0 * t);
+      // The held height eases onto the floor, one smoothstep fade at a time: a floor that moves
+      // during a fade (a stream's running estimate) or arrives after the lock began is taken up
+      // by the next fade, so the held foot never moves faster than a fade allows.
+      const double floor = floors_[k];
+      if (!s.settling && std::isfinite(floor) && std::abs(floor - s.target.y()) > 1e-9) {
+        s.settling = true;
+        s.settle_from = s.target.y();
+        s.settle_to = floor;
+        s.settle_frames = fade_frames(std::abs(floor - s.target.y()));
+        s.settle_step = 0;
       }
+      if (s.settling) {
+        ++s.settle_step;
+        const double t = static_cast<double>(s.settle_step) / static_cast<double>(s.settle_frames + 1);
+        s.target.y() = s.settle_from + (s.settle_to - s.settle_from) * t * t * (3.0 - 2.0 * t);
+        if (s.settle_step > s.settle_frames) s.settling = false;  // t = 1: on the floor
+      }
+      target = s.target;
     } else {
       if (s.locked) {
         s.locked = false;
@@ -189,6 +199,13 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
   }
 }
 
+double lowest_floor(std::span<const double> floors) {
+  double lowest = std::nan("");
+  for (const double f : floors)
+    if (std::isfinite(f) && !(f >= lowest)) lowest = f;  // !(f >= NaN) takes the first finite one
+  return lowest;
+}
+
 Result<FootLockReport> lock_feet(const skeleton::Skeleton& skel, const std::vector<LegChain>& legs,
                                  std::span<const double> times_s, std::vector<skeleton::Pose>& poses,
                                  const FootLockParams& params) {
@@ -219,7 +236,7 @@ Result<FootLockReport> lock_feet(const skeleton::Skeleton& skel, const std::vect
   // Both feet stand on one floor: the lower of the feet's own floors (on CMU 02_01 the subject's
   // right ankle stands 1.4 cm above the left at CesiumMan's size; per-foot floors held the robot's
   // right foot 4 cm up).
-  const double floor = *std::min_element(floors.begin(), floors.end());
+  const double floor = lowest_floor(floors);
   for (size_t k = 0; k < legs.size(); ++k) locker.set_floor(k, floor);
   std::vector<bool> flags(legs.size());
   for (size_t f = 0; f < poses.size(); ++f) {

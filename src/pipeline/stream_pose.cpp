@@ -56,6 +56,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
       detectors_.emplace_back(config_.lock.contact, 0.0);
       floor_quantiles_.emplace_back(0.05);  // floor_height_of's 5th percentile, over the frames so far
     }
+    floors_.assign(config_.legs.size(), std::nan(""));
     if (!config_.level_feet.empty()) leveller_.emplace(skel, config_.legs, config_.level_feet);
     locker_.emplace(skel, config_.legs, config_.lock.release_frames,
                     config_.lock.max_release_speed_mps * config_.frame_time_s);
@@ -141,8 +142,8 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
       detectors_[k].set_floor(floor_quantiles_[k].value());
       contact_[k] = detectors_[k].update(t_s, foot);
     }
-    double floor = floor_quantiles_.front().value();  // both feet on one floor, as filter::lock_feet
-    for (const filter::RunningQuantile& q : floor_quantiles_) floor = std::min(floor, q.value());
+    for (size_t k = 0; k < config_.legs.size(); ++k) floors_[k] = floor_quantiles_[k].value();
+    const double floor = filter::lowest_floor(floors_);  // both feet on one floor, as filter::lock_feet
     for (size_t k = 0; k < config_.legs.size(); ++k) locker_->set_floor(k, floor);
     locker_->apply(contact_, out_pose);
   }

@@ -166,8 +166,10 @@ TEST(FootLock, TheHeldHeightSettlesOntoTheFloor) {
       locker.apply({true, true}, p);
       const Vec3 foot = foot_of(r, p, 0);
       EXPECT_LT(Eigen::Vector2d(foot.x() - landed.x(), foot.z() - landed.z()).norm(), 1e-6) << f;
-      EXPECT_LE((foot - previous).norm(), cap * 1.05) << f;
-      EXPECT_LE(std::abs(foot.y() - (landed.y() - drop)), std::abs(drop) + 1e-9) << "no overshoot, frame " << f;
+      EXPECT_LE((foot - previous).norm(), cap * (1.0 + 1e-6)) << f;
+      const double to_floor = (landed.y() - drop) - foot.y();  // same sign as −drop until on the floor
+      EXPECT_LE(to_floor * drop, 1e-12) << "no overshoot, frame " << f;
+      EXPECT_LE(std::abs(to_floor), std::abs(drop) + 1e-12) << f;
       if (settled_at < 0 && std::abs(foot.y() - (landed.y() - drop)) < 1e-6) settled_at = f;
       EXPECT_LT((foot_of(r, p, 1) - right_landed).norm(), 1e-9) << f;
       previous = foot;
@@ -176,6 +178,49 @@ TEST(FootLock, TheHeldHeightSettlesOntoTheFloor) {
     EXPECT_GE(settled_at, static_cast<int>(1.5 * std::abs(drop) / cap) - 1);
     EXPECT_LT(settled_at, 25);
   }
+}
+
+// A floor that moves during a contact (a stream's running estimate), or first arrives after the
+// lock began, is taken up by fades: the held foot never steps more than the cap, and a floor that
+// goes unknown again leaves the foot where it is.
+TEST(FootLock, AFloorThatMovesOrArrivesLateNeverMakesTheFootJump) {
+  const Rig r = demo_rig();
+  const double cap = 0.004;
+  FootLocker locker(r.skel, r.legs, 4, cap);
+  const skeleton::Pose start = crouch(r, Vec3::Zero());
+  const Vec3 landed = foot_of(r, start, 0);
+  Vec3 previous = landed;
+  double floor = std::nan("");  // not known at first
+  for (int f = 0; f < 80; ++f) {
+    if (f == 5) floor = landed.y() - 0.02;   // arrives late
+    if (f == 12) floor = landed.y() - 0.05;  // drops 3 cm mid-fade
+    if (f == 50) floor = std::nan("");       // unknown again
+    locker.set_floor(0, floor);
+    skeleton::Pose p = crouch(r, Vec3(0.0, 0.0, 0.001 * f));
+    locker.apply({true, false}, p);
+    const Vec3 foot = foot_of(r, p, 0);
+    EXPECT_LE((foot - previous).norm(), cap * (1.0 + 1e-6)) << f;
+    EXPECT_LT(Eigen::Vector2d(foot.x() - landed.x(), foot.z() - landed.z()).norm(), 1e-6) << f;
+    if (f < 5) {
+      EXPECT_LT(std::abs(foot.y() - landed.y()), 1e-9) << "held as it landed, frame " << f;
+    }
+    if (f == 49) {
+      EXPECT_NEAR(foot.y(), landed.y() - 0.05, 1e-6) << "on the moved floor";
+    }
+    if (f > 50) {
+      EXPECT_LT((foot - previous).norm(), 1e-9) << "an unknown floor leaves the foot, frame " << f;
+    }
+    previous = foot;
+  }
+}
+
+TEST(FootLock, LowestFloorIgnoresLegsWithoutOne) {
+  const double nan = std::nan("");
+  EXPECT_EQ(lowest_floor(std::vector<double>{0.3, 0.1}), 0.1);
+  EXPECT_EQ(lowest_floor(std::vector<double>{nan, 0.2}), 0.2);
+  EXPECT_EQ(lowest_floor(std::vector<double>{0.2, nan}), 0.2);
+  EXPECT_TRUE(std::isnan(lowest_floor(std::vector<double>{nan, nan})));
+  EXPECT_TRUE(std::isnan(lowest_floor(std::vector<double>{})));
 }
 
 TEST(FootLock, OfflineLockRemovesSlowSkating) {

@@ -72,10 +72,10 @@ class FootLocker {
   // `contact` has one flag per leg (asserted); reuse it between frames to avoid allocating.
   void apply(const std::vector<bool>& contact, skeleton::Pose& pose);
   // The height (+Y, metres) a locked foot joint settles to on leg `leg`: lock_feet and the stream
-  // give both legs the lower of their foot joints' floors (floor_height_of each track offline; a
-  // running estimate of it in a stream). Until it is set,
-  // or when it is NaN, a locked foot keeps the height it had when contact began. May change
-  // between frames.
+  // give both legs lowest_floor of their foot joints' floors (floor_height_of each track offline;
+  // a running estimate of it in a stream). Until it is set, or while it is NaN, a locked foot
+  // keeps its held height. May change between frames: each change is taken up by a fade of its
+  // own (at most max_release_step_m per frame), never a jump.
   void set_floor(size_t leg, double floor_height_m);
   // Foot world positions of the last pose given to apply, before locking (per leg).
   const std::vector<math::Vec3>& solved_feet() const { return solved_feet_; }
@@ -84,7 +84,9 @@ class FootLocker {
   struct LegState {
     bool locked = false;
     math::Vec3 target = math::Vec3::Zero();  // where the lock began
-    int settle_frames = 0, settle_step = 0;   // easing the held height onto the floor
+    bool settling = false;                    // a fade of the held height onto the floor
+    double settle_from = 0.0, settle_to = 0.0;
+    int settle_frames = 0, settle_step = 0;
     math::Vec3 applied = math::Vec3::Zero();  // the target actually given to the IK last frame
     math::Vec3 release_offset = math::Vec3::Zero();
     int release_left = 0;
@@ -101,6 +103,10 @@ class FootLocker {
   std::vector<math::Mat4> world_;
   std::vector<math::Vec3> solved_feet_;
 };
+
+// The lowest finite value of `floors` (one per leg), NaN when none is finite: the floor both feet
+// are held on.
+double lowest_floor(std::span<const double> floors);
 
 struct FootLockReport {
   std::vector<std::vector<bool>> contact;  // per leg, per frame

@@ -39,7 +39,8 @@ struct JointLimits {
 // Which presets humanoid_joint_limits builds.
 enum class HumanoidLimitSet {
   // The knees only (keyrig pose's default). Their hinge cones measure flexion from the straight
-  // leg, so they do not depend on how the rest pose holds the legs, and the knee's bend direction
+  // leg, so they do not depend on how the rest pose holds the legs (their twist range, ±30°, is
+  // measured from the rest pose), and the knee's bend direction
   // is well defined from three points: the hip rotates the thigh by ±45° at most, far from the 90°
   // at which a forward bend and a backward one look alike. An elbow's is not: the shoulder turns
   // the upper arm by up to ±90°, and on the video2bvh dance the elbow cones moved the forearms of
@@ -50,8 +51,8 @@ enum class HumanoidLimitSet {
 
 // Presets for the canonical bones found on `skel`, built from the rig's rest pose and its body
 // axes (columns left, up, forward; world; keypoints::humanoid_body_axes). Knees bend towards the
-// back from −5° (soft hyper-extension: never bent further backwards) to about 150°, elbows towards
-// the front from −4° to about 150°; with `All`, hips, shoulders,
+// back from −5° (soft hyper-extension: never bent further backwards) to 145°, elbows towards
+// the front from −4° to 150°; with `All`, hips, shoulders,
 // spine, neck, head, hands, feet and toes get wide anatomical cones and twist ranges about their
 // rest directions (see the table in joint_limits.cpp and docs/feet-and-depth.md). The hips (root)
 // are not limited.

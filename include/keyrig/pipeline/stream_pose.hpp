@@ -95,6 +95,7 @@ class StreamPoser {
   std::vector<math::Quat> driven_scratch_;
   std::vector<filter::FootContactDetector> detectors_;
   std::vector<filter::RunningQuantile> floor_quantiles_;
+  std::vector<double> floors_;  // their values this frame
   std::optional<filter::FootLeveller> leveller_;
   std::optional<filter::FootLocker> locker_;
   std::vector<math::Mat4> world_;
