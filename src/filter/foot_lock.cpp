@@ -103,6 +103,13 @@ void FootLocker::set_floor(size_t leg, double floor_height_m) {
   floors_[leg] = floor_height_m;
 }
 
+double FootLocker::Fade::advance() {
+  ++step;
+  const double t = static_cast<double>(step) / static_cast<double>(frames + 1);
+  if (step > frames) active = false;  // t = 1
+  return t * t * (3.0 - 2.0 * t);
+}
+
 int FootLocker::fade_frames(double distance_m) const {
   // Smoothstep's steepest slope is 1.5 per unit of t: over n + 1 steps a fade moves at most
   // 1.5·distance/(n + 1) per frame, so a long distance gets a longer fade (no pop).
@@ -121,41 +128,28 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
     if (contact[k]) {
       if (!s.locked) {
         s.target = foot;
-        s.settling = false;
+        s.settle.active = false;
       }
       s.locked = true;
-      s.release_left = 0;
+      s.release.active = false;
       // The held height eases onto the floor, one smoothstep fade at a time: a floor that moves
       // during a fade (a stream's running estimate) or arrives after the lock began is taken up
       // by the next fade, so the held foot never moves faster than a fade allows.
       const double floor = floors_[k];
-      if (!s.settling && std::isfinite(floor) && std::abs(floor - s.target.y()) > 1e-9) {
-        s.settling = true;
+      if (!s.settle.active && std::isfinite(floor) && std::abs(floor - s.target.y()) > 1e-9) {
         s.settle_from = s.target.y();
         s.settle_to = floor;
-        s.settle_frames = fade_frames(std::abs(floor - s.target.y()));
-        s.settle_step = 0;
+        s.settle.start(fade_frames(std::abs(floor - s.target.y())));
       }
-      if (s.settling) {
-        ++s.settle_step;
-        const double t = static_cast<double>(s.settle_step) / static_cast<double>(s.settle_frames + 1);
-        s.target.y() = s.settle_from + (s.settle_to - s.settle_from) * t * t * (3.0 - 2.0 * t);
-        if (s.settle_step > s.settle_frames) s.settling = false;  // t = 1: on the floor
-      }
+      if (s.settle.active) s.target.y() = s.settle_from + (s.settle_to - s.settle_from) * s.settle.advance();
       target = s.target;
     } else {
       if (s.locked) {
         s.locked = false;
         s.release_offset = s.applied - foot;  // what the foot last showed, not an out-of-reach target
-        s.release_count = fade_frames(s.release_offset.norm());
-        s.release_left = s.release_count;
+        s.release.start(fade_frames(s.release_offset.norm()));
       }
-      if (s.release_left > 0) {
-        const double t = static_cast<double>(s.release_left) / static_cast<double>(s.release_count + 1);
-        const double w = t * t * (3.0 - 2.0 * t);  // smoothstep from ~1 down to 0
-        target = foot + w * s.release_offset;
-        --s.release_left;
-      }
+      if (s.release.active) target = foot + (1.0 - s.release.advance()) * s.release_offset;
     }
     const math::Mat4& w_upper = world_[static_cast<size_t>(leg.upper)];
     const math::Mat4& w_lower = world_[static_cast<size_t>(leg.lower)];

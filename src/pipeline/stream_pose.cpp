@@ -139,10 +139,10 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
     for (size_t k = 0; k < config_.legs.size(); ++k) {
       const math::Vec3 foot = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
       floor_quantiles_[k].add(foot.y());
-      detectors_[k].set_floor(floor_quantiles_[k].value());
+      floors_[k] = floor_quantiles_[k].value();
+      detectors_[k].set_floor(floors_[k]);
       contact_[k] = detectors_[k].update(t_s, foot);
     }
-    for (size_t k = 0; k < config_.legs.size(); ++k) floors_[k] = floor_quantiles_[k].value();
     const double floor = filter::lowest_floor(floors_);  // both feet on one floor, as filter::lock_feet
     for (size_t k = 0; k < config_.legs.size(); ++k) locker_->set_floor(k, floor);
     locker_->apply(contact_, out_pose);

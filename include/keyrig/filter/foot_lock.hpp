@@ -81,16 +81,22 @@ class FootLocker {
   const std::vector<math::Vec3>& solved_feet() const { return solved_feet_; }
 
  private:
+  // A smoothstep fade over frames + 1 steps: each advance() returns the eased progress of the
+  // next frame, S(1/(n+1)), S(2/(n+1)), …, S(1) = 1, where the fade ends.
+  struct Fade {
+    int frames = 0, step = 0;
+    bool active = false;
+    void start(int n) { frames = n, step = 0, active = true; }
+    double advance();
+  };
   struct LegState {
     bool locked = false;
-    math::Vec3 target = math::Vec3::Zero();  // where the lock began
-    bool settling = false;                    // a fade of the held height onto the floor
+    math::Vec3 target = math::Vec3::Zero();  // where the lock began, its height settling on the floor
+    Fade settle;                              // the held height from settle_from onto settle_to
     double settle_from = 0.0, settle_to = 0.0;
-    int settle_frames = 0, settle_step = 0;
     math::Vec3 applied = math::Vec3::Zero();  // the target actually given to the IK last frame
+    Fade release;                             // the offset below fading out after release
     math::Vec3 release_offset = math::Vec3::Zero();
-    int release_left = 0;
-    int release_count = 0;  // frames of the current fade
   };
   int fade_frames(double distance_m) const;  // frames of a fade over this distance (release_frames or more)
 
