@@ -77,7 +77,7 @@ JointLimits humanoid_joint_limits(const skeleton::Skeleton& skel, const keypoint
   JointLimits out;
   const math::Vec3 forward_world = body_axes.col(2);
   for (const Preset& p : kPresets) {
-    if (set == HumanoidLimitSet::Knees && p.flexion >= 0) continue;  // knees bend towards the back (−1)
+    if (set == HumanoidLimitSet::Hinges && p.flexion == 0) continue;  // knees (−1) and elbows (+1) only
     const int j = match[p.bone];
     if (j < 0) continue;
     const int parent = skel.parent(j);

@@ -341,14 +341,15 @@ JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match
     r.weight = w;
     return r;
   };
-  auto bend_ref = [&](HumanBone a, HumanBone b, BodyAxis toward, PointExpr pa, PointExpr pb, PointExpr pc,
-                      double w) -> std::optional<Reference> {
+  auto bend_ref = [&](HumanBone a, HumanBone b, BodyAxis toward, double free_twist_from_deg, PointExpr pa, PointExpr pb,
+                      PointExpr pc, double w) -> std::optional<Reference> {
     if (name(a).empty() || name(b).empty()) return std::nullopt;
     Reference r;
     r.rig.kind = RigVector::Kind::Bend;
     r.rig.from = name(a);
     r.rig.to = name(b);
     r.rig.axis = toward;
+    r.rig.free_twist_from_deg = free_twist_from_deg;
     r.points.kind = PointVector::Kind::Bend;
     r.points.a = std::move(pa);
     r.points.b = std::move(pb);
@@ -420,7 +421,8 @@ JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match
       add(upper_arm, P("shoulder"), refs({joints_ref(upper_arm, false, upper_arm, true, P("shoulder"), P("wrist"), 1.0)}));
     } else {
       add(upper_arm, P("shoulder"),
-          refs({bend_ref(upper_arm, lower_arm, BodyAxis::Forward, P("shoulder"), P("elbow"), P("wrist"), 0.5)}));
+          // An elbow bent 20° or more is always read as bent forwards (RigVector::free_twist_from_deg).
+          refs({bend_ref(upper_arm, lower_arm, BodyAxis::Forward, 20.0, P("shoulder"), P("elbow"), P("wrist"), 0.5)}));
       add(lower_arm, P("elbow"));
     }
     if (match[hand] >= 0 && hand_tips) {
@@ -438,7 +440,7 @@ JointMap humanoid_map(const skeleton::Skeleton& skel, const HumanoidMatch& match
       continue;
     }
     add(upper_leg, P("hip"),
-        refs({bend_ref(upper_leg, lower_leg, BodyAxis::Backward, P("hip"), P("knee"), P("ankle"), 0.5)}));
+        refs({bend_ref(upper_leg, lower_leg, BodyAxis::Backward, 180.0, P("hip"), P("knee"), P("ankle"), 0.5)}));
     add(lower_leg, P("knee"));
     const bool foot_detached = match[foot] >= 0 && !is_ancestor(skel, match[lower_leg], match[foot]);
     if (foot_detached) {

@@ -357,13 +357,13 @@ Result<PosePlan> plan_pose(const skeleton::Skeleton& skel, const keypoints::Keyp
   // Joint limits act inside the solve, joint by joint, so that each child is solved against its
   // limited parent (clamping afterwards would swing every descendant with its parent).
   JointLimitMode limits = options.joint_limits;
-  if (limits == JointLimitMode::Default) limits = choice->builtin_humanoid ? JointLimitMode::Knees : JointLimitMode::Off;
+  if (limits == JointLimitMode::Default) limits = choice->builtin_humanoid ? JointLimitMode::Hinges : JointLimitMode::Off;
   if (!choice->body_axes) limits = JointLimitMode::Off;
   if (limits != JointLimitMode::Off)
     solve::attach_joint_limits(*plan, filter::humanoid_joint_limits(skel, choice->match, *choice->body_axes,
                                                                     limits == JointLimitMode::All
                                                                         ? filter::HumanoidLimitSet::All
-                                                                        : filter::HumanoidLimitSet::Knees));
+                                                                        : filter::HumanoidLimitSet::Hinges));
   return PosePlan{std::move(*choice), std::move(*plan), limits};
 }
 

@@ -125,6 +125,7 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
   totals_.swing += r.swing;
   totals_.fallback += r.fallback;
   totals_.held += r.held;
+  totals_.continued += r.continued;
   if (rotation_filter_) {
     const auto& driven = plan_->driven_joints;
     for (size_t k = 0; k < driven.size(); ++k) driven_scratch_[k] = out_pose.local[static_cast<size_t>(driven[k])].rotation;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cassert>
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <unordered_map>
 
@@ -201,8 +202,10 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
           auto to = c.joint(ref.rig.to, what);
           if (!to) return to.error();
           const Vec3 bone = c.rest_end(*to, false) - c.rest_end(*from, ref.rig.from_tail);
-          if (bone.norm() > 1e-9) {
+          if (bone.norm() > 1e-9 && ref.rig.free_twist_from_deg > 0.0) {
             out.bend_sign_check = true;
+            out.bend_twist_free = ref.rig.free_twist_from_deg < 180.0;
+            out.bend_free_cos = out.bend_twist_free ? std::cos(ref.rig.free_twist_from_deg * std::numbers::pi / 180.0) : -1.0;
             out.bend_bone_local = rest_world_rot.conjugate() * bone.normalized();
           }
         }
@@ -540,13 +543,16 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
           const double sine = target.norm();
           if (sine < params.min_bend_sine) continue;
           w *= sine;
-          if (ref.bend_sign_check) {
-            // The rig's hinge with the bone swung (no twist) from rest onto the subject's bone, in
-            // the posed parent's frame: a subject normal pointing away from it (more than 90° of
-            // twist) is a limb bent the other way, not a twisted bone (docs/feet-and-depth.md).
-            const Vec3 bone_rest = rest_rot * ref.bend_bone_local;
-            const Vec3 hinge_rest = rest_rot * ref.rest_dir_local;
-            const Vec3 expected = math::swing_rotation(bone_rest, parent_from_world * u) * hinge_rest;
+          if (ref.bend_sign_check && (!ref.bend_twist_free || u.dot(v) > ref.bend_free_cos * nu * nv)) {
+            // The rig's hinge with the bone swung (no twist) from rest (a knee) or from the
+            // previous frame's rotation (a small bend of a free-twist hinge: an elbow) onto the
+            // subject's bone, in the posed parent's frame: a subject normal pointing away from it
+            // (more than 90° of twist) is read as the limb bent the other way (docs/feet-and-depth.md).
+            // A free-twist hinge bent free_twist_from_deg or more skips this: it bends its own way.
+            const Quat& base = ref.bend_twist_free ? previous : rest_rot;
+            if (ref.bend_twist_free) ++report.continued;
+            const Vec3 expected =
+                math::swing_rotation(base * ref.bend_bone_local, parent_from_world * u) * (base * ref.rest_dir_local);
             if ((parent_from_world * target).dot(expected) < 0.0) target = -target;
           }
         }
@@ -674,7 +680,7 @@ double estimate_root_scale(const SolvePlan& plan, const keypoints::KeypointClip&
 namespace {
 
 // True when solving frame `f` from a fresh workspace gives what any workspace state would: no
-// driven joint held or falling back on the previous frame's rotation, and the root translation
+// driven joint held or falling back on the previous frame's rotation, no bend signed by it, and the root translation
 // (when the plan places the root) taken from this frame's points. Then the state after `f` is
 // the serial solve's too, so a frame range can start there.
 bool starts_fresh(const skeleton::Skeleton& skel, const SolvePlan& plan, const SolveParams& params,
@@ -686,7 +692,8 @@ bool starts_fresh(const skeleton::Skeleton& skel, const SolvePlan& plan, const S
                                     std::span<const Vec3>(clip.positions.data() + f * np, np),
                                     std::span<const float>(clip.confidence.data() + f * np, np), ws, pose);
   const bool places_root = plan.has_root_point && plan.root_joint >= 0;
-  return r.held == 0 && r.fallback == 0 && (!places_root || ws.previous_root_translation.allFinite());
+  return r.held == 0 && r.fallback == 0 && r.continued == 0 &&
+         (!places_root || ws.previous_root_translation.allFinite());
 }
 
 }  // namespace
@@ -765,6 +772,7 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
         t.swing += rep.swing;
         t.fallback += rep.fallback;
         t.held += rep.held;
+        t.continued += rep.continued;
         for (size_t k = 0; k < nd; ++k)
           out.rotations[f * nd + k] = pose.local[static_cast<size_t>(out.rotation_joints[k])].rotation;
         if (out.root_joint >= 0)
@@ -781,6 +789,7 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
     out.totals.wahba += t.wahba;
     out.totals.swing += t.swing;
     out.totals.fallback += t.fallback;
+    out.totals.continued += t.continued;
     out.totals.held += t.held;
   }
   // Sign continuity with the previous frame so that linear interpolation takes the short arc

@@ -1,4 +1,4 @@
-// End-to-end: `keyrig pose --depth auto|none|SCALE --feet lock|free --ground place|keep --joint-limits knees|all|off`.
+// End-to-end: `keyrig pose --depth auto|none|SCALE --feet lock|free --ground place|keep --joint-limits hinges|all|off`.
 #include <gtest/gtest.h>
 
 #include "support/data_dir.hpp"
@@ -21,7 +21,7 @@ TEST(CliFeetDepth, DefaultsFollowTheInputAndFlagsOverrideThem) {
   const test::CliResult d = with({}, "default.glb");
   ASSERT_EQ(d.exit_code, 0) << d.output;
   EXPECT_NE(d.output.find("depth auto; feet locked ("), std::string::npos) << d.output;
-  EXPECT_NE(d.output.find("joint limits knees"), std::string::npos) << d.output;  // the knees by default
+  EXPECT_NE(d.output.find("joint limits hinges"), std::string::npos) << d.output;  // knees and elbows by default
   const test::CliResult l = with({"--joint-limits", "all"}, "limits.glb");
   ASSERT_EQ(l.exit_code, 0) << l.output;
   EXPECT_NE(l.output.find("joint limits all"), std::string::npos) << l.output;
@@ -38,6 +38,7 @@ TEST(CliFeetDepth, DefaultsFollowTheInputAndFlagsOverrideThem) {
   }
   EXPECT_EQ(with({"--feet", "skate"}, "bad.glb").exit_code, 64);
   EXPECT_EQ(with({"--joint-limits", "some"}, "bad.glb").exit_code, 64);
+  EXPECT_EQ(with({"--joint-limits", "knees"}, "bad.glb").exit_code, 64);  // the knee-only set became hinges
 }
 
 TEST(CliFeetDepth, MocapClipsGetNoDepthRepairByDefault) {

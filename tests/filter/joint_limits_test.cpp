@@ -69,15 +69,18 @@ TEST(JointLimits, KneesNeverBendBackwards) {
   EXPECT_LT(pose.local[static_cast<size_t>(knee)].rotation.angularDistance(slight), 1e-9);
 }
 
-// keyrig pose's default set: the two knees, with the same limits as in the full set.
-TEST(JointLimits, TheKneeSetHoldsTheKneesOnly) {
+// keyrig pose's default set: the two knees and the two elbows, with the same limits as in the
+// full set.
+TEST(JointLimits, TheHingeSetHoldsKneesAndElbowsOnly) {
   const Rig r = demo_rig();
   const JointLimits all = humanoid_joint_limits(r.skel, r.match, r.axes);
-  const JointLimits knees = humanoid_joint_limits(r.skel, r.match, r.axes, HumanoidLimitSet::Knees);
-  ASSERT_EQ(knees.limits.size(), 2u);
+  const JointLimits hinges = humanoid_joint_limits(r.skel, r.match, r.axes, HumanoidLimitSet::Hinges);
+  ASSERT_EQ(hinges.limits.size(), 4u);
   EXPECT_GT(all.limits.size(), 10u);
-  for (const JointLimit& k : knees.limits) {
-    EXPECT_TRUE(k.joint == r.match[HumanBone::LeftLowerLeg] || k.joint == r.match[HumanBone::RightLowerLeg]) << k.joint;
+  for (const JointLimit& k : hinges.limits) {
+    EXPECT_TRUE(k.joint == r.match[HumanBone::LeftLowerLeg] || k.joint == r.match[HumanBone::RightLowerLeg] ||
+                k.joint == r.match[HumanBone::LeftLowerArm] || k.joint == r.match[HumanBone::RightLowerArm])
+        << k.joint;
     const auto same = std::find_if(all.limits.begin(), all.limits.end(), [&](const JointLimit& l) { return l.joint == k.joint; });
     ASSERT_NE(same, all.limits.end());
     EXPECT_LT((same->cone_axis - k.cone_axis).norm(), 1e-15);

@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "keyrig/io/joint_map_io.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
@@ -129,4 +133,37 @@ TEST(JointMapIo, BadClustersAndCalibrationFrames) {
   // A joint with only a cluster is a valid entry.
   auto ok = map_from(head + R"("joints": [{"joint": "A", "cluster": ["m1", "m2", "m3"]}]})");
   EXPECT_TRUE(ok) << ok.error().to_string();
+}
+
+// A bend's free_twist_from_deg: the built-in maps give elbows 20 and knees the default 180 (not
+// written); a map file can set it, within [0, 180].
+TEST(JointMapIo, BendFreeTwistIsReadWrittenAndChecked) {
+  auto model = io::load_gltf(test::require_data_file("models/gltf/CesiumMan.glb"));
+  ASSERT_TRUE(model);
+  const auto match = keypoints::match_humanoid(model->skeleton);
+  const auto map = keypoints::humanoid_map(model->skeleton, match, keypoints::Layout::MediaPipe33);
+  std::vector<double> bends;
+  for (const auto& j : map.joints)
+    for (const auto& r : j.refs)
+      if (r.rig.kind == keypoints::RigVector::Kind::Bend) bends.push_back(r.rig.free_twist_from_deg);
+  std::sort(bends.begin(), bends.end());
+  EXPECT_EQ(bends, (std::vector<double>{20.0, 20.0, 180.0, 180.0}));  // two elbows, two knees
+  const std::string text = io::joint_map_to_json(map);
+  size_t written = 0;
+  for (size_t at = text.find("\"free_twist_from_deg\""); at != std::string::npos;
+       at = text.find("\"free_twist_from_deg\"", at + 1))
+    ++written;
+  EXPECT_EQ(written, 2u);  // the elbows only: 180 is the default
+
+  const std::string head = R"({"format": "keyrig.map", "version": 1, "joints": [{"joint": "A", "refs": [{"rig": {"bend": ["A", "B"], "toward": "forward", )";
+  const std::string tail = R"(}, "points": {"bend": ["a", "b", "c"]}}]}]})";
+  auto ok = map_from(head + R"("free_twist_from_deg": 35.5)" + tail);
+  ASSERT_TRUE(ok) << ok.error().to_string();
+  EXPECT_EQ(ok->joints[0].refs[0].rig.free_twist_from_deg, 35.5);
+  for (const char* bad : {R"("free_twist_from_deg": -1)", R"("free_twist_from_deg": 181)", R"("free_twist_from_deg": "20")"}) {
+    auto m = map_from(head + bad + tail);
+    ASSERT_FALSE(m) << bad;
+    EXPECT_EQ(m.error().code, ErrorCode::Format) << bad;
+    EXPECT_EQ(m.error().where, "m.json: /joints/0/refs/0/rig/free_twist_from_deg") << m.error().to_string();
+  }
 }

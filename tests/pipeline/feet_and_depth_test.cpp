@@ -396,7 +396,7 @@ TEST(FeetAndDepth, JointLimitsHoldEveryLimitedJointOnABackwardKnee) {
   auto r_off = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, off);
   auto r_default = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, base);
   ASSERT_TRUE(r_on.ok() && r_off.ok() && r_default.ok());
-  EXPECT_EQ(r_default->joint_limits, pipeline::JointLimitMode::Knees);  // the built-in map's default
+  EXPECT_EQ(r_default->joint_limits, pipeline::JointLimitMode::Hinges);  // the built-in map's default
   // Knee flexion on the rig, signed: + when the shin swings behind the thigh line.
   auto worst_flexion = [&](const pipeline::PoseResult& r) {
     const auto& m = r.map.match;
@@ -418,8 +418,8 @@ TEST(FeetAndDepth, JointLimitsHoldEveryLimitedJointOnABackwardKnee) {
   // thigh keeps its twist (its bend reference is sign-checked against the rig's hinge, solve.cpp)
   // and the knee's cone stops there.
   EXPECT_GE(f_on, -5.01);
-  const double f_default = worst_flexion(*r_default);  // the knee limits alone do it, and are the default
-  std::printf("[limits] same, default limits (knees): %.1f deg\n", f_default);
+  const double f_default = worst_flexion(*r_default);  // the hinge limits alone do it, and are the default
+  std::printf("[limits] same, default limits (hinges): %.1f deg\n", f_default);
   EXPECT_GE(f_default, -5.01);
   // And every limited joint stays inside its cone and twist range on every frame with them; without
   // them the backward knee itself is outside its cone.

@@ -1,9 +1,12 @@
 // solve_clip on several threads gives the single-threaded result bit for bit, including when a
 // nominal split point falls inside frames whose solve depends on the previous frames (held and
-// fallback joints), and on a clip that never allows a split.
+// fallback joints, small elbow bends signed by the previous twist), and on a clip that never
+// allows a split.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <numbers>
 #include <thread>
 
 #include "keyrig/demo/humanoid_character.hpp"
@@ -43,6 +46,7 @@ void expect_identical(const solve::SolvedClip& a, const solve::SolvedClip& b, co
   EXPECT_EQ(a.totals.swing, b.totals.swing) << what;
   EXPECT_EQ(a.totals.fallback, b.totals.fallback) << what;
   EXPECT_EQ(a.totals.held, b.totals.held) << what;
+  EXPECT_EQ(a.totals.continued, b.totals.continued) << what;
 }
 
 // The demo motion over 400 s at 30 fps (12,001 frames): its right wrist is below the confidence
@@ -89,6 +93,40 @@ TEST(SolveParallel, ClipWhereEveryFrameDependsOnThePreviousOneIsStillExact) {
   auto many = solve::solve_clip(s.skel, s.plan, clip, p);
   ASSERT_TRUE(many);
   expect_identical(*one, *many, "threads 4");
+}
+
+// The left arm held sideways with its forearm bent up and 30° back (120° round from the hinge its
+// swing from the T-pose rest gives, the "goalpost" of bend_reference_test.cpp): bent 90° on frames
+// 5000–5899, which sets the upper arm's twist, then only 10° on frames 5900–6100 around the
+// 2-thread split (frame 6000). A 10° bend takes its sign from the previous frame's twist, so a
+// range must not start there: solved fresh, the same frame would read the rest's hinge and bend
+// the elbow backwards.
+TEST(SolveParallel, ASmallElbowBendSignedByThePreviousTwistIsNoSplitPoint) {
+  keypoints::KeypointClip clip = long_demo_clip();
+  const int lh = clip.find("left_hip"), rh = clip.find("right_hip"), sh = clip.find("left_shoulder"),
+            el = clip.find("left_elbow"), wr = clip.find("left_wrist");
+  const auto np = static_cast<size_t>(clip.point_count());
+  const double deg = std::numbers::pi / 180.0;
+  for (int f = 5000; f <= 6100; ++f) {
+    const auto at = [&](int p) -> math::Vec3& { return clip.positions[static_cast<size_t>(f) * np + static_cast<size_t>(p)]; };
+    const math::Vec3 left = (at(lh) - at(rh)).normalized();
+    const math::Vec3 back = -left.cross(math::Vec3::UnitY()).normalized();
+    const math::Vec3 up = back.cross(left).normalized();
+    const double lu = (at(el) - at(sh)).norm(), lf = (at(wr) - at(el)).norm();
+    const double flex = (f < 5900 ? 90.0 : 10.0) * deg;
+    const math::Vec3 bend = std::cos(30.0 * deg) * up + std::sin(30.0 * deg) * back;
+    at(el) = at(sh) + lu * left;
+    at(wr) = at(el) + lf * (std::cos(flex) * left + std::sin(flex) * bend);
+  }
+  const HumanoidRig s = humanoid_setup(clip);
+  auto one = solve::solve_clip(s.skel, s.plan, clip, {});
+  ASSERT_TRUE(one) << one.error().to_string();
+  ASSERT_GT(one->totals.continued, 200);  // the clip exercises the previous-twist sign
+  solve::SolveParams p;
+  p.threads = 2;
+  auto many = solve::solve_clip(s.skel, s.plan, clip, p);
+  ASSERT_TRUE(many);
+  expect_identical(*one, *many, "threads 2");
 }
 
 TEST(SolveParallel, ProgressIsReportedOnTheCallingThreadAndEndsAtTheTotal) {

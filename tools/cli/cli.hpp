@@ -68,7 +68,7 @@ struct PoseArgs {
   std::string depth;  // auto | none | SCALE
   std::string feet;   // lock | free
   std::string ground;  // place | keep
-  std::string joint_limits;  // knees | all | off; empty: the pipeline's default (knees with the built-in humanoid maps)
+  std::string joint_limits;  // hinges | all | off; empty: the pipeline's default (hinges with the built-in humanoid maps)
   std::string filter = "offline";  // none | stream | offline (filter/cleanup.hpp)
   // 2D image points of the keypoints (.npy; docs/feet-and-depth.md, "Camera depth repair"), the
   // image size ("WxH") they need, and the camera's field of view across the longer side (degrees).

@@ -34,7 +34,7 @@ Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
     return make_error(ErrorCode::InvalidArgument, "expected none, stream or offline, got '" + a.filter + "'",
                       "--filter");
   o.filter = *mode;
-  if (a.joint_limits == "knees") o.joint_limits = pipeline::JointLimitMode::Knees;
+  if (a.joint_limits == "hinges") o.joint_limits = pipeline::JointLimitMode::Hinges;
   if (a.joint_limits == "all") o.joint_limits = pipeline::JointLimitMode::All;
   if (a.joint_limits == "off") o.joint_limits = pipeline::JointLimitMode::Off;
   if (a.depth.empty()) {
@@ -160,7 +160,7 @@ int run_pose(const PoseArgs& a) {
   if (result->feet == pipeline::FeetMode::Lock)
     std::printf(" (%ld foot-frames in contact)", contact_frames);
   std::printf("; joint limits %s", result->joint_limits == pipeline::JointLimitMode::All     ? "all"
-                                   : result->joint_limits == pipeline::JointLimitMode::Knees ? "knees"
+                                   : result->joint_limits == pipeline::JointLimitMode::Hinges ? "hinges"
                                                                                              : "off");
   if (result->ground == pipeline::GroundMode::Place)
     std::printf("; placed on the ground (root %+.3f m)", result->ground_offset_m);

@@ -46,8 +46,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lock", "free"}));
   p->add_option("--ground", pose.ground, "Root height: place (the rig's standing foot on its floor, one offset for the clip) or keep (the subject's, scaled; default: place for mocap through the built-in humanoid maps, offline; keep otherwise)")
       ->check(CLI::IsMember({"place", "keep"}));
-  p->add_option("--joint-limits", pose.joint_limits, "Humanoid joint limits while solving: knees (never bent backwards), all (also elbows, and cones and twist ranges about the rest pose for the other bones) or off (default: knees with the built-in humanoid maps, off otherwise; docs/feet-and-depth.md)")
-      ->check(CLI::IsMember({"knees", "all", "off"}));
+  p->add_option("--joint-limits", pose.joint_limits, "Humanoid joint limits while solving: hinges (knees and elbows never bent backwards), all (also cones and twist ranges about the rest pose for the other bones) or off (default: hinges with the built-in humanoid maps, off otherwise; docs/feet-and-depth.md)")
+      ->check(CLI::IsMember({"hinges", "all", "off"}));
   p->add_option("--filter", pose.filter,
                 "Motion cleaning: none, stream (causal, frame by frame, as live use) or offline (looks ahead; "
                 "zero-phase); both repair left/right swaps, gate teleports and fill gaps (docs/filtering.md)")
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   bt->add_option("--feet", batch.options.feet, "Foot contact, as for pose")->check(CLI::IsMember({"lock", "free"}));
   bt->add_option("--ground", batch.options.ground, "Root height, as for pose")->check(CLI::IsMember({"place", "keep"}));
   bt->add_option("--joint-limits", batch.options.joint_limits, "Joint limits, as for pose")
-      ->check(CLI::IsMember({"knees", "all", "off"}));
+      ->check(CLI::IsMember({"hinges", "all", "off"}));
 
   std::string info_model;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");

@@ -38,14 +38,11 @@ struct JointLimits {
 
 // Which presets humanoid_joint_limits builds.
 enum class HumanoidLimitSet {
-  // The knees only (keyrig pose's default). Their hinge cones measure flexion from the straight
-  // leg, so they do not depend on how the rest pose holds the legs (their twist range, ±30°, is
-  // measured from the rest pose), and the knee's bend direction
-  // is well defined from three points: the hip rotates the thigh by ±45° at most, far from the 90°
-  // at which a forward bend and a backward one look alike. An elbow's is not: the shoulder turns
-  // the upper arm by up to ±90°, and on the video2bvh dance the elbow cones moved the forearms of
-  // normally bent arms (34–54° of flexion) up to 88° off their keypoints on 4 of 900 frames.
-  Knees,
+  // The knees and elbows (keyrig pose's default). Their hinge cones measure flexion from the
+  // straight limb, so they do not depend on how the rest pose holds the limbs (their twist
+  // ranges are measured from the rest pose, but the built-in maps turn shins and forearms by
+  // swing alone, so those stay at rest).
+  Hinges,
   All,  // every preset; the cones of the bones other than knees and elbows are centred on the rest pose
 };
 

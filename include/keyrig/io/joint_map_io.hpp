@@ -11,7 +11,10 @@
 //       "refs": [{"rig": ["Hips", "Neck"], "points": ["hip_center", "shoulder_center"], "weight": 1},
 //                {"rig": {"axis": "left"}, "points": ["right_ear", "left_ear"]},
 //                {"rig": {"bend": ["LeftUpperLeg", "LeftLowerLeg"], "toward": "backward"},
-//                 "points": {"bend": ["left_hip", "left_knee", "left_ankle"]}}]},
+//                 "points": {"bend": ["left_hip", "left_knee", "left_ankle"]}},
+//                {"rig": {"bend": ["LeftUpperArm", "LeftLowerArm"], "toward": "forward",
+//                         "free_twist_from_deg": 20},  // optional, default 180 (RigVector)
+//                 "points": {"bend": ["left_shoulder", "left_elbow", "left_wrist"]}}]},
 //      {"joint": "LeftHand", "point": "left_wrist",
 //       "refs": [{"rig": ["LeftHand", "LeftHand@tail"], "points": ["left_wrist", ["left_index", "left_pinky"]]}]},
 //      {"joint": "Pelvis", "point": ["LASI", "RASI", "LPSI", "RPSI"],

@@ -52,6 +52,19 @@ struct RigVector {
   bool from_tail = false, to_tail = false;
   BodyAxis axis = BodyAxis::Left;
   math::Vec3 direction = math::Vec3::Zero();  // Direction: any length but non-zero
+  // Bend: which way the subject's bend plane is read (docs/feet-and-depth.md, "Bend references").
+  //  * 180 (default; a knee, whose thigh the hip turns by about ±45° only): every bend is
+  //    sign-checked against the hinge the upper bone has when only swung from rest onto the
+  //    subject's bone; a plane more than 90° round from it is the limb bent the other way (a
+  //    backward knee), not a bone twisted that far. Stateless.
+  //  * Less (the built-in maps give an elbow 20): the upper bone's twist is free. A bend (angle
+  //    between the two segments, degrees) of at least this always bends the hinge towards `axis`,
+  //    whatever twist that takes: the shoulder turns the upper arm by up to ±90°, and far from the
+  //    rest pose (an arm overhead) the swing from rest is no guide to it. A smaller bend, whose
+  //    plane is partly tracker noise, takes the sign nearer the hinge of the previous frame's
+  //    twist (the rest pose's on a first frame), so a straightening arm keeps the twist its last
+  //    clear bend gave it.
+  double free_twist_from_deg = 180.0;
 };
 
 struct PointVector {

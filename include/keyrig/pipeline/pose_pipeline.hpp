@@ -71,12 +71,13 @@ enum class GroundMode {
 // Joint limits (filter/joint_limits.hpp), applied inside the solve joint by joint; they need a
 // recognised humanoid rig (body axes), else they are Off whatever was asked.
 enum class JointLimitMode {
-  Default,  // Knees with the built-in humanoid maps (tracker keypoints and mocap retargeted onto a
+  Default,  // Hinges with the built-in humanoid maps (tracker keypoints and mocap retargeted onto a
             // humanoid); Off with the identity map (the rig's own motion) and map files
   Off,
-  Knees,  // knees never bent backwards, past 5° of hyper-extension (filter::HumanoidLimitSet::Knees)
-  All,    // every humanoid preset, elbows too; the cones about rest directions clamp rigs whose
-          // rest pose is not neutral (video2bvh's cxk.bvh head: docs/feet-and-depth.md)
+  Hinges,  // knees and elbows never bent backwards, past 5° and 4° of hyper-extension
+           // (filter::HumanoidLimitSet::Hinges)
+  All,     // every humanoid preset, the hinges too; the cones about rest directions clamp rigs
+           // whose rest pose is not neutral (video2bvh's cxk.bvh head: docs/feet-and-depth.md)
 };
 struct PoseOptions {
   // None: keypoints solved as read. Stream: causal, frame by frame (what live use gets): outliers

@@ -67,10 +67,14 @@ struct SolvePlan {
     math::Vec3 rest_dir_local = math::Vec3::UnitY();  // unit, in the joint's own frame
     bool bend = false;
     // Bend references whose rig side is a hinge (RigVector::Kind::Bend): the rest bone direction
-    // from → to in the joint's frame (unit). The subject's bend normal is sign-checked against the
-    // rig's hinge carried by the bone's swing from rest in the posed parent (body) frame, so that a
-    // limb bent the wrong way (a backward knee) is seen as such instead of twisting the bone 180°.
+    // from → to in the joint's frame (unit). A bend smaller than RigVector::free_twist_from_deg
+    // (cosine of the angle between the segments above bend_free_cos) has its normal sign-checked
+    // against the rig's hinge carried by the bone's swing, in the posed parent (body) frame, from
+    // rest (bend_twist_free false: so that a limb bent the wrong way, a backward knee, is seen as
+    // such instead of twisting the bone 180°) or from the previous frame's rotation (true).
     bool bend_sign_check = false;
+    bool bend_twist_free = false;
+    double bend_free_cos = -1.0;
     math::Vec3 bend_bone_local = math::Vec3::UnitY();
     PointSlot from, to, c;                            // Points: to − from; Bend: cross(to−from, c−to)
     double weight = 1.0;
@@ -156,6 +160,7 @@ struct FrameReport {
   int swing = 0;     // single-reference swings
   int fallback = 0;  // multi-reference joints that fell back to swing on the previous twist
   int held = 0;      // driven joints held for lack of confident references
+  int continued = 0; // small bends of a free-twist hinge (an elbow) signed by the previous frame's twist
 };
 
 // Solves one frame. `points`/`confidence` have one entry per point name the plan was compiled

@@ -82,6 +82,12 @@ struct Reader {
       auto a = axis(rig["toward"], rptr + "/toward");
       if (!a) return a.error();
       r.rig.axis = *a;
+      if (rig.contains("free_twist_from_deg")) {
+        const json& t = rig["free_twist_from_deg"];
+        if (!t.is_number() || !(t.get<double>() >= 0.0 && t.get<double>() <= 180.0))
+          return fail(rptr + "/free_twist_from_deg", "expected a bend in degrees, in [0, 180]");
+        r.rig.free_twist_from_deg = t.get<double>();
+      }
     } else if (rig.is_object() && rig.contains("direction")) {
       r.rig.kind = keypoints::RigVector::Kind::Direction;
       const json& d = rig["direction"];
@@ -316,6 +322,7 @@ std::string joint_map_to_json(const keypoints::JointMap& map) {
           break;
         case keypoints::RigVector::Kind::Bend:
           jr["rig"] = {{"bend", {r.rig.from, r.rig.to}}, {"toward", axis_name(r.rig.axis)}};
+          if (r.rig.free_twist_from_deg != 180.0) jr["rig"]["free_twist_from_deg"] = r.rig.free_twist_from_deg;
           break;
         case keypoints::RigVector::Kind::Direction:
           jr["rig"] = {{"direction", {r.rig.direction.x(), r.rig.direction.y(), r.rig.direction.z()}}};
