@@ -389,12 +389,11 @@ std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vecto
   return level;
 }
 
-GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, DepthMode depth,
-                          const skeleton::Skeleton& skel, const MapChoice& map, bool has_sole) {
+GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, const skeleton::Skeleton& skel,
+                          const MapChoice& map, bool has_sole) {
   if (filter::humanoid_legs(skel, map.match).empty()) return GroundMode::Keep;
   if (requested != GroundMode::Default) return requested;
-  const bool mocap = map.builtin_humanoid && depth != DepthMode::Auto;
-  return mocap && has_sole && filter != filter::FilterMode::Stream ? GroundMode::Place : GroundMode::Keep;
+  return map.builtin_humanoid && has_sole && filter != filter::FilterMode::Stream ? GroundMode::Place : GroundMode::Keep;
 }
 
 std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes) {
@@ -475,7 +474,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.feet = resolve_feet(options.feet, skel, result.map);
   result.joint_limits = planned->joint_limits;
   result.ground =
-      resolve_ground(options.ground, options.filter, depth, skel, result.map, options.rest_sole_height_m.has_value());
+      resolve_ground(options.ground, options.filter, skel, result.map, options.rest_sole_height_m.has_value());
   KEYRIG_TRY_STATUS(post_process(skel, result.map, result.plan, result.ground == GroundMode::Place, options.rest_sole_height_m,
                                  result.feet == FeetMode::Lock, threads, result.solved, result.ground_offset_m,
                                  result.contact));

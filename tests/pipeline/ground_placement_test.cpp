@@ -13,6 +13,7 @@
 #include <numbers>
 #include <span>
 
+#include "keyrig/demo/humanoid_character.hpp"
 #include "keyrig/demo/synthetic_clip.hpp"
 #include "keyrig/eval/motion_metrics.hpp"
 #include "keyrig/filter/ground_placement.hpp"
@@ -309,12 +310,13 @@ TEST(GroundPlacement, DefaultsByInput) {
   const Rig rig_skel = read_rig("gltf/CesiumMan.glb");
   const skeleton::Skeleton& skel = rig_skel.skel;
   const keypoints::KeypointClip clip = read_clip(kWalk, skel);
+  // Depth auto (monocular trackers) is placed too: the gravity prior puts the subject on its
+  // floor, not the rig on its own (MonocularKeypointsStandOnTheRigsFloor).
   pipeline::PoseOptions automatic = options(rig_skel, pipeline::GroundMode::Default);
   automatic.depth = pipeline::DepthMode::Auto;
   auto a = pipeline::pose_clip(skel, clip, {}, {}, {}, automatic);
   ASSERT_TRUE(a) << a.error().to_string();
-  EXPECT_EQ(a->ground, pipeline::GroundMode::Keep);
-  EXPECT_EQ(a->ground_offset_m, 0.0);
+  EXPECT_EQ(a->ground, pipeline::GroundMode::Place);
   pipeline::PoseOptions stream = options(rig_skel, pipeline::GroundMode::Default);
   stream.filter = filter::FilterMode::Stream;
   auto s = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
@@ -334,6 +336,72 @@ TEST(GroundPlacement, DefaultsByInput) {
   auto bad = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().to_string().find("--ground"), std::string::npos) << bad.error().to_string();
+}
+
+// Monocular keypoints (depth auto: MediaPipe-33, Human3.6M-17) are placed by default as mocap is.
+// Until 2026-12-20 they kept the subject's root height, scaled: the gravity prior puts the subject
+// on its own floor, but the root scale (the rig's hip height above its floor against the subject's
+// hip → knee → ankle) scales the subject's ankle height on top, and a lifter's floor is at its
+// ankle points. The built-in MediaPipe demo (heels and toes on y = 0, feet planted throughout)
+// then stood the demo character's soles 6.7 cm up; video2bvh's dance (H36M-17, no heel points)
+// sank CesiumMan's 3.9 cm (10th percentile over frames).
+TEST(GroundPlacement, MonocularKeypointsStandOnTheRigsFloor) {
+  // Soles: the feet meshes' lowest vertex above the rest pose's, per frame, sorted.
+  auto soles_of = [](const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes, double rest_sole,
+                     const pipeline::PoseResult& r) {
+    const std::vector<bool> feet = filter::foot_joints(skel, filter::humanoid_legs(skel, r.map.match));
+    std::vector<double> soles;
+    skeleton::Pose pose;
+    for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
+      solve::pose_at(skel, r.solved, static_cast<int>(f), pose);
+      soles.push_back(skin::lowest_vertex_height(skel, meshes, skeleton::compute_world(skel, pose), feet).value_or(1e9) -
+                      rest_sole);
+    }
+    std::sort(soles.begin(), soles.end());
+    return soles;
+  };
+  {
+    auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
+    ASSERT_TRUE(skel);
+    const std::vector<skin::SkinnedMesh> meshes{demo::build_humanoid_mesh()};
+    const auto sole = pipeline::rest_sole_height(*skel, meshes);
+    ASSERT_TRUE(sole);
+    const keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({});
+    for (auto ground : {pipeline::GroundMode::Keep, pipeline::GroundMode::Default}) {
+      auto r = pipeline::pose_clip(*skel, clip, {}, {}, {}, {.ground = ground, .rest_sole_height_m = sole});
+      ASSERT_TRUE(r) << r.error().to_string();
+      const std::vector<double> s = soles_of(*skel, meshes, *sole, *r);
+      const double median = s[s.size() / 2];
+      std::printf("[ground] demo character <- MediaPipe demo, %s: soles median %+.4f m (min %+.4f, max %+.4f), offset %+.3f\n",
+                  ground == pipeline::GroundMode::Keep ? "keep" : "default", median, s.front(), s.back(), r->ground_offset_m);
+      if (ground == pipeline::GroundMode::Keep) {
+        EXPECT_GT(median, 0.05);  // what the default did before
+      } else {
+        EXPECT_EQ(r->ground, pipeline::GroundMode::Place);
+        EXPECT_LT(std::abs(median), 0.01);
+        EXPECT_GT(s.front(), -0.01);
+      }
+    }
+  }
+  {
+    const Rig rig = read_rig("gltf/CesiumMan.glb");
+    pipeline::KeypointSourceOptions ko;
+    ko.units = "mm";
+    ko.up = "+z";
+    auto clip = pipeline::read_keypoint_source(test::require_data_file("keypoints/video2bvh_cxk/3d_pose.npy"), ko, rig.skel);
+    ASSERT_TRUE(clip) << clip.error().to_string();
+    for (auto ground : {pipeline::GroundMode::Keep, pipeline::GroundMode::Default}) {
+      auto r = pipeline::pose_clip(rig.skel, *clip, {}, {}, {}, {.ground = ground, .rest_sole_height_m = rig.sole});
+      ASSERT_TRUE(r) << r.error().to_string();
+      EXPECT_EQ(r->depth, pipeline::DepthMode::Auto);
+      const std::vector<double> s = soles_of(rig.skel, rig.meshes, rig.sole.value_or(0.0), *r);
+      const double q10 = s[s.size() / 10];
+      std::printf("[ground] CesiumMan <- video2bvh dance (H36M-17), %s: soles 10th percentile %+.4f m, median %+.4f, offset %+.3f\n",
+                  ground == pipeline::GroundMode::Keep ? "keep" : "default", q10, s[s.size() / 2], r->ground_offset_m);
+      if (ground == pipeline::GroundMode::Keep) EXPECT_LT(q10, -0.03);  // sunk, before
+      else EXPECT_LT(std::abs(q10), 0.01);
+    }
+  }
 }
 
 // Which feet are kept level: those the map does not drive that stand in the rest pose. The girl's

@@ -59,12 +59,13 @@ enum class FeetMode {
 };
 // Root height (filter/ground_placement.hpp, docs/feet-and-depth.md "Ground placement").
 enum class GroundMode {
-  Default,  // Place for mocap retargeted through a built-in humanoid map (depth none or a scale:
-            // BVH, C3D/TRC, keypoint files of other layouts) onto a rig with humanoid legs and a
-            // known sole height (PoseOptions::rest_sole_height_m: a mesh), offline and unfiltered;
-            // Keep otherwise: a rig without a mesh (no sole to put on the floor), the identity map (the rig's own motion is on its
-            // floor), map files, depth auto (the gravity prior already levels the subject onto its
-            // floor), --filter stream (the offset needs the whole clip)
+  Default,  // Place for keypoints and mocap retargeted through a built-in humanoid map onto a rig
+            // with humanoid legs and a known sole height (PoseOptions::rest_sole_height_m: a
+            // mesh), offline and unfiltered (depth auto included: the gravity prior puts the
+            // subject on its floor, not the rig on its own; the demo character floated 6.7 cm);
+            // Keep otherwise: a rig without a mesh (no sole to put on the floor), the identity map
+            // (the rig's own motion is on its floor), map files, --filter stream (the offset needs
+            // the whole clip)
   Keep,     // the subject's root height, scaled by the root scale
   Place,    // one vertical offset of the root puts the rig's standing foot at its standing height
 };
@@ -177,9 +178,10 @@ std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span
 // up and pointing down, and level means the rest-pose orientation).
 std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vector<filter::LegChain>& legs,
                                 const solve::SolvePlan& plan);
-// GroundMode::Default resolved (see there) from the resolved depth and feet-relevant map.
-GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, DepthMode depth,
-                          const skeleton::Skeleton& skel, const MapChoice& map, bool has_sole);
+// GroundMode::Default resolved (see there) from the filter mode, the map and whether the rig's sole
+// height is known.
+GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, const skeleton::Skeleton& skel,
+                          const MapChoice& map, bool has_sole);
 // Format when a root translation would leave 32-bit float range.
 Status check_root_range(const solve::SolvedClip& solved, const std::string& source);
 
