@@ -34,8 +34,7 @@ void run_solve(benchmark::State& state, const SolveFixture& fx, BenchFilter filt
       c = conf;
     }
     const solve::FrameReport r = solve::solve_frame(fx.skeleton, fx.plan, fx.params, fx.root_scale, p, c, ws, pose);
-    totals.wahba += r.wahba;
-    totals.swing += r.swing;
+    totals += r;
     benchmark::DoNotOptimize(pose.local.data());
     benchmark::ClobberMemory();
     if (++f == nf) f = 0;

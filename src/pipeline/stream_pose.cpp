@@ -121,11 +121,7 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
   prepare_depth(t_s, points, confidence);
   root_scale_ = update_root_scale(points, confidence);
   const solve::FrameReport r = solve::solve_frame(*skel_, *plan_, params_, root_scale_, points, confidence, ws_, out_pose);
-  totals_.wahba += r.wahba;
-  totals_.swing += r.swing;
-  totals_.fallback += r.fallback;
-  totals_.held += r.held;
-  totals_.continued += r.continued;
+  totals_ += r;
   if (rotation_filter_) {
     const auto& driven = plan_->driven_joints;
     for (size_t k = 0; k < driven.size(); ++k) driven_scratch_[k] = out_pose.local[static_cast<size_t>(driven[k])].rotation;

@@ -171,6 +171,9 @@ Result<SolvePlan> compile_plan(const skeleton::Skeleton& skel, const keypoints::
       if (w->norm() < 1e-9)
         return make_error(ErrorCode::Format, "reference " + what + " has zero length on the rig's rest pose",
                           map.source);
+      if (!(ref.rig.free_twist_from_deg >= 0.0 && ref.rig.free_twist_from_deg <= 180.0))
+        return make_error(ErrorCode::Format,
+                          "reference " + what + ": free_twist_from_deg must be in [0, 180] degrees", map.source);
       SolvePlan::Ref out;
       out.weight = ref.weight * jm.weight;
       out.label = what;
@@ -730,9 +733,10 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
   if (out.root_joint >= 0) out.root_translations.resize(nf);
 
   // Frame ranges, one per thread. solve_frame carries state from frame to frame (held joints,
-  // twist fallbacks, the last root translation), so a range starts only at a frame that
-  // starts_fresh(), searched from its even share onwards (a few frames at most on normal clips);
-  // where none is found the range joins the previous one. Each range is then solved exactly as
+  // twist fallbacks, small elbow bends signed by the previous twist, the last root translation),
+  // so a range starts only at a frame that starts_fresh(), searched from its even share onwards
+  // (up to kMaxSearch frames: arms held nearly straight for longer give no split); where none is
+  // found the range joins the previous one. Each range is then solved exactly as
   // the serial loop would, and the result does not depend on the thread count.
   constexpr size_t kMinFramesPerThread = 2048;
   constexpr size_t kMaxSearch = 4096;  // frames tried per split before giving up on it
@@ -767,12 +771,7 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
             skel, plan, params, out.root_scale,
             std::span<const Vec3>(clip.positions.data() + base, static_cast<size_t>(np)),
             std::span<const float>(clip.confidence.data() + base, static_cast<size_t>(np)), ws, pose);
-        FrameReport& t = totals[r];
-        t.wahba += rep.wahba;
-        t.swing += rep.swing;
-        t.fallback += rep.fallback;
-        t.held += rep.held;
-        t.continued += rep.continued;
+        totals[r] += rep;
         for (size_t k = 0; k < nd; ++k)
           out.rotations[f * nd + k] = pose.local[static_cast<size_t>(out.rotation_joints[k])].rotation;
         if (out.root_joint >= 0)
@@ -785,13 +784,7 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
       }
     }
   });
-  for (const FrameReport& t : totals) {
-    out.totals.wahba += t.wahba;
-    out.totals.swing += t.swing;
-    out.totals.fallback += t.fallback;
-    out.totals.continued += t.continued;
-    out.totals.held += t.held;
-  }
+  for (const FrameReport& t : totals) out.totals += t;
   // Sign continuity with the previous frame so that linear interpolation takes the short arc
   // (one serial pass: each frame's choice depends on the previous frame's final sign).
   for (size_t f = 1; f < nf; ++f)

@@ -1,12 +1,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include "keyrig/io/joint_map_io.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
+#include "keyrig/keypoints/layouts.hpp"
 #include "keyrig/solve/solve.hpp"
 #include "support/data_dir.hpp"
 
@@ -154,6 +156,20 @@ TEST(JointMapIo, BendFreeTwistIsReadWrittenAndChecked) {
        at = text.find("\"free_twist_from_deg\"", at + 1))
     ++written;
   EXPECT_EQ(written, 2u);  // the elbows only: 180 is the default
+  // A map built in code is checked when compiled.
+  const auto axes = keypoints::humanoid_body_axes(model->skeleton, match);
+  ASSERT_TRUE(axes);
+  ASSERT_TRUE(solve::compile_plan(model->skeleton, map, keypoints::layout_name_strings(keypoints::Layout::MediaPipe33), &*axes));
+  for (double bad : {-1.0, 181.0, std::nan("")}) {
+    keypoints::JointMap m = map;
+    for (auto& j : m.joints)
+      for (auto& r : j.refs)
+        if (r.rig.kind == keypoints::RigVector::Kind::Bend) r.rig.free_twist_from_deg = bad;
+    auto plan = solve::compile_plan(model->skeleton, m, keypoints::layout_name_strings(keypoints::Layout::MediaPipe33), &*axes);
+    ASSERT_FALSE(plan) << bad;
+    EXPECT_EQ(plan.error().code, ErrorCode::Format);
+    EXPECT_NE(plan.error().message.find("free_twist_from_deg"), std::string::npos) << plan.error().to_string();
+  }
 
   const std::string head = R"({"format": "keyrig.map", "version": 1, "joints": [{"joint": "A", "refs": [{"rig": {"bend": ["A", "B"], "toward": "forward", )";
   const std::string tail = R"(}, "points": {"bend": ["a", "b", "c"]}}]}]})";

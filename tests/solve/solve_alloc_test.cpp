@@ -95,10 +95,7 @@ long allocations_while_solving(const skeleton::Skeleton& skel, const solve::Solv
   const long before = allocations();
   for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
     const solve::FrameReport r = frame(f);
-    totals.wahba += r.wahba;
-    totals.swing += r.swing;
-    totals.fallback += r.fallback;
-    totals.held += r.held;
+    totals += r;
   }
   return allocations() - before;
 }

@@ -4,8 +4,10 @@
 // allows a split.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <numbers>
 #include <thread>
 
@@ -52,8 +54,27 @@ void expect_identical(const solve::SolvedClip& a, const solve::SolvedClip& b, co
 // The demo motion over 400 s at 30 fps (12,001 frames): its right wrist is below the confidence
 // threshold for 0.375 ≤ t/duration < 0.45, i.e. frames 4500–5399, which holds or falls back on
 // the right arm. With 5 threads the nominal split at frame 4800 lies inside that window.
+// The demo's relaxed arms bend their elbows 5–20°, and a bend that small takes its sign from the
+// previous frame's twist (RigVector::free_twist_from_deg), so no range could start there: both
+// elbows are bent at least 30° here (wrists moved, the bend plane kept), so that every frame can
+// start a range unless a test makes it depend on the previous ones.
 keypoints::KeypointClip long_demo_clip() {
-  return demo::synthesize_mediapipe_clip({.duration_s = 400.0, .fps = 30.0});
+  keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = 400.0, .fps = 30.0});
+  const auto np = static_cast<size_t>(clip.point_count());
+  const double min_bend = 30.0 * std::numbers::pi / 180.0;
+  for (const char* side : {"left_", "right_"}) {
+    const std::string s = side;
+    const int sh = clip.find(s + "shoulder"), el = clip.find(s + "elbow"), wr = clip.find(s + "wrist");
+    for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
+      math::Vec3* p = clip.positions.data() + f * np;
+      const math::Vec3 u = (p[el] - p[sh]).normalized(), v = p[wr] - p[el];
+      if (std::acos(std::clamp(u.dot(v.normalized()), -1.0, 1.0)) >= min_bend) continue;
+      math::Vec3 side_dir = v - v.dot(u) * u;
+      if (side_dir.norm() < 1e-6) side_dir = u.cross(math::Vec3::UnitX());
+      p[wr] = p[el] + v.norm() * (std::cos(min_bend) * u + std::sin(min_bend) * side_dir.normalized());
+    }
+  }
+  return clip;
 }
 
 TEST(SolveParallel, ThreadCountsGiveTheSerialResultBitForBit) {
@@ -121,7 +142,7 @@ TEST(SolveParallel, ASmallElbowBendSignedByThePreviousTwistIsNoSplitPoint) {
   const HumanoidRig s = humanoid_setup(clip);
   auto one = solve::solve_clip(s.skel, s.plan, clip, {});
   ASSERT_TRUE(one) << one.error().to_string();
-  ASSERT_GT(one->totals.continued, 200);  // the clip exercises the previous-twist sign
+  EXPECT_EQ(one->totals.continued, 201);  // the left elbow on frames 5900–6100, nothing else
   solve::SolveParams p;
   p.threads = 2;
   auto many = solve::solve_clip(s.skel, s.plan, clip, p);

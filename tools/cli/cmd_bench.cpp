@@ -125,10 +125,7 @@ int run_bench(const BenchArgs& a) {
       }
       const solve::FrameReport r = solve::solve_frame(*rig, *plan, params, root_scale, p, c, ws, pose);
       if (filter.active()) filter.after(t_s, pose);
-      totals.wahba += r.wahba;
-      totals.swing += r.swing;
-      totals.fallback += r.fallback;
-      totals.held += r.held;
+      totals += r;
     }
   };
   pass();  // warm-up: caches, branch predictors, page faults of the clip

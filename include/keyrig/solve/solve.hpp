@@ -161,6 +161,10 @@ struct FrameReport {
   int fallback = 0;  // multi-reference joints that fell back to swing on the previous twist
   int held = 0;      // driven joints held for lack of confident references
   int continued = 0; // small bends of a free-twist hinge (an elbow) signed by the previous frame's twist
+  FrameReport& operator+=(const FrameReport& o) {
+    wahba += o.wahba, swing += o.swing, fallback += o.fallback, held += o.held, continued += o.continued;
+    return *this;
+  }
 };
 
 // Solves one frame. `points`/`confidence` have one entry per point name the plan was compiled
@@ -202,9 +206,10 @@ struct SolvedClip {
 // Solves every frame of `clip`. `progress(done, total)` is called now and then when set, always
 // on the calling thread. With params.threads != 1, frame ranges are solved on several threads:
 // a range starts only at a frame whose solve does not depend on the previous frames (no joint
-// held or falling back on the previous twist, root placed from the frame's points), so the
-// result equals the single-threaded one bit for bit; a clip with no such frame is solved on one
-// thread. Allocates the output and, with threads, one workspace per thread.
+// held or falling back on the previous twist, no small elbow bend signed by it, root placed from
+// the frame's points), so the result equals the single-threaded one bit for bit; a clip with no
+// such frame is solved on one thread (relaxed arms, elbows bent 5–20° on every frame, are such a
+// clip: FrameReport::continued). Allocates the output and, with threads, one workspace per thread.
 // Errors: those of params.validate(), InvalidArgument when the clip's point count differs from
 // the plan's.
 Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& plan,
