@@ -89,10 +89,6 @@ Status PoseOptions::validate() const {
   if (image_points && filter == filter::FilterMode::Stream)
     return make_error(ErrorCode::InvalidArgument,
                       "image points need the whole clip to fit the camera: use --filter offline or none", "--image-points");
-  if (ground == GroundMode::Place && filter == filter::FilterMode::Stream)
-    return make_error(ErrorCode::InvalidArgument,
-                      "ground placement needs the whole clip: use --filter offline or none, or --ground keep",
-                      "--ground");
   KEYRIG_TRY_STATUS(camera.validate());
   KEYRIG_TRY_STATUS(cleanup.validate());
   return rotation.validate();
@@ -389,11 +385,10 @@ std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vecto
   return level;
 }
 
-GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, const skeleton::Skeleton& skel,
-                          const MapChoice& map, bool has_sole) {
+GroundMode resolve_ground(GroundMode requested, const skeleton::Skeleton& skel, const MapChoice& map, bool has_sole) {
   if (filter::humanoid_legs(skel, map.match).empty()) return GroundMode::Keep;
   if (requested != GroundMode::Default) return requested;
-  return map.builtin_humanoid && has_sole && filter != filter::FilterMode::Stream ? GroundMode::Place : GroundMode::Keep;
+  return map.builtin_humanoid && has_sole ? GroundMode::Place : GroundMode::Keep;
 }
 
 std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes) {
@@ -474,7 +469,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.feet = resolve_feet(options.feet, skel, result.map);
   result.joint_limits = planned->joint_limits;
   result.ground =
-      resolve_ground(options.ground, options.filter, skel, result.map, options.rest_sole_height_m.has_value());
+      resolve_ground(options.ground, skel, result.map, options.rest_sole_height_m.has_value());
   KEYRIG_TRY_STATUS(post_process(skel, result.map, result.plan, result.ground == GroundMode::Place, options.rest_sole_height_m,
                                  result.feet == FeetMode::Lock, threads, result.solved, result.ground_offset_m,
                                  result.contact));

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_level.hpp"
+#include "keyrig/filter/ground_placement.hpp"
 #include "keyrig/filter/zero_phase.hpp"
 #include "keyrig/keypoints/layouts.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
@@ -62,6 +64,41 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
                     config_.lock.max_release_speed_mps * config_.frame_time_s);
   }
   contact_.assign(config_.legs.size(), false);
+  if (!config_.place_feet.empty() && plan.has_root_point && plan.root_joint >= 0) {
+    // As post_process (pose_pipeline.cpp): the root and each IK-target foot with no moving
+    // ancestor, their parents at rest.
+    auto shift_of = [&](int j) {
+      const int p = skel.parent(j);
+      return filter::local_shift(p >= 0 ? skel.rest_world()[static_cast<size_t>(p)] : skel.world_from_root_parent(j),
+                                 math::Vec3::UnitY());
+    };
+    auto moves_with_root = [&](int j) {
+      for (int a = skel.parent(j); a >= 0; a = skel.parent(a)) {
+        if (a == plan.root_joint) return true;
+        for (const solve::SolvePlan::Attachment& at : plan.attachments)
+          if (at.joint == a) return true;
+      }
+      return false;
+    };
+    place_joints_.push_back(plan.root_joint);
+    for (const solve::SolvePlan::Attachment& at : plan.attachments)
+      if (!moves_with_root(at.joint)) place_joints_.push_back(at.joint);
+    for (int j : place_joints_) place_shift_per_m_.push_back(shift_of(j));
+    place_min_samples_ = std::max(1L, std::lround(config_.place_after_s / std::max(config_.frame_time_s, 1e-6)));
+  }
+}
+
+void StreamPoser::place(skeleton::Pose& pose) {
+  skeleton::compute_world(*skel_, pose.local, world_);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int foot : config_.place_feet) lowest = std::min(lowest, math::translation_of(world_[static_cast<size_t>(foot)]).y());
+  if (std::isfinite(lowest)) place_quantile_.add(lowest - config_.place_standing_height_m);
+  if (place_quantile_.count() >= place_min_samples_) {
+    const double step = config_.place_speed_mps * config_.frame_time_s;
+    offset_ += std::clamp(-place_quantile_.value() - offset_, -step, step);
+  }
+  for (size_t i = 0; i < place_joints_.size(); ++i)
+    pose.local[static_cast<size_t>(place_joints_[i])].translation += offset_ * place_shift_per_m_[i];
 }
 
 void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::span<const float> confidence) {
@@ -130,13 +167,15 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
     // Feet that are IK targets back on their (filtered) lower legs.
     if (!plan_->attachments.empty()) solve::follow_attachments(*skel_, *plan_, out_pose, world_);
   }
+  if (!place_joints_.empty()) place(out_pose);
   if (locker_) {
     if (leveller_) leveller_->apply(out_pose);
     skeleton::compute_world(*skel_, out_pose.local, world_);
     for (size_t k = 0; k < config_.legs.size(); ++k) {
       const math::Vec3 foot = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
-      floor_quantiles_[k].add(foot.y());
-      floors_[k] = floor_quantiles_[k].value();
+      // The floor over the frames so far is measured before the placement, which moves.
+      floor_quantiles_[k].add(foot.y() - offset_);
+      floors_[k] = floor_quantiles_[k].value() + offset_;
       detectors_[k].set_floor(floors_[k]);
       contact_[k] = detectors_[k].update(t_s, foot);
     }
@@ -182,6 +221,13 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
     cfg.level_feet = feet_to_level(skel, legs, plan);
   }
   cfg.lock = lock_params;
+  const GroundMode ground = resolve_ground(options.ground, skel, planned->map, options.rest_sole_height_m.has_value());
+  if (ground == GroundMode::Place && plan.has_root_point && plan.root_joint >= 0) {
+    for (const filter::LegChain& l : legs) cfg.place_feet.push_back(l.foot);
+    cfg.place_standing_height_m = filter::standing_foot_height(skel, legs, options.rest_sole_height_m);
+    // The settling speed scales with the rig's legs as the lock's thresholds do (for_rig).
+    cfg.place_speed_mps *= lock_params.max_release_speed_mps / filter::FootLockParams{}.max_release_speed_mps;
+  }
   // The stream's nominal rate (a header value, known before the frames), else its first step.
   if (raw_clip.fps > 0.0) {
     cfg.frame_time_s = 1.0 / raw_clip.fps;
@@ -244,6 +290,8 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   result.cleanup.fps = filter::clip_fps(raw_clip.times_s, raw_clip.fps);
   result.feet = feet;
   result.joint_limits = planned->joint_limits;
+  result.ground = cfg.place_feet.empty() ? GroundMode::Keep : GroundMode::Place;
+  result.ground_offset_m = poser.ground_offset();
   if (feet == FeetMode::Lock) result.contact = std::move(contact);
   result.prepared = std::move(prepared);
   return result;

@@ -70,8 +70,13 @@ TEST(CliFeetDepth, GroundPlacementIsTheDefaultForMocapAndCanBeKept) {
   const test::CliResult k = run({"--ground", "keep"}, "ground_keep.glb");
   ASSERT_EQ(k.exit_code, 0) << k.output;
   EXPECT_EQ(k.output.find("placed on the ground"), std::string::npos) << k.output;
-  const test::CliResult s = run({"--ground", "place", "--filter", "stream"}, "ground_stream.glb");
-  EXPECT_NE(s.exit_code, 0) << s.output;
-  EXPECT_NE(s.output.find("--ground"), std::string::npos) << s.output;
+  // A stream is placed by a running offset: it ends within 2 cm of the offline one (−0.149 m; the
+  // stream's own foot tracks differ).
+  const test::CliResult s = run({"--filter", "stream"}, "ground_stream.glb");
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const size_t sat = s.output.find("placed on the ground (root ");
+  ASSERT_NE(sat, std::string::npos) << s.output;
+  const double stream_offset = std::stod(s.output.substr(sat + std::string("placed on the ground (root ").size()));
+  EXPECT_NEAR(stream_offset, offset, 0.02) << s.output;
   EXPECT_EQ(run({"--ground", "float"}, "bad.glb").exit_code, 64);
 }

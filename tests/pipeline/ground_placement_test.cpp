@@ -317,11 +317,17 @@ TEST(GroundPlacement, DefaultsByInput) {
   auto a = pipeline::pose_clip(skel, clip, {}, {}, {}, automatic);
   ASSERT_TRUE(a) << a.error().to_string();
   EXPECT_EQ(a->ground, pipeline::GroundMode::Place);
+  // Streams too, by a running offset (StreamPlacementSettlesWithoutAJump).
   pipeline::PoseOptions stream = options(rig_skel, pipeline::GroundMode::Default);
   stream.filter = filter::FilterMode::Stream;
   auto s = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
   ASSERT_TRUE(s) << s.error().to_string();
-  EXPECT_EQ(s->ground, pipeline::GroundMode::Keep);
+  EXPECT_EQ(s->ground, pipeline::GroundMode::Place);
+  stream.ground = pipeline::GroundMode::Keep;
+  auto sk = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
+  ASSERT_TRUE(sk) << sk.error().to_string();
+  EXPECT_EQ(sk->ground, pipeline::GroundMode::Keep);
+  EXPECT_EQ(sk->ground_offset_m, 0.0);
   // Without a sole height (a rig without a mesh, or a caller that does not pass it) the default
   // keeps the root: putting the foot joints on y = 0 would sink a mesh by its ankle height.
   pipeline::PoseOptions no_sole = options(rig_skel, pipeline::GroundMode::Default);
@@ -332,10 +338,6 @@ TEST(GroundPlacement, DefaultsByInput) {
   auto with_sole = pipeline::pose_clip(skel, clip, {}, {}, {}, options(rig_skel, pipeline::GroundMode::Default));
   ASSERT_TRUE(with_sole) << with_sole.error().to_string();
   EXPECT_EQ(with_sole->ground, pipeline::GroundMode::Place);
-  stream.ground = pipeline::GroundMode::Place;
-  auto bad = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
-  ASSERT_FALSE(bad);
-  EXPECT_NE(bad.error().to_string().find("--ground"), std::string::npos) << bad.error().to_string();
 }
 
 // Monocular keypoints (depth auto: MediaPipe-33, Human3.6M-17) are placed by default as mocap is.
@@ -440,6 +442,56 @@ TEST(GroundPlacement, StreamKeepsFeetLevelToo) {
   std::printf("[ground] robot stream: lowest foot joint %+.3f m, soles 10th percentile %+.3f (min %+.3f) m\n",
               h.lowest_m, h.sole_q10_m, h.sole_min_m);
   EXPECT_GT(h.sole_min_m, h.lowest_m - 0.04);
+}
+
+// A stream is placed by a running offset (StreamPoseConfig::place_feet): minus the running 0.1
+// quantile of the lowest foot's height above standing height, used from 0.5 s on, approached at
+// 5 cm/s at most (× the rig's leg scale). The built-in MediaPipe demo (8 s at 30 fps, feet
+// planted) floated its character 6.5–7.4 cm in a stream before; CMU 02_01 onto the robot ends near
+// the offline offset. The root never moves by more than the cap per frame on top of the motion.
+TEST(GroundPlacement, StreamPlacementSettlesWithoutAJump) {
+  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
+  ASSERT_TRUE(skel);
+  const std::vector<skin::SkinnedMesh> meshes{demo::build_humanoid_mesh()};
+  const auto sole = pipeline::rest_sole_height(*skel, meshes);
+  ASSERT_TRUE(sole);
+  const keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = 8.0, .fps = 30.0});
+  pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .ground = pipeline::GroundMode::Keep, .rest_sole_height_m = sole};
+  auto keep = pipeline::pose_clip(*skel, clip, {}, {}, {}, o);
+  o.ground = pipeline::GroundMode::Default;
+  auto placed = pipeline::pose_clip(*skel, clip, {}, {}, {}, o);
+  ASSERT_TRUE(keep && placed);
+  EXPECT_EQ(placed->ground, pipeline::GroundMode::Place);
+  const std::vector<bool> feet = filter::foot_joints(*skel, filter::humanoid_legs(*skel, placed->map.match));
+  auto soles_after = [&](const pipeline::PoseResult& r, double t0) {
+    std::vector<double> s;
+    skeleton::Pose pose;
+    for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
+      if (r.solved.times_s[f] < t0) continue;
+      solve::pose_at(*skel, r.solved, static_cast<int>(f), pose);
+      s.push_back(skin::lowest_vertex_height(*skel, meshes, skeleton::compute_world(*skel, pose), feet).value_or(1e9) - *sole);
+    }
+    std::sort(s.begin(), s.end());
+    return s[s.size() / 2];
+  };
+  const double before = soles_after(*keep, 2.0), after = soles_after(*placed, 2.0);
+  // How much the placement moved the root from one frame to the next (the motion itself is the same).
+  double largest_step = 0.0;
+  for (size_t f = 1; f < placed->solved.root_translations.size(); ++f) {
+    const double d = (placed->solved.root_translations[f] - keep->solved.root_translations[f]).y() -
+                     (placed->solved.root_translations[f - 1] - keep->solved.root_translations[f - 1]).y();
+    largest_step = std::max(largest_step, std::abs(d));
+  }
+  std::printf("[ground] demo character <- MediaPipe demo, stream: soles median from 2 s on keep %+.4f m, placed %+.4f m; "
+              "offset %+.3f m, largest step of it %.2f mm/frame\n",
+              before, after, placed->ground_offset_m, largest_step * 1e3);
+  EXPECT_GT(before, 0.05);
+  EXPECT_LT(std::abs(after), 0.01);
+  const auto legs = filter::humanoid_legs(*skel, placed->map.match);
+  const double leg_scale =  // 1.05 for the demo character: its legs are longer than 0.8 m
+      filter::FootLockParams::for_rig(*skel, legs).max_release_speed_mps / filter::FootLockParams{}.max_release_speed_mps;
+  EXPECT_LE(largest_step, leg_scale * 0.05 / 30.0 + 1e-9);
+  EXPECT_GT(largest_step, 0.0);
 }
 
 }  // namespace

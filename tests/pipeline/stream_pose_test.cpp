@@ -66,12 +66,17 @@ TEST(StreamPose, OutputForEarlyFramesDoesNotDependOnLaterFrames) {
   const KeypointClip clip = noisy_walk();
   auto rig = io::load_gltf(test::require_data_file("models/gltf/CesiumMan.glb"));
   ASSERT_TRUE(rig.ok());
-  const pipeline::PoseOptions stream{.filter = filter::FilterMode::Stream, .joint_limits = pipeline::JointLimitMode::All};
+  // The rig's sole height, as the CLI passes it: the ground placement is on too.
+  const pipeline::PoseOptions stream{.filter = filter::FilterMode::Stream,
+                                     .rest_sole_height_m = pipeline::rest_sole_height(rig->skeleton, rig->meshes),
+                                     .joint_limits = pipeline::JointLimitMode::All};
   auto full = pipeline::pose_clip(rig->skeleton, clip, {}, {}, {}, stream);
   ASSERT_TRUE(full.ok()) << full.error().to_string();
   // Every stage that used to look at the whole clip is on.
   EXPECT_EQ(full->depth, pipeline::DepthMode::Auto);
   EXPECT_EQ(full->feet, pipeline::FeetMode::Lock);
+  EXPECT_EQ(full->ground, pipeline::GroundMode::Place);
+  EXPECT_NE(full->ground_offset_m, 0.0);
   EXPECT_EQ(full->joint_limits, pipeline::JointLimitMode::All);
   ASSERT_EQ(full->contact.size(), 2u);
   long contact_frames = 0;
@@ -84,7 +89,8 @@ TEST(StreamPose, OutputForEarlyFramesDoesNotDependOnLaterFrames) {
     EXPECT_EQ(differences(*full, *part, k), 0) << "frames [0, " << k << ")";
   }
   // The check has teeth: offline smoothing, calibration, ground and foot lock look ahead.
-  const pipeline::PoseOptions offline{.filter = filter::FilterMode::Offline, .joint_limits = pipeline::JointLimitMode::All};
+  pipeline::PoseOptions offline = stream;
+  offline.filter = filter::FilterMode::Offline;
   auto off_full = pipeline::pose_clip(rig->skeleton, clip, {}, {}, {}, offline);
   auto off_part = pipeline::pose_clip(rig->skeleton, first_frames(clip, 150), {}, {}, {}, offline);
   ASSERT_TRUE(off_full.ok() && off_part.ok());

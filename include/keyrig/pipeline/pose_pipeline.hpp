@@ -61,11 +61,10 @@ enum class FeetMode {
 enum class GroundMode {
   Default,  // Place for keypoints and mocap retargeted through a built-in humanoid map onto a rig
             // with humanoid legs and a known sole height (PoseOptions::rest_sole_height_m: a
-            // mesh), offline and unfiltered (depth auto included: the gravity prior puts the
-            // subject on its floor, not the rig on its own; the demo character floated 6.7 cm);
-            // Keep otherwise: a rig without a mesh (no sole to put on the floor), the identity map
-            // (the rig's own motion is on its floor), map files, --filter stream (the offset needs
-            // the whole clip)
+            // mesh), depth auto included (the gravity prior puts the subject on its floor, not the
+            // rig on its own; the demo character floated 6.7 cm), streams too (a running offset:
+            // StreamPoseConfig::place_feet); Keep otherwise: a rig without a mesh (no sole to put
+            // on the floor), the identity map (the rig's own motion is on its floor), map files
   Keep,     // the subject's root height, scaled by the root scale
   Place,    // one vertical offset of the root puts the rig's standing foot at its standing height
 };
@@ -110,7 +109,7 @@ struct PoseOptions {
   // bit; core/parallel.hpp). Overrides the stages' own `threads` fields.
   int threads = 0;
   // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"), threads
-  // negative, image_points with stream filtering, ground Place with stream filtering; those of the
+  // negative, image_points with stream filtering; those of the
   // nested validate()s.
   [[nodiscard]] Status validate() const;
 };
@@ -178,10 +177,8 @@ std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span
 // up and pointing down, and level means the rest-pose orientation).
 std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vector<filter::LegChain>& legs,
                                 const solve::SolvePlan& plan);
-// GroundMode::Default resolved (see there) from the filter mode, the map and whether the rig's sole
-// height is known.
-GroundMode resolve_ground(GroundMode requested, filter::FilterMode filter, const skeleton::Skeleton& skel,
-                          const MapChoice& map, bool has_sole);
+// GroundMode::Default resolved (see there) from the map and whether the rig's sole height is known.
+GroundMode resolve_ground(GroundMode requested, const skeleton::Skeleton& skel, const MapChoice& map, bool has_sole);
 // Format when a root translation would leave 32-bit float range.
 Status check_root_range(const solve::SolvedClip& solved, const std::string& source);
 

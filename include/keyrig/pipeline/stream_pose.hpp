@@ -43,6 +43,16 @@ struct StreamPoseConfig {
   std::vector<bool> level_feet;          // per leg (or empty): kept level (feet_to_level)
   filter::FootLockParams lock;
   double frame_time_s = 1.0 / 30.0;      // nominal, for the release fade's per-frame cap
+  // Ground placement, causal (GroundMode::Place; offline: filter/ground_placement.hpp). The
+  // offline offset is minus the 0.1 quantile, over the clip, of the lowest foot joint's height
+  // above `place_standing_height_m`; here that quantile is a running one over the frames so far,
+  // used from `place_after_s` on, and the applied offset moves towards it by at most
+  // `place_speed_mps` (metres per second, per nominal frame time), so the rig settles onto its
+  // floor without a jump. Empty `place_feet` (the legs' foot joints): no placement.
+  std::vector<int> place_feet;
+  double place_standing_height_m = 0.0;
+  double place_after_s = 0.5;
+  double place_speed_mps = 0.05;
 };
 
 class StreamPoser {
@@ -59,10 +69,13 @@ class StreamPoser {
   const std::vector<bool>& contact() const { return contact_; }
   double root_scale() const { return root_scale_; }
   const solve::FrameReport& totals() const { return totals_; }
+  // The ground placement's offset on the last frame pushed (metres, world +Y; 0 without it).
+  double ground_offset() const { return offset_; }
   const filter::OutlierReport& cleanup_report() const { return cleanup_.report(); }
 
  private:
   void prepare_depth(double t_s, std::span<math::Vec3> points, std::span<const float> confidence);
+  void place(skeleton::Pose& pose);
   double update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence);
 
   const skeleton::Skeleton* skel_;
@@ -100,6 +113,13 @@ class StreamPoser {
   std::optional<filter::FootLocker> locker_;
   std::vector<math::Mat4> world_;
   std::vector<bool> contact_;
+  // Ground placement: the joints whose local translation moves (the root; feet that are IK
+  // targets not under it) and their change per metre of world +Y.
+  std::vector<int> place_joints_;
+  std::vector<math::Vec3> place_shift_per_m_;
+  filter::RunningQuantile place_quantile_{0.1};
+  long place_min_samples_ = 1;
+  double offset_ = 0.0;
 };
 
 // pose_clip with options.filter == Stream: the same choices, results and errors as pose_clip,
