@@ -50,7 +50,8 @@ TEST(CliFeetDepth, MocapClipsGetNoDepthRepairByDefault) {
 }
 
 // `--ground place|keep`: a mocap walk retargeted onto the robot (which floated 0.14 m) is placed by
-// default and says by how much; keep leaves the root as solved; a stream cannot be placed.
+// default and says by how much; keep leaves the root as solved; a stream is placed by a running
+// offset that ends near the offline one.
 TEST(CliFeetDepth, GroundPlacementIsTheDefaultForMocapAndCanBeKept) {
   const std::string bvh = test::require_data_file("bvh/cmu/02_01.bvh");
   const std::string model = test::require_data_file("models/gltf/robot_quaternius.glb");

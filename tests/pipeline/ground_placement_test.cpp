@@ -280,32 +280,47 @@ TEST(GroundPlacement, OffsetMovesTheWholeRigStraightUp) {
   }
 }
 
-// A jump leaves the ground: the offset does not follow the feet up.
+// A jump leaves the ground: the offset does not follow the feet up, offline nor in a stream (its
+// running offset; the jump comes after 1.25 s, when the offset is settling).
 TEST(GroundPlacement, JumpsStillLeaveTheGround) {
   const Rig rig_skel = read_rig("gltf/CesiumMan.glb");
   const skeleton::Skeleton& skel = rig_skel.skel;
-  keypoints::KeypointClip clip = read_clip(kWalk, skel);
-  auto flat = pipeline::pose_clip(skel, clip, {}, {}, {}, options(rig_skel, pipeline::GroundMode::Place));
-  const int a = 150, n = 60;  // frames 150–209 (0.5 s at 120 fps) lifted by up to 30 cm
-  for (int f = a; f < a + n; ++f) {
-    const double lift = 0.30 * std::sin(std::numbers::pi * (f - a) / n);
-    for (int p = 0; p < clip.point_count(); ++p)
-      clip.positions[static_cast<size_t>(f * clip.point_count() + p)].y() += lift;
+  const keypoints::KeypointClip walk = read_clip(kWalk, skel);
+  for (auto mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
+    SCOPED_TRACE(mode == filter::FilterMode::Stream ? "stream" : "offline");
+    keypoints::KeypointClip clip = walk;
+    pipeline::PoseOptions o = options(rig_skel, pipeline::GroundMode::Place);
+    o.filter = mode;
+    auto flat = pipeline::pose_clip(skel, clip, {}, {}, {}, o);
+    const int a = 150, n = 60;  // frames 150–209 (0.5 s at 120 fps) lifted by up to 30 cm
+    for (int f = a; f < a + n; ++f) {
+      const double lift = 0.30 * std::sin(std::numbers::pi * (f - a) / n);
+      for (int p = 0; p < clip.point_count(); ++p)
+        clip.positions[static_cast<size_t>(f * clip.point_count() + p)].y() += lift;
+    }
+    auto r = pipeline::pose_clip(skel, clip, {}, {}, {}, o);
+    ASSERT_TRUE(flat && r) << r.error().to_string();
+    EXPECT_EQ(r->ground, pipeline::GroundMode::Place);
+    EXPECT_NEAR(r->ground_offset_m, flat->ground_offset_m, 0.01);
+    const FeetHeights h = measure(skel, rig_skel.sole, clip, *r);
+    for (size_t k = 0; k < 2; ++k) {
+      EXPECT_FALSE(r->contact[k][static_cast<size_t>(a + n / 2)]) << k;
+      EXPECT_GT(h.height[k][static_cast<size_t>(a + n / 2)], 0.15) << "foot " << k;
+    }
+    // Offline over the whole walk; the stream from 1 s on (before, it still stands at the
+    // subject's root height, the robot's and CesiumMan's up to 5 cm off).
+    double lowest = 1e9;
+    for (size_t k = 0; k < 2; ++k)
+      for (size_t f = mode == filter::FilterMode::Stream ? 120 : 0; f < h.height[k].size(); ++f)
+        lowest = std::min(lowest, h.height[k][f]);
+    std::printf("[ground] CesiumMan <- CMU 02_01 with a 30 cm jump, %s: offset %+.3f m (without the jump %+.3f), lowest foot %+.3f m\n",
+                mode == filter::FilterMode::Stream ? "stream" : "offline", r->ground_offset_m, flat->ground_offset_m, lowest);
+    EXPECT_GT(lowest, -0.02);
   }
-  auto r = pipeline::pose_clip(skel, clip, {}, {}, {}, options(rig_skel, pipeline::GroundMode::Place));
-  ASSERT_TRUE(flat && r) << r.error().to_string();
-  EXPECT_NEAR(r->ground_offset_m, flat->ground_offset_m, 0.01);
-  const FeetHeights h = measure(skel, rig_skel.sole, clip, *r);
-  for (size_t k = 0; k < 2; ++k) {
-    EXPECT_FALSE(r->contact[k][static_cast<size_t>(a + n / 2)]) << k;
-    EXPECT_GT(h.height[k][static_cast<size_t>(a + n / 2)], 0.15) << "foot " << k;
-  }
-  EXPECT_GT(h.lowest_m, -0.02);
 }
 
-// Defaults: mocap through a built-in map is placed offline on a rig with a mesh; monocular input
-// (depth auto), streams and rigs without a sole height keep the root height; --ground place in a
-// stream is a clear error.
+// Defaults: keypoints and mocap through a built-in map are placed on a rig with a mesh, offline,
+// in streams and with depth auto; rigs without a sole height keep the root height.
 TEST(GroundPlacement, DefaultsByInput) {
   const Rig rig_skel = read_rig("gltf/CesiumMan.glb");
   const skeleton::Skeleton& skel = rig_skel.skel;
@@ -323,6 +338,7 @@ TEST(GroundPlacement, DefaultsByInput) {
   auto s = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
   ASSERT_TRUE(s) << s.error().to_string();
   EXPECT_EQ(s->ground, pipeline::GroundMode::Place);
+  EXPECT_LT(s->ground_offset_m, -0.03);  // CesiumMan floats on this walk (offline: −0.053 m)
   stream.ground = pipeline::GroundMode::Keep;
   auto sk = pipeline::pose_clip(skel, clip, {}, {}, {}, stream);
   ASSERT_TRUE(sk) << sk.error().to_string();
@@ -428,7 +444,7 @@ TEST(GroundPlacement, FeetToLevel) {
 }
 
 // The stream levels feet as offline does: the robot's soles stay near the floor in a stream too
-// (its root kept: streams are not placed, so measured against the foot joints).
+// (its root kept with --ground keep, so measured against the foot joints).
 TEST(GroundPlacement, StreamKeepsFeetLevelToo) {
   const Rig rig = read_rig("gltf/robot_quaternius.glb");
   const keypoints::KeypointClip clip = read_clip(kWalk, rig.skel);
@@ -447,8 +463,8 @@ TEST(GroundPlacement, StreamKeepsFeetLevelToo) {
 // A stream is placed by a running offset (StreamPoseConfig::place_feet): minus the running 0.1
 // quantile of the lowest foot's height above standing height, used from 0.5 s on, approached at
 // 5 cm/s at most (× the rig's leg scale). The built-in MediaPipe demo (8 s at 30 fps, feet
-// planted) floated its character 6.5–7.4 cm in a stream before; CMU 02_01 onto the robot ends near
-// the offline offset. The root never moves by more than the cap per frame on top of the motion.
+// planted) floated its character 6.5–7.4 cm in a stream before. The root never moves by more than
+// the cap per frame on top of the motion. CMU 02_01 onto the robot: its IK-target feet move too.
 TEST(GroundPlacement, StreamPlacementSettlesWithoutAJump) {
   auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
   ASSERT_TRUE(skel);
@@ -492,6 +508,26 @@ TEST(GroundPlacement, StreamPlacementSettlesWithoutAJump) {
       filter::FootLockParams::for_rig(*skel, legs).max_release_speed_mps / filter::FootLockParams{}.max_release_speed_mps;
   EXPECT_LE(largest_step, leg_scale * 0.05 / 30.0 + 1e-9);
   EXPECT_GT(largest_step, 0.0);
+
+  // The robot's feet are IK targets under the armature, not under the hips: they move with the
+  // offset too (or they would float 12 cm, as with --ground keep).
+  const Rig robot = read_rig("gltf/robot_quaternius.glb");
+  const keypoints::KeypointClip walk = read_clip(kWalk, robot.skel);
+  for (auto ground : {pipeline::GroundMode::Keep, pipeline::GroundMode::Default}) {
+    pipeline::PoseOptions ro = options(robot, ground);
+    ro.filter = filter::FilterMode::Stream;
+    auto r = pipeline::pose_clip(robot.skel, walk, {}, {}, {}, ro);
+    ASSERT_TRUE(r) << r.error().to_string();
+    const FeetHeights h = measure(robot.skel, robot.sole, walk, *r);
+    std::vector<double> lowest;  // per frame from 1.5 s on, the lower foot joint above standing height
+    for (size_t f = 180; f < h.height[0].size(); ++f) lowest.push_back(std::min(h.height[0][f], h.height[1][f]));
+    std::sort(lowest.begin(), lowest.end());
+    const double q10 = lowest[lowest.size() / 10];
+    std::printf("[ground] robot <- CMU 02_01, stream, %s: lowest foot joint 10th percentile from 1.5 s on %+.3f m, offset %+.3f m\n",
+                ground == pipeline::GroundMode::Keep ? "keep" : "default", q10, r->ground_offset_m);
+    if (ground == pipeline::GroundMode::Keep) EXPECT_GT(q10, 0.08);
+    else EXPECT_LT(std::abs(q10), 0.02 * 1.92);  // × the robot's size, as GroundMeasure
+  }
 }
 
 }  // namespace

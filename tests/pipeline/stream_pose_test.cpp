@@ -1,6 +1,6 @@
 // `--filter stream` is causal: pose_clip's output for frames [0, k) is identical whether or not
-// frames ≥ k exist, with every default stage on (cleaning, depth auto, solve, rotation filter, foot
-// lock) and the full joint limits (`JointLimitMode::All`, more than the default hinges). The offline path, which looks ahead, fails the same check.
+// frames ≥ k exist, with every default stage on (cleaning, depth auto, solve, rotation filter,
+// ground placement, foot lock) and the full joint limits (`JointLimitMode::All`, more than the default hinges). The offline path, which looks ahead, fails the same check.
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 179.0))->capture_default_str();
   p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock with the built-in humanoid maps, free with the identity map and --map files)")
       ->check(CLI::IsMember({"lock", "free"}));
-  p->add_option("--ground", pose.ground, "Root height: place (the rig's standing foot on its floor, one offset for the clip) or keep (the subject's, scaled; default: place for mocap through the built-in humanoid maps, offline; keep otherwise)")
+  p->add_option("--ground", pose.ground, "Root height: place (the rig's standing foot on its floor: one offset for the clip, a running one in a stream) or keep (the subject's, scaled; default: place for keypoints and mocap through the built-in humanoid maps onto a rig with a mesh; keep otherwise)")
       ->check(CLI::IsMember({"place", "keep"}));
   p->add_option("--joint-limits", pose.joint_limits, "Humanoid joint limits while solving: hinges (knees and elbows never bent backwards), all (also cones and twist ranges about the rest pose for the other bones) or off (default: hinges with the built-in humanoid maps, off otherwise; docs/feet-and-depth.md)")
       ->check(CLI::IsMember({"hinges", "all", "off"}));

@@ -66,7 +66,8 @@ enum class GroundMode {
             // StreamPoseConfig::place_feet); Keep otherwise: a rig without a mesh (no sole to put
             // on the floor), the identity map (the rig's own motion is on its floor), map files
   Keep,     // the subject's root height, scaled by the root scale
-  Place,    // one vertical offset of the root puts the rig's standing foot at its standing height
+  Place,    // one vertical offset of the root (a stream: a running one) puts the rig's standing
+            // foot at its standing height
 };
 // Joint limits (filter/joint_limits.hpp), applied inside the solve joint by joint; they need a
 // recognised humanoid rig (body axes), else they are Off whatever was asked.
@@ -122,7 +123,7 @@ struct PoseResult {
   DepthMode depth = DepthMode::None;
   FeetMode feet = FeetMode::Free;
   GroundMode ground = GroundMode::Keep;
-  double ground_offset_m = 0.0;             // Place: the root's world height change (metres, +Y)
+  double ground_offset_m = 0.0;             // Place: the root's world height change (metres, +Y; a stream: on its last frame)
   JointLimitMode joint_limits = JointLimitMode::Off;
   keypoints::KeypointClip prepared;         // the clip the solver saw (after cleaning and depth)
   std::optional<filter::PinholeCamera> camera;  // Auto with image points: the fitted camera

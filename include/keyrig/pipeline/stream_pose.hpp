@@ -5,9 +5,10 @@
 // frame; Auto: bone lengths = running 0.6-quantile of each bone's confident lengths so far, then
 // filter::repair_depth_frame, then the floor levelled with filter::estimate_ground fitted on the
 // frames so far, refitted whenever their count doubles) → solve_frame with the root scale from the
-// running medians of the map's scale chains → filter::RotationFilter → foot lock
-// (filter::FootContactDetector per foot with the running 5th percentile of its height as floor,
-// then filter::FootLocker). Early frames therefore see estimates from few frames; they settle as
+// running medians of the map's scale chains → filter::RotationFilter → ground placement (a running
+// offset: StreamPoseConfig::place_feet) → foot lock (filter::FootContactDetector per foot with the
+// running 5th percentile of its height before the placement, plus the offset, as floor, then
+// filter::FootLocker). Early frames therefore see estimates from few frames; they settle as
 // the stream goes on.
 // Frames and units as solve/solve.hpp: keypoints in keyrig's frame (metres, +Y up); poses are
 // parent_from_joint.
