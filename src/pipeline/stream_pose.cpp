@@ -88,11 +88,19 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
   }
 }
 
-void StreamPoser::place(skeleton::Pose& pose) {
-  skeleton::compute_world(*skel_, pose.local, world_);
-  double lowest = std::numeric_limits<double>::infinity();
-  for (int foot : config_.place_feet) lowest = std::min(lowest, math::translation_of(world_[static_cast<size_t>(foot)]).y());
-  if (std::isfinite(lowest)) place_quantile_.add(lowest - config_.place_standing_height_m);
+void StreamPoser::place(std::span<const float> confidence, skeleton::Pose& pose) {
+  // A frame whose root point is not confident holds the root (the rest height before the subject
+  // is first seen): its feet say nothing about the floor, and the quantile never forgets.
+  bool root_seen = true;
+  for (int i = 0; i < plan_->root_point.count; ++i)
+    root_seen = root_seen && confidence[static_cast<size_t>(plan_->point_indices[static_cast<size_t>(plan_->root_point.begin + i)])] >=
+                                 static_cast<float>(params_.min_confidence);
+  if (root_seen) {
+    skeleton::compute_world(*skel_, pose.local, world_);
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int foot : config_.place_feet) lowest = std::min(lowest, math::translation_of(world_[static_cast<size_t>(foot)]).y());
+    if (std::isfinite(lowest)) place_quantile_.add(lowest - config_.place_standing_height_m);
+  }
   if (place_quantile_.count() >= place_min_samples_) {
     const double step = config_.place_speed_mps * config_.frame_time_s;
     offset_ += std::clamp(-place_quantile_.value() - offset_, -step, step);
@@ -167,7 +175,7 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
     // Feet that are IK targets back on their (filtered) lower legs.
     if (!plan_->attachments.empty()) solve::follow_attachments(*skel_, *plan_, out_pose, world_);
   }
-  if (!place_joints_.empty()) place(out_pose);
+  if (!place_joints_.empty()) place(confidence, out_pose);
   if (locker_) {
     if (leveller_) leveller_->apply(out_pose);
     skeleton::compute_world(*skel_, out_pose.local, world_);

@@ -509,6 +509,17 @@ TEST(GroundPlacement, StreamPlacementSettlesWithoutAJump) {
   EXPECT_LE(largest_step, leg_scale * 0.05 / 30.0 + 1e-9);
   EXPECT_GT(largest_step, 0.0);
 
+  // A live stream often starts before the subject is in view: nothing confident for the first
+  // second, the rig held at its rest height. Those frames do not count (they used to: 30 of the
+  // 241 samples at 0 pulled the running 0.1 quantile, and the offset, to 0).
+  keypoints::KeypointClip late = clip;
+  for (size_t i = 0; i < static_cast<size_t>(30 * late.point_count()); ++i) late.confidence[i] = 0.0f;
+  auto late_placed = pipeline::pose_clip(*skel, late, {}, {}, {}, o);
+  ASSERT_TRUE(late_placed) << late_placed.error().to_string();
+  std::printf("[ground] same, nothing seen for the first second: offset %+.3f m (seen throughout %+.3f m)\n",
+              late_placed->ground_offset_m, placed->ground_offset_m);
+  EXPECT_NEAR(late_placed->ground_offset_m, placed->ground_offset_m, 0.005);
+
   // The robot's feet are IK targets under the armature, not under the hips: they move with the
   // offset too (or they would float 12 cm, as with --ground keep).
   const Rig robot = read_rig("gltf/robot_quaternius.glb");

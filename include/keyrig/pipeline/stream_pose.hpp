@@ -46,8 +46,9 @@ struct StreamPoseConfig {
   double frame_time_s = 1.0 / 30.0;      // nominal, for the release fade's per-frame cap
   // Ground placement, causal (GroundMode::Place; offline: filter/ground_placement.hpp). The
   // offline offset is minus the 0.1 quantile, over the clip, of the lowest foot joint's height
-  // above `place_standing_height_m`; here that quantile is a running one over the frames so far,
-  // used from `place_after_s` on, and the applied offset moves towards it by at most
+  // above `place_standing_height_m`; here that quantile is a running one over the frames so far
+  // whose root point is confident (others hold the root), used once it holds `place_after_s`
+  // worth of them (at the nominal frame time), and the applied offset moves towards it by at most
   // `place_speed_mps` (metres per second, per nominal frame time), so the rig settles onto its
   // floor without a jump. Empty `place_feet` (the legs' foot joints): no placement.
   std::vector<int> place_feet;
@@ -76,7 +77,7 @@ class StreamPoser {
 
  private:
   void prepare_depth(double t_s, std::span<math::Vec3> points, std::span<const float> confidence);
-  void place(skeleton::Pose& pose);
+  void place(std::span<const float> confidence, skeleton::Pose& pose);
   double update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence);
 
   const skeleton::Skeleton* skel_;
