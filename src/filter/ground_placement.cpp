@@ -64,4 +64,21 @@ math::Vec3 local_shift(const math::Mat4& world_from_parent, const math::Vec3& wo
   return world_from_parent.block<3, 3>(0, 0).inverse() * world_shift;
 }
 
+std::vector<int> joints_moved_by_root_offset(const skeleton::Skeleton& skel, int root, std::span<const int> translated) {
+  auto moves_with_root = [&](int j) {
+    for (int a = skel.parent(j); a >= 0; a = skel.parent(a))
+      if (a == root || std::find(translated.begin(), translated.end(), a) != translated.end()) return true;
+    return false;
+  };
+  std::vector<int> out{root};
+  for (int j : translated)
+    if (j != root && !moves_with_root(j)) out.push_back(j);
+  return out;
+}
+
+math::Mat4 rest_world_from_parent(const skeleton::Skeleton& skel, int joint) {
+  const int p = skel.parent(joint);
+  return p >= 0 ? skel.rest_world()[static_cast<size_t>(p)] : skel.world_from_root_parent(joint);
+}
+
 }  // namespace keyrig::filter

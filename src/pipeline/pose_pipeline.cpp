@@ -236,26 +236,17 @@ Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, con
     // armature, not under the hips) move by the offset; their parents keep their rest transforms
     // (joints above the root and off the driven tree are not posed by the solve: solve.hpp).
     const math::Vec3 up(0.0, out_offset, 0.0);
-    auto world_from_parent = [&](int j) {
-      const int p = skel.parent(j);
-      assert(p < 0 || std::find(solved.rotation_joints.begin(), solved.rotation_joints.end(), p) ==
-                          solved.rotation_joints.end());  // at rest on every frame
-      return p >= 0 ? skel.rest_world()[static_cast<size_t>(p)] : skel.world_from_root_parent(j);
-    };
-    auto moves_with_root = [&](int j) {
-      for (int a = skel.parent(j); a >= 0; a = skel.parent(a))
-        if (a == solved.root_joint || std::find(solved.translation_joints.begin(), solved.translation_joints.end(),
-                                                a) != solved.translation_joints.end())
-          return true;
-      return false;
-    };
-    const math::Vec3 root_shift = filter::local_shift(world_from_parent(solved.root_joint), up);
-    for (math::Vec3& t : solved.root_translations) t += root_shift;
-    for (size_t f = 0; f < frames; ++f) poses[f].local[static_cast<size_t>(root_sub)].translation += root_shift;
-    for (size_t k = 0; k < nt; ++k) {
-      const int j = solved.translation_joints[k];
-      if (moves_with_root(j)) continue;
-      const math::Vec3 shift = filter::local_shift(world_from_parent(j), up);
+    for (int j : filter::joints_moved_by_root_offset(skel, solved.root_joint, solved.translation_joints)) {
+      assert(skel.parent(j) < 0 || std::find(solved.rotation_joints.begin(), solved.rotation_joints.end(),
+                                             skel.parent(j)) == solved.rotation_joints.end());  // at rest on every frame
+      const math::Vec3 shift = filter::local_shift(filter::rest_world_from_parent(skel, j), up);
+      if (j == solved.root_joint) {
+        for (math::Vec3& t : solved.root_translations) t += shift;
+        for (size_t f = 0; f < frames; ++f) poses[f].local[static_cast<size_t>(root_sub)].translation += shift;
+        continue;
+      }
+      const auto k = static_cast<size_t>(
+          std::find(solved.translation_joints.begin(), solved.translation_joints.end(), j) - solved.translation_joints.begin());
       for (size_t f = 0; f < frames; ++f) solved.translations[f * nt + k] += shift;
       for (size_t i = 0; i < sub->joints.size(); ++i)
         if (translation_of[i] == static_cast<int>(k))

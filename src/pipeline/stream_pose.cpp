@@ -65,25 +65,12 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
   }
   contact_.assign(config_.legs.size(), false);
   if (!config_.place_feet.empty() && plan.has_root_point && plan.root_joint >= 0) {
-    // As post_process (pose_pipeline.cpp): the root and each IK-target foot with no moving
-    // ancestor, their parents at rest.
-    auto shift_of = [&](int j) {
-      const int p = skel.parent(j);
-      return filter::local_shift(p >= 0 ? skel.rest_world()[static_cast<size_t>(p)] : skel.world_from_root_parent(j),
-                                 math::Vec3::UnitY());
-    };
-    auto moves_with_root = [&](int j) {
-      for (int a = skel.parent(j); a >= 0; a = skel.parent(a)) {
-        if (a == plan.root_joint) return true;
-        for (const solve::SolvePlan::Attachment& at : plan.attachments)
-          if (at.joint == a) return true;
-      }
-      return false;
-    };
-    place_joints_.push_back(plan.root_joint);
-    for (const solve::SolvePlan::Attachment& at : plan.attachments)
-      if (!moves_with_root(at.joint)) place_joints_.push_back(at.joint);
-    for (int j : place_joints_) place_shift_per_m_.push_back(shift_of(j));
+    // As post_process (pose_pipeline.cpp): the root and the IK-target feet not below it.
+    std::vector<int> translated;
+    for (const solve::SolvePlan::Attachment& at : plan.attachments) translated.push_back(at.joint);
+    place_joints_ = filter::joints_moved_by_root_offset(skel, plan.root_joint, translated);
+    for (int j : place_joints_)
+      place_shift_per_m_.push_back(filter::local_shift(filter::rest_world_from_parent(skel, j), math::Vec3::UnitY()));
     place_min_samples_ = std::max(1L, std::lround(config_.place_after_s / std::max(config_.frame_time_s, 1e-6)));
   }
 }
@@ -95,8 +82,7 @@ void StreamPoser::place(std::span<const float> confidence, skeleton::Pose& pose)
   for (int i = 0; i < plan_->root_point.count; ++i)
     root_seen = root_seen && confidence[static_cast<size_t>(plan_->point_indices[static_cast<size_t>(plan_->root_point.begin + i)])] >=
                                  static_cast<float>(params_.min_confidence);
-  if (root_seen) {
-    skeleton::compute_world(*skel_, pose.local, world_);
+  if (root_seen) {  // world_: the pose before the offset (push)
     double lowest = std::numeric_limits<double>::infinity();
     for (int foot : config_.place_feet) lowest = std::min(lowest, math::translation_of(world_[static_cast<size_t>(foot)]).y());
     if (std::isfinite(lowest)) place_quantile_.add(lowest - config_.place_standing_height_m);
@@ -175,12 +161,15 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
     // Feet that are IK targets back on their (filtered) lower legs.
     if (!plan_->attachments.empty()) solve::follow_attachments(*skel_, *plan_, out_pose, world_);
   }
+  // One forward kinematics pass for the feet: the offset moves them by exactly (0, offset, 0) in
+  // the world, and the leveller turns the feet without moving their joints.
+  if (!place_joints_.empty() || locker_) skeleton::compute_world(*skel_, out_pose.local, world_);
   if (!place_joints_.empty()) place(confidence, out_pose);
   if (locker_) {
     if (leveller_) leveller_->apply(out_pose);
-    skeleton::compute_world(*skel_, out_pose.local, world_);
     for (size_t k = 0; k < config_.legs.size(); ++k) {
-      const math::Vec3 foot = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
+      const math::Vec3 foot = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]) +
+                              math::Vec3(0.0, offset_, 0.0);
       // The floor over the frames so far is measured before the placement, which moves.
       floor_quantiles_[k].add(foot.y() - offset_);
       floors_[k] = floor_quantiles_[k].value() + offset_;

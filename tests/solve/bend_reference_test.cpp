@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include "keyrig/demo/humanoid_character.hpp"
@@ -19,26 +20,47 @@ using namespace keyrig;
 using keypoints::HumanBone;
 using math::Vec3;
 
-TEST(BendReference, ThighTwistFollowsTheSubjectsKneeHinge) {
+namespace {
+
+// The demo character with its humanoid match, body axes and the built-in MediaPipe-33 map.
+struct DemoHumanoid {
+  skeleton::Skeleton skel;
+  keypoints::HumanoidMatch match;
+  math::Mat3 axes;
+  keypoints::JointMap map;
+};
+
+std::optional<DemoHumanoid> demo_humanoid() {
   auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
-  ASSERT_TRUE(skel);
-  const auto match = keypoints::match_humanoid(*skel);
-  ASSERT_TRUE(match.is_humanoid());
+  if (!skel) return std::nullopt;
+  keypoints::HumanoidMatch match = keypoints::match_humanoid(*skel);
   const auto axes = keypoints::humanoid_body_axes(*skel, match);
-  ASSERT_TRUE(axes);
-  const auto map = keypoints::humanoid_map(*skel, match, keypoints::Layout::MediaPipe33);
+  if (!axes) return std::nullopt;
+  keypoints::JointMap map = keypoints::humanoid_map(*skel, match, keypoints::Layout::MediaPipe33);
+  return DemoHumanoid{std::move(*skel), std::move(match), *axes, std::move(map)};
+}
+
+}  // namespace
+
+TEST(BendReference, ThighTwistFollowsTheSubjectsKneeHinge) {
+  const auto h = demo_humanoid();
+  ASSERT_TRUE(h);
+  const skeleton::Skeleton& rig = h->skel;
+  const keypoints::HumanoidMatch& match = h->match;
+  const keypoints::JointMap& map = h->map;
+  ASSERT_TRUE(match.is_humanoid());
   const auto clip = demo::synthesize_mediapipe_clip({});  // includes a squat: knees bend forward
-  auto plan = solve::compile_plan(*skel, map, clip.names, &*axes);
+  auto plan = solve::compile_plan(rig, map, clip.names, &h->axes);
   ASSERT_TRUE(plan) << plan.error().to_string();
-  auto solved = solve::solve_clip(*skel, *plan, clip, {});
+  auto solved = solve::solve_clip(rig, *plan, clip, {});
   ASSERT_TRUE(solved);
   const int hip = clip.find("left_hip"), knee = clip.find("left_knee"), ankle = clip.find("left_ankle");
   const int thigh = match[HumanBone::LeftUpperLeg];
   // The rig's hinge axis at rest: cross(thigh direction, backward) = the body's left.
-  const Vec3 rest_dir = math::translation_of(skel->rest_world()[static_cast<size_t>(match[HumanBone::LeftLowerLeg])]) -
-                        math::translation_of(skel->rest_world()[static_cast<size_t>(thigh)]);
-  const Vec3 rest_hinge = rest_dir.normalized().cross(Vec3(-axes->col(2))).normalized();
-  const math::Quat rest_rot = math::rotation_of(skel->rest_world()[static_cast<size_t>(thigh)]);
+  const Vec3 rest_dir = math::translation_of(rig.rest_world()[static_cast<size_t>(match[HumanBone::LeftLowerLeg])]) -
+                        math::translation_of(rig.rest_world()[static_cast<size_t>(thigh)]);
+  const Vec3 rest_hinge = rest_dir.normalized().cross(Vec3(-h->axes.col(2))).normalized();
+  const math::Quat rest_rot = math::rotation_of(rig.rest_world()[static_cast<size_t>(thigh)]);
   int checked = 0;
   skeleton::Pose pose;
   for (int f = 0; f < clip.frame_count(); ++f) {
@@ -46,8 +68,8 @@ TEST(BendReference, ThighTwistFollowsTheSubjectsKneeHinge) {
     const Vec3 v = clip.position(f, ankle) - clip.position(f, knee);
     const Vec3 bend = u.cross(v);
     if (bend.norm() / (u.norm() * v.norm()) < 0.2) continue;  // nearly straight: no hinge to follow
-    solve::pose_at(*skel, *solved, f, pose);
-    const auto world = skeleton::compute_world(*skel, pose);
+    solve::pose_at(rig, *solved, f, pose);
+    const auto world = skeleton::compute_world(rig, pose);
     const math::Quat rot = math::rotation_of(world[static_cast<size_t>(thigh)]);
     const Vec3 hinge = rot * (rest_rot.conjugate() * rest_hinge);
     EXPECT_GT(hinge.dot(bend.normalized()), 0.95) << "frame " << f;
@@ -62,12 +84,11 @@ TEST(BendReference, ThighTwistFollowsTheSubjectsKneeHinge) {
 // its twist and the bend shows (and joint limits can stop it). For the elbow only bends below its
 // free_twist_from_deg (20°) are checked: a larger one is a twisted arm (next test).
 TEST(BendReference, AWrongWayBendDoesNotFlipTheUpperBonesTwist) {
-  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
-  ASSERT_TRUE(skel);
-  const auto match = keypoints::match_humanoid(*skel);
-  const auto axes = keypoints::humanoid_body_axes(*skel, match);
-  ASSERT_TRUE(axes);
-  const auto map = keypoints::humanoid_map(*skel, match, keypoints::Layout::MediaPipe33);
+  const auto h = demo_humanoid();
+  ASSERT_TRUE(h);
+  const skeleton::Skeleton& rig = h->skel;
+  const keypoints::HumanoidMatch& match = h->match;
+  const keypoints::JointMap& map = h->map;
   auto clip = demo::synthesize_mediapipe_clip({});
   const int lh = clip.find("left_hip"), rh = clip.find("right_hip");
   struct Limb {
@@ -93,11 +114,11 @@ TEST(BendReference, AWrongWayBendDoesNotFlipTheUpperBonesTwist) {
           len * (math::Quat(Eigen::AngleAxisd(l.sign * l.deg * std::numbers::pi / 180.0, axis.normalized())) * bone);
     }
   }
-  auto plan = solve::compile_plan(*skel, map, clip.names, &*axes);
+  auto plan = solve::compile_plan(rig, map, clip.names, &h->axes);
   ASSERT_TRUE(plan) << plan.error().to_string();
-  auto solved = solve::solve_clip(*skel, *plan, clip, {});
+  auto solved = solve::solve_clip(rig, *plan, clip, {});
   ASSERT_TRUE(solved);
-  const filter::JointLimits presets = filter::humanoid_joint_limits(*skel, match, *axes);
+  const filter::JointLimits presets = filter::humanoid_joint_limits(rig, match, h->axes);
   skeleton::Pose pose;
   for (const Limb& l : limbs) {
     const filter::JointLimit* lim = nullptr;
@@ -106,7 +127,7 @@ TEST(BendReference, AWrongWayBendDoesNotFlipTheUpperBonesTwist) {
     ASSERT_NE(lim, nullptr);
     double worst = 0.0;
     for (int f = 0; f < clip.frame_count(); ++f) {
-      solve::pose_at(*skel, *solved, f, pose);
+      solve::pose_at(rig, *solved, f, pose);
       worst = std::max(worst, std::abs(filter::limit_angles(*lim, pose.local[static_cast<size_t>(lim->joint)].rotation).twist_rad));
     }
     EXPECT_LT(worst * 180.0 / std::numbers::pi, 60.0) << l.a << ": the upper bone twisted to undo the bend";
@@ -122,12 +143,11 @@ TEST(BendReference, AWrongWayBendDoesNotFlipTheUpperBonesTwist) {
 // against that hinge turned both into backward elbows. Straightening from there, a bend below
 // 20° (free_twist_from_deg) keeps the twist of the frames before it.
 TEST(BendReference, ElbowsFarFromTheRestPoseBendForwards) {
-  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
-  ASSERT_TRUE(skel);
-  const auto match = keypoints::match_humanoid(*skel);
-  const auto axes = keypoints::humanoid_body_axes(*skel, match);
-  ASSERT_TRUE(axes);
-  const auto map = keypoints::humanoid_map(*skel, match, keypoints::Layout::MediaPipe33);
+  const auto h = demo_humanoid();
+  ASSERT_TRUE(h);
+  const skeleton::Skeleton& rig = h->skel;
+  const keypoints::HumanoidMatch& match = h->match;
+  const keypoints::JointMap& map = h->map;
   const int upper = match[HumanBone::LeftUpperArm], lower = match[HumanBone::LeftLowerArm],
             hand = match[HumanBone::LeftHand];
   ASSERT_GE(upper, 0);
@@ -175,15 +195,15 @@ TEST(BendReference, ElbowsFarFromTheRestPoseBendForwards) {
         clip.positions[i] += w - wrist_before;
       }
     }
-    auto plan = solve::compile_plan(*skel, map, clip.names, &*axes);
+    auto plan = solve::compile_plan(rig, map, clip.names, &h->axes);
     ASSERT_TRUE(plan) << plan.error().to_string();
-    auto solved = solve::solve_clip(*skel, *plan, clip, {});
+    auto solved = solve::solve_clip(rig, *plan, clip, {});
     ASSERT_TRUE(solved);
     skeleton::Pose pose;
     double worst_flexion_error = 0.0, worst_forearm_error = 0.0;
     for (int f = 0; f < clip.frame_count(); ++f) {
-      solve::pose_at(*skel, *solved, f, pose);
-      const auto world = skeleton::compute_world(*skel, pose);
+      solve::pose_at(rig, *solved, f, pose);
+      const auto world = skeleton::compute_world(rig, pose);
       const math::Quat ru = math::rotation_of(world[static_cast<size_t>(upper)]);
       const Vec3 forearm = (math::translation_of(world[static_cast<size_t>(hand)]) -
                             math::translation_of(world[static_cast<size_t>(lower)])).normalized();

@@ -59,4 +59,12 @@ double ground_offset(const std::vector<std::vector<math::Vec3>>& tracks, double 
 // parent's world transform (for a root, world_from_root_parent). Its scale is undone too.
 math::Vec3 local_shift(const math::Mat4& world_from_parent, const math::Vec3& world_shift);
 
+// The joints a vertical offset of the root moves: the root, and each of `translated` (joints
+// whose local translation the solve writes: feet that are IK targets) with neither the root nor
+// another of them above it. Their parents are not posed by the solve (they stay at rest), so each
+// one's shift is local_shift(rest_world_from_parent(skel, j), ...).
+std::vector<int> joints_moved_by_root_offset(const skeleton::Skeleton& skel, int root, std::span<const int> translated);
+// A joint's parent's world transform at rest; world_from_root_parent for a root.
+math::Mat4 rest_world_from_parent(const skeleton::Skeleton& skel, int joint);
+
 }  // namespace keyrig::filter

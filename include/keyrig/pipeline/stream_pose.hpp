@@ -77,6 +77,7 @@ class StreamPoser {
 
  private:
   void prepare_depth(double t_s, std::span<math::Vec3> points, std::span<const float> confidence);
+  // The ground placement of one frame; world_ holds `pose` before it.
   void place(std::span<const float> confidence, skeleton::Pose& pose);
   double update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence);
 
