@@ -45,7 +45,8 @@ void BM_SkinMesh(benchmark::State& state) {
   skeleton::compute_world(fx.skeleton, pose.local, world);
   std::vector<math::Mat4f> skin_m(world.size());
   skin::skinning_matrices(fx.skeleton, world, skin_m);
-  std::vector<math::Vec3f> out_p(n), out_n(n);
+  // Touched before timing, as the triad's arrays: page faults are not the kernel's cost.
+  std::vector<math::Vec3f> out_p(n, math::Vec3f::Zero()), out_n(n, math::Vec3f::Zero());
   for (auto _ : state) {
     skin::skin_mesh(mesh, skin_m, out_p, out_n, kernel);
     benchmark::DoNotOptimize(out_p.data());

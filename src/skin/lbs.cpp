@@ -2,6 +2,8 @@
 
 #include <cassert>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "lbs_kernels.hpp"
@@ -121,6 +123,17 @@ void skin_mesh(const SkinnedMesh& mesh, std::span<const math::Mat4f> skin,
   job.joints = mesh.joints.front().data();
   job.weights = mesh.weights.front().data();
   job.skin = skin.front().data();
+  // The kernels load each matrix as two 32-byte halves; from a palette that is only 16-byte
+  // aligned (what std::vector<Mat4f> gets) every other half straddles two cache lines, which cost
+  // the AVX2 loop ~6% in cache. Palettes up to kAlignedPaletteJoints joints (16 KiB) are therefore
+  // copied to an aligned buffer on the stack first (no heap: skin_mesh allocates nothing); the copy
+  // is 64 bytes per joint, against 48 bytes read per vertex.
+  constexpr size_t kAlignedPaletteJoints = 256;
+  alignas(64) float aligned_palette[kAlignedPaletteJoints * 16];
+  if (reinterpret_cast<std::uintptr_t>(job.skin) % 64 != 0 && skin.size() <= kAlignedPaletteJoints) {
+    std::memcpy(aligned_palette, job.skin, skin.size() * sizeof(math::Mat4f));
+    job.skin = aligned_palette;
+  }
   job.out_positions = out_positions.front().data();
   job.out_normals = do_normals ? out_normals.front().data() : nullptr;
   job.count = n;

@@ -15,7 +15,7 @@ struct SkinJob {
   const float* normals = nullptr;       // 3 per vertex, or nullptr: positions only
   const std::uint16_t* joints = nullptr;  // 4 per vertex
   const float* weights = nullptr;       // 4 per vertex; a 0 weight's joint is never read
-  const float* skin = nullptr;          // 16 per joint, 16-byte aligned (alignof(Mat4f))
+  const float* skin = nullptr;          // 16 per joint, 16-byte aligned (alignof(Mat4f)); 64 is faster
   float* out_positions = nullptr;       // 3 per vertex
   float* out_normals = nullptr;         // 3 per vertex; non-null iff normals is
   std::size_t count = 0;                // vertices

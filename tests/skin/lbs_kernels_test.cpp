@@ -3,6 +3,8 @@
 // random 1–4 influence weights with garbage joint indices on the zero weights, every tail length.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <limits>
 #include <random>
 
 #include "keyrig/skin/lbs.hpp"
@@ -143,15 +145,47 @@ TEST(SkinKernels, Sse2GivesThePortableLoopsPositionsExactly) {
 TEST(SkinKernels, ZeroNormalsAndAllZeroWeightsGiveZeros) {
   Case c = make_case(6, 3);
   c.mesh.normals[1] = Vec3f::Zero();          // blends to zero length
+  c.mesh.normals[2] = Vec3f(std::numeric_limits<float>::quiet_NaN(), 0.0f, 1.0f);  // NaN length
   c.mesh.weights[4] = {0.0f, 0.0f, 0.0f, 0.0f};  // no influence at all: every index is garbage
   c.mesh.joints[4] = {65535, 65534, 9, 8};
   for (SkinKernel kernel : kernels()) {
     std::vector<Vec3f> out_p(6), out_n(6);
     skin::skin_mesh(c.mesh, c.skin, out_p, out_n, kernel);
     EXPECT_EQ(out_n[1], Vec3f::Zero()) << skin::skin_kernel_name(kernel);
+    EXPECT_EQ(out_n[2], Vec3f::Zero()) << skin::skin_kernel_name(kernel);
     EXPECT_EQ(out_p[4], Vec3f::Zero()) << skin::skin_kernel_name(kernel);
     EXPECT_EQ(out_n[4], Vec3f::Zero()) << skin::skin_kernel_name(kernel);
     EXPECT_NEAR(out_n[0].norm(), 1.0f, 1e-6f) << skin::skin_kernel_name(kernel);
+  }
+}
+
+// skin_mesh copies palettes of up to 256 joints that are not 64-byte aligned to an aligned buffer
+// (lbs.cpp); a palette at any 16-byte offset, and one too long to copy, give the same bits.
+TEST(SkinKernels, ThePalettesAddressAndLengthDoNotChangeTheResult) {
+  const Case c = make_case(37, 17);
+  constexpr std::size_t kLong = 300;
+  for (SkinKernel kernel : kernels()) {
+    std::vector<Vec3f> ref_p(37), ref_n(37);
+    skin::skin_mesh(c.mesh, c.skin, ref_p, ref_n, kernel);
+    // Room for kLong matrices at every 16-byte offset from a 64-byte boundary.
+    std::vector<float> storage((kLong + 4) * 16 + 16);
+    for (std::size_t shift = 0; shift < 4; ++shift) {
+      for (std::size_t joints : {static_cast<std::size_t>(kJoints), kLong}) {
+        auto addr = reinterpret_cast<std::uintptr_t>(storage.data());
+        addr = (addr + 63) / 64 * 64 + 16 * shift;
+        auto* palette = reinterpret_cast<Mat4f*>(addr);
+        for (std::size_t j = 0; j < joints; ++j) {
+          const Mat4f m = j < c.skin.size() ? c.skin[j] : Mat4f::Constant(1e30f);  // never read
+          std::memcpy(static_cast<void*>(palette + j), m.data(), sizeof(Mat4f));
+        }
+        std::vector<Vec3f> out_p(37), out_n(37);
+        skin::skin_mesh(c.mesh, std::span<const Mat4f>(palette, joints), out_p, out_n, kernel);
+        for (std::size_t v = 0; v < 37; ++v) {
+          ASSERT_EQ(out_p[v], ref_p[v]) << skin::skin_kernel_name(kernel) << " shift " << shift << " joints " << joints;
+          ASSERT_EQ(out_n[v], ref_n[v]) << skin::skin_kernel_name(kernel) << " shift " << shift << " joints " << joints;
+        }
+      }
+    }
   }
 }
 
