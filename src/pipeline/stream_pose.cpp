@@ -25,13 +25,20 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
       ws_(skel),
       world_(static_cast<size_t>(skel.joint_count())) {
   const size_t n = config_.point_names.size();
+  // memory_s in frames, at least 64; +inf (or anything beyond 1e15 frames): unbounded.
+  const double memory_frames = config_.memory_s / std::max(config_.frame_time_s, 1e-6);
+  memory_frames_ = memory_frames >= 1e15 ? std::numeric_limits<long>::max()
+                   : memory_frames >= 64.0 ? std::lround(memory_frames)
+                                           : 64L;  // NaN too
+  const size_t capacity = memory_frames_ == std::numeric_limits<long>::max() ? 0 : static_cast<size_t>(memory_frames_);
+  place_quantile_ = filter::RunningQuantile(0.1, capacity);
   if (config_.depth == DepthMode::Auto && config_.point_parents.size() == n) {
     bones_ = keypoints::point_tree_bones(config_.point_parents);
     filter::BoneLengths none;
     none.bones = bones_;
     none.length_m.assign(bones_.size(), std::nan(""));
     depth_model_ = filter::make_depth_model(config_.point_parents, none);
-    bone_quantiles_.assign(bones_.size(), filter::RunningQuantile(0.6));  // as offline (docs/feet-and-depth.md)
+    bone_quantiles_.assign(bones_.size(), filter::RunningQuantile(0.6, capacity));  // as offline (docs/feet-and-depth.md)
     previous_points_.assign(n, math::Vec3::Zero());
     keypoints::KeypointClip names_only;
     names_only.names = config_.point_names;
@@ -47,7 +54,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
   }
   if (config_.depth == DepthMode::Scale && !config_.point_parents.empty())
     depth_root_ = keypoints::point_tree_order(config_.point_parents).front();
-  chain_quantiles_.assign(plan.length_pairs.size(), filter::RunningQuantile(0.5));
+  chain_quantiles_.assign(plan.length_pairs.size(), filter::RunningQuantile(0.5, capacity));
   chain_medians_.assign(plan.length_pairs.size(), std::nan(""));
   if (config_.filter_rotations) {
     rotation_filter_.emplace(skel, plan.driven_joints, config_.rotation);
@@ -56,7 +63,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
   if (!config_.legs.empty()) {
     for (size_t k = 0; k < config_.legs.size(); ++k) {
       detectors_.emplace_back(config_.lock.contact, 0.0);
-      floor_quantiles_.emplace_back(0.05);  // floor_height_of's 5th percentile, over the frames so far
+      floor_quantiles_.emplace_back(0.05, capacity);  // floor_height_of's 5th percentile, over the frames so far
     }
     floors_.assign(config_.legs.size(), std::nan(""));
     if (!config_.level_feet.empty()) leveller_.emplace(skel, config_.legs, config_.level_feet);
@@ -77,7 +84,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
 
 void StreamPoser::place(std::span<const float> confidence, skeleton::Pose& pose) {
   // A frame whose root point is not confident holds the root (the rest height before the subject
-  // is first seen): its feet say nothing about the floor, and the quantile never forgets.
+  // is first seen): its feet say nothing about the floor, and the quantile forgets only slowly.
   bool root_seen = true;
   for (int i = 0; i < plan_->root_point.count; ++i)
     root_seen = root_seen && confidence[static_cast<size_t>(plan_->point_indices[static_cast<size_t>(plan_->root_point.begin + i)])] >=
@@ -115,7 +122,10 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   std::copy(points.begin(), points.end(), previous_points_.begin());
   have_previous_ = true;
   // The floor from the repaired frames so far, refitted each time their number doubles (causal,
-  // linear time overall); levelled as offline only when a tilt was fitted.
+  // linear time overall); levelled as offline only when a tilt was fitted, later refits approached
+  // at level_speed_mps (StreamPoseConfig) instead of jumped to. Once memory_frames_
+  // are held, the older half is dropped after each fit, so later fits (every memory_frames_ / 2)
+  // see the last memory_frames_.
   if (feet_in_clip_.empty()) return;
   keypoints::KeypointClip& h = ground_history_;
   h.times_s.push_back(t_s);
@@ -125,13 +135,32 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   }
   if (static_cast<long>(h.times_s.size()) >= next_ground_fit_) {
     ground_ = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence});
-    const math::Transform t = filter::level_transform(ground_);
-    level_rotation_ = t.rotation.toRotationMatrix();
-    level_translation_ = t.translation;
-    next_ground_fit_ *= 2;
+    level_target_ = ground_.tilt_fitted ? filter::level_transform(ground_) : math::Transform::identity();
+    if (!levelling_ && ground_.tilt_fitted) {
+      level_applied_ = level_target_;
+      levelling_ = true;
+    }
+    next_ground_fit_ = std::min(2 * next_ground_fit_, memory_frames_);
+    const long held = static_cast<long>(h.times_s.size());
+    if (held >= memory_frames_) {
+      const long drop = held - memory_frames_ / 2;
+      const long per_frame = static_cast<long>(feet_in_clip_.size());
+      h.times_s.erase(h.times_s.begin(), h.times_s.begin() + drop);
+      h.positions.erase(h.positions.begin(), h.positions.begin() + drop * per_frame);
+      h.confidence.erase(h.confidence.begin(), h.confidence.begin() + drop * per_frame);
+    }
   }
-  if (ground_.tilt_fitted)
-    for (math::Vec3& p : points) p = level_rotation_ * p + level_translation_;
+  if (!levelling_) return;
+  const double step = config_.level_speed_mps * config_.frame_time_s;
+  const math::Vec3 shift = level_target_.translation - level_applied_.translation;
+  const double distance = shift.norm();
+  level_applied_.translation = distance > step ? math::Vec3(level_applied_.translation + shift * (step / distance))
+                                               : level_target_.translation;
+  const double angle = level_applied_.rotation.angularDistance(level_target_.rotation);
+  level_applied_.rotation = angle > step ? level_applied_.rotation.slerp(step / angle, level_target_.rotation)
+                                         : level_target_.rotation;
+  const math::Mat3 rotation = level_applied_.rotation.toRotationMatrix();
+  for (math::Vec3& p : points) p = rotation * p + level_applied_.translation;
 }
 
 double StreamPoser::update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence) {
@@ -231,6 +260,7 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   } else if (raw_clip.times_s.size() >= 2) {
     cfg.frame_time_s = raw_clip.times_s[1] - raw_clip.times_s[0];
   }
+  cfg.memory_s = options.stream_memory_s;
   StreamPoser poser(skel, plan, params, cfg);
 
   solve::SolvedClip solved;

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <span>
 
@@ -316,6 +317,63 @@ TEST(GroundPlacement, JumpsStillLeaveTheGround) {
     std::printf("[ground] CesiumMan <- CMU 02_01 with a 30 cm jump, %s: offset %+.3f m (without the jump %+.3f), lowest foot %+.3f m\n",
                 mode == filter::FilterMode::Stream ? "stream" : "offline", r->ground_offset_m, flat->ground_offset_m, lowest);
     EXPECT_GT(lowest, -0.02);
+  }
+}
+
+// A live stream that runs for a long time and then sees its floor move for good (a re-levelled
+// tracker, a step onto a stage: here every point 20 cm up after 9 minutes) puts the rig back on
+// its floor within seconds, without a jump: the running estimates look back
+// StreamPoseConfig::memory_s (20 s), and the floor's refit is approached, not jumped to. Before,
+// the estimates held every frame since the start: a minute of the new floor was 10% of the 0.1
+// quantile's samples and the ground fit was not due again until frame 32,768, so the rig floated
+// 20 cm for good (the unbounded memory below).
+TEST(GroundPlacement, LongStreamFollowsAFloorThatMoves) {
+  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
+  ASSERT_TRUE(skel);
+  const std::vector<skin::SkinnedMesh> meshes{demo::build_humanoid_mesh()};
+  const auto sole = pipeline::rest_sole_height(*skel, meshes);
+  ASSERT_TRUE(sole);
+  constexpr double kRaiseAt = 540.0, kEnd = 600.0;
+  keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = kEnd, .fps = 30.0});
+  for (size_t f = 0; f < clip.times_s.size(); ++f)
+    if (clip.times_s[f] >= kRaiseAt)
+      for (int p = 0; p < clip.point_count(); ++p) clip.positions[f * static_cast<size_t>(clip.point_count()) + static_cast<size_t>(p)].y() += 0.20;
+  const std::vector<bool> feet = filter::foot_joints(*skel, filter::humanoid_legs(*skel, keypoints::match_humanoid(*skel)));
+  // Median over [t0, t1) of the lower foot joint's world height.
+  auto lowest_foot = [&](const pipeline::PoseResult& r, double t0, double t1) {
+    std::vector<double> h;
+    skeleton::Pose pose;
+    for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
+      if (r.solved.times_s[f] < t0 || r.solved.times_s[f] >= t1) continue;
+      solve::pose_at(*skel, r.solved, static_cast<int>(f), pose);
+      const std::vector<math::Mat4> world = skeleton::compute_world(*skel, pose);
+      double lowest = 1e9;
+      for (size_t j = 0; j < feet.size(); ++j)
+        if (feet[j]) lowest = std::min(lowest, math::translation_of(world[j]).y());
+      h.push_back(lowest);
+    }
+    std::sort(h.begin(), h.end());
+    return h[h.size() / 2];
+  };
+  for (double memory : {20.0, std::numeric_limits<double>::infinity()}) {
+    pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .rest_sole_height_m = sole};
+    o.stream_memory_s = memory;
+    auto r = pipeline::pose_clip(*skel, clip, {}, {}, {}, o);
+    ASSERT_TRUE(r) << r.error().to_string();
+    const double before = lowest_foot(*r, kRaiseAt - 30.0, kRaiseAt), after = lowest_foot(*r, kEnd - 15.0, kEnd + 1.0);
+    std::printf("[ground] demo character <- MediaPipe demo streamed %.0f s, every point +0.20 m from %.0f s, memory %.0f s: "
+                "lowest foot joint median %+.4f m before, %+.4f m over the last 15 s; offset %+.3f m\n",
+                kEnd, kRaiseAt, memory, before, after, r->ground_offset_m);
+    // Without a jump: the floor's refit is approached at 5 cm/s (StreamPoseConfig::level_speed_mps;
+    // × the root scale, 1.1, on the rig), so the 1 s medians after the raise never move by more
+    // than 8 cm from one second to the next (it dropped 22 cm in one frame before).
+    double largest_change = 0.0;
+    for (double t = kRaiseAt + 1.0; t + 2.0 <= kEnd; t += 1.0)
+      largest_change = std::max(largest_change, std::abs(lowest_foot(*r, t + 1.0, t + 2.0) - lowest_foot(*r, t, t + 1.0)));
+    std::printf("  largest change of the 1 s medians after the raise: %.4f m\n", largest_change);
+    EXPECT_LT(largest_change, 0.08);
+    if (std::isfinite(memory)) EXPECT_NEAR(after, before, 0.02);
+    else EXPECT_GT(after - before, 0.15);  // what the unbounded estimates do
   }
 }
 

@@ -109,9 +109,11 @@ struct PoseOptions {
   // lock input); 0 (default): one per hardware thread. Results do not depend on it (bit for
   // bit; core/parallel.hpp). Overrides the stages' own `threads` fields.
   int threads = 0;
+  // Stream only: how far back its running estimates look (StreamPoseConfig::memory_s), seconds.
+  double stream_memory_s = 20.0;
   // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"), threads
-  // negative, image_points with stream filtering; those of the
-  // nested validate()s.
+  // negative, image_points with stream filtering, stream_memory_s not a positive number; those of
+  // the nested validate()s.
   [[nodiscard]] Status validate() const;
 };
 

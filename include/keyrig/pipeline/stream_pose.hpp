@@ -4,12 +4,12 @@
 // Per frame, in pose_clip's order: keypoint cleaning (filter::StreamCleanup) → depth (Scale: per
 // frame; Auto: bone lengths = running 0.6-quantile of each bone's confident lengths so far, then
 // filter::repair_depth_frame, then the floor levelled with filter::estimate_ground fitted on the
-// frames so far, refitted whenever their count doubles) → solve_frame with the root scale from the
+// frames so far, refitted whenever their count doubles, later refits approached gradually) → solve_frame with the root scale from the
 // running medians of the map's scale chains → filter::RotationFilter → ground placement (a running
 // offset: StreamPoseConfig::place_feet) → foot lock (filter::FootContactDetector per foot with the
 // running 5th percentile of its height before the placement, plus the offset, as floor, then
 // filter::FootLocker). Early frames therefore see estimates from few frames; they settle as
-// the stream goes on.
+// the stream goes on. "So far" is at most the last StreamPoseConfig::memory_s (60 s by default).
 // Frames and units as solve/solve.hpp: keypoints in keyrig's frame (metres, +Y up); poses are
 // parent_from_joint.
 #pragma once
@@ -55,12 +55,24 @@ struct StreamPoseConfig {
   double place_standing_height_m = 0.0;
   double place_after_s = 0.5;
   double place_speed_mps = 0.05;
+  // How far back the running estimates look (seconds at the nominal frame time): the bone-length,
+  // scale-chain, floor and placement quantiles hold at most this much (filter::RunningQuantile's
+  // capacity, thinned when full: older values count half, a quarter, ...), and the ground fit uses
+  // the last `memory_s` to `memory_s` / 2 of foot points. So a live stream that runs for hours
+  // keeps bounded memory and follows a change (a re-levelled tracker, a step onto a stage,
+  // another person) within seconds rather than a fraction of everything since it started. Clips
+  // shorter than this are posed exactly as with an unbounded memory.
+  double memory_s = 20.0;
+  // Depth Auto's floor levelling: the first fit with a tilt is applied at once; later refits (the
+  // floor the stream settles on, or a new one) are approached at this speed (metres per second of
+  // shift, and as many radians per second of tilt), not jumped to.
+  double level_speed_mps = 0.05;
 };
 
 class StreamPoser {
  public:
   // `skel` and `plan` must outlive the poser. Allocates here; per frame only while the running
-  // estimates grow.
+  // estimates grow, which they do up to memory_s worth of frames.
   StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan& plan, const solve::SolveParams& params,
               StreamPoseConfig config);
   // One frame at `t_s` (increasing): `points` / `confidence` (one per point name, asserted) are
@@ -96,9 +108,11 @@ class StreamPoser {
   std::vector<int> feet_in_clip_;  // foot points (indices into the frame)
   std::vector<int> foot_points_;   // the same, as indices into ground_history_
   filter::Ground ground_;
-  math::Mat3 level_rotation_ = math::Mat3::Identity();
-  math::Vec3 level_translation_ = math::Vec3::Zero();
+  math::Transform level_target_;   // the last fit's levelling (identity when no tilt was fitted)
+  math::Transform level_applied_;  // what is applied: level_target_ approached at level_speed_mps
+  bool levelling_ = false;         // since the first fit with a tilt
   long next_ground_fit_ = 32;
+  long memory_frames_ = 0;  // memory_s in frames: the quantiles' capacity, the ground history's bound
   int depth_root_ = 0;
   // Solve.
   std::vector<filter::RunningQuantile> chain_quantiles_;
@@ -120,7 +134,7 @@ class StreamPoser {
   // targets not under it) and their change per metre of world +Y.
   std::vector<int> place_joints_;
   std::vector<math::Vec3> place_shift_per_m_;
-  filter::RunningQuantile place_quantile_{0.1};
+  filter::RunningQuantile place_quantile_{0.1};  // given its capacity in the constructor
   long place_min_samples_ = 1;
   double offset_ = 0.0;
 };
