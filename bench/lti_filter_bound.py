@@ -15,6 +15,12 @@ filter; trained on one clip and scored on others it is a filter one could ship.
 
   bench/lti_filter_bound.py CLIP.bvh --scale 0.01 [--lookahead 1]          # oracle, per tap count
   bench/lti_filter_bound.py TEST.bvh ... --train TRAIN.bvh --taps 16 --lambdas 1,3
+  bench/lti_filter_bound.py TEST.bvh ... --design WALK.bvh[:SCALE],DANCE.bvh[:SCALE] [--every 4]   # from D(tau)
+
+--design builds the filter without fitting it to any clip's samples: from the structure function
+D(tau) = E|x(t + tau) - x(t)|^2 of the given clips' joints (geometric mean over the clips, lags in
+seconds, log-log interpolated) and sigma, for the scored clip's fps, with sum(h) = 1, taps
+max(8, 0.15 s) and lambda = fps / 30; --every N scores every N-th frame (a lower frame rate).
 
 Needs numpy (Debian: python3-numpy). Results: docs/filtering.md ("A bound for linear filters").
 """
@@ -116,6 +122,31 @@ def score(clean, noisy, fps, h, lookahead):
             'lag': position_lag(est, x) + lookahead}
 
 
+def structure_function(clean, fps, max_s=1.0):
+    """(lags in seconds, D) with D(k / fps) = mean over frames and joints of |x(t + k) - x(t)|^2."""
+    ks = np.arange(1, int(max_s * fps) + 1)
+    return ks / fps, np.array([((clean[k:] - clean[:-k]) ** 2).sum(-1).mean() for k in ks])
+
+
+def design_from_structure(taus, d, fps, taps, sigma, lam):
+    """The FIR (sum 1) minimising bias + noise + lam * jitter under the model D(tau), sigma."""
+    def at(tau):
+        tau = np.asarray(tau, float); out = np.zeros_like(tau); m = tau > 0
+        out[m] = np.exp(np.interp(np.log(tau[m]), np.log(taus), np.log(d)))
+        small = m & (tau < taus[0]); out[small] = d[0] * (tau[small] / taus[0]) ** 2
+        return out
+    dt, idx = 1.0 / fps, np.arange(taps)
+    dk = at(idx * dt)
+    bias = 0.5 * (dk[:, None] + dk[None, :] - at(np.abs(idx[:, None] - idx[None, :]) * dt))
+    conv = np.zeros((taps + 2, taps))
+    for k in range(taps):
+        conv[k, k], conv[k + 1, k], conv[k + 2, k] = 1.0, -2.0, 1.0
+    m = np.arange(taps + 2)
+    second = -0.5 * at(np.abs(m[:, None] - m[None, :]) * dt) + 3 * sigma ** 2 * np.eye(taps + 2)
+    q = np.linalg.solve(bias + 3 * sigma ** 2 * np.eye(taps) + lam * conv.T @ second @ conv, np.ones(taps))
+    return q / q.sum()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('clips', nargs='+', help='BVH clips to score')
@@ -125,7 +156,26 @@ def main():
     ap.add_argument('--train', help='fit on this clip (same scale) instead of on each scored clip')
     ap.add_argument('--taps', default='2,3,4,6,8,12,16,24')
     ap.add_argument('--lambdas', default=','.join(f'{v:.4g}' for v in np.logspace(-3, 3, 49)))
+    ap.add_argument('--design', help='comma-separated model clips, each PATH[:SCALE] (default --scale): design from D(tau)')
+    ap.add_argument('--every', type=int, default=1, help='score every N-th frame of the clips')
     a = ap.parse_args()
+    if a.design:
+        models = []
+        for entry in a.design.split(','):
+            path, _, sc = entry.partition(':')
+            models.append(parse_bvh(path, float(sc) if sc else a.scale))
+        fns = [structure_function(c, f) for c, f in models]
+        n = min(len(t) for t, _ in fns)
+        taus, d = fns[0][0][:n], np.exp(np.mean([np.log(dd[:n]) for _, dd in fns], axis=0))
+        for path in a.clips:
+            clean, fps = parse_bvh(path, a.scale)
+            clean, fps = clean[::a.every], fps / a.every
+            taps = max(8, int(round(0.15 * fps)))
+            h = design_from_structure(taus, d, fps, taps, a.sigma, fps / 30.0)
+            r = score(clean, noisy_of(clean, a.sigma, 11), fps, h, 0)
+            print(f"{path.split('/')[-1]} at {fps:.0f} fps, {taps} taps, lambda {fps / 30.0:g}: jitter x{r['x_less']:.1f} less "
+                  f"(noise x{r['noise_x_less']:.1f}), MPJPE {r['mpjpe_mm']:.1f} mm (raw {r['raw_mpjpe_mm']:.1f}), lag {r['lag']:+.2f} frames")
+        return
     taps_list = [int(v) for v in a.taps.split(',')]; lambdas = [float(v) for v in a.lambdas.split(',')]
     if a.train is None:  # oracle: best jitter reduction with MPJPE <= raw, per tap count
         for path in a.clips:
