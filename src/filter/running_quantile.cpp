@@ -12,10 +12,6 @@ RunningQuantile::RunningQuantile(double q, std::size_t capacity)
 
 void RunningQuantile::add(double value) {
   if (!std::isfinite(value)) return;
-  if (capacity_ != 0 && lower_.capacity() < capacity_) {
-    lower_.reserve(capacity_);
-    upper_.reserve(capacity_);
-  }
   if (!lower_.empty() && value <= lower_.front()) {
     lower_.push_back(value);
     std::push_heap(lower_.begin(), lower_.end());

@@ -91,7 +91,8 @@ Status PoseOptions::validate() const {
                       "image points need the whole clip to fit the camera: use --filter offline or none", "--image-points");
   if (!(stream_memory_s > 0.0))  // NaN too; +inf: unbounded
     return make_error(ErrorCode::InvalidArgument,
-                      "stream memory must be a positive number of seconds, got " + std::to_string(stream_memory_s));
+                      "stream memory must be a positive number of seconds, got " + std::to_string(stream_memory_s),
+                      "stream_memory_s");
   KEYRIG_TRY_STATUS(camera.validate());
   KEYRIG_TRY_STATUS(cleanup.validate());
   return rotation.validate();

@@ -135,9 +135,11 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   }
   if (static_cast<long>(h.times_s.size()) >= next_ground_fit_) {
     ground_ = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence});
-    level_target_ = ground_.tilt_fitted ? filter::level_transform(ground_) : math::Transform::identity();
-    if (!levelling_ && ground_.tilt_fitted) {
-      level_applied_ = level_target_;
+    // A refit that finds no tilt (too few standing foot samples in the window: running, feet out
+    // of view) keeps the last fitted floor rather than sliding back to no levelling.
+    if (ground_.tilt_fitted) {
+      level_target_ = filter::level_transform(ground_);
+      if (!levelling_) level_applied_ = level_target_;
       levelling_ = true;
     }
     next_ground_fit_ = std::min(2 * next_ground_fit_, memory_frames_);
@@ -151,14 +153,28 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
     }
   }
   if (!levelling_) return;
-  const double step = config_.level_speed_mps * config_.frame_time_s;
-  const math::Vec3 shift = level_target_.translation - level_applied_.translation;
-  const double distance = shift.norm();
-  level_applied_.translation = distance > step ? math::Vec3(level_applied_.translation + shift * (step / distance))
-                                               : level_target_.translation;
-  const double angle = level_applied_.rotation.angularDistance(level_target_.rotation);
-  level_applied_.rotation = angle > step ? level_applied_.rotation.slerp(step / angle, level_target_.rotation)
-                                         : level_target_.rotation;
+  // Towards the target along one path for shift and tilt (the same fraction of each), so that
+  // the subject — the foot points' centroid p, which a tilt about the tracker's origin moves by
+  // about angle · |p| — moves by at most level_speed_mps.
+  double lever = 0.0;
+  int counted = 0;
+  math::Vec3 centroid = math::Vec3::Zero();
+  for (int fp : feet_in_clip_)
+    if (points[static_cast<size_t>(fp)].allFinite()) {
+      centroid += points[static_cast<size_t>(fp)];
+      ++counted;
+    }
+  if (counted > 0) lever = (centroid / counted).norm();
+  const double step = std::max(config_.level_speed_mps, 0.0) * config_.frame_time_s;
+  const double distance = (level_target_.translation - level_applied_.translation).norm() +
+                          level_applied_.rotation.angularDistance(level_target_.rotation) * lever;
+  if (distance <= step) {
+    level_applied_ = level_target_;
+  } else {
+    const double s = step / distance;
+    level_applied_.translation += s * (level_target_.translation - level_applied_.translation);
+    level_applied_.rotation = level_applied_.rotation.slerp(s, level_target_.rotation);
+  }
   const math::Mat3 rotation = level_applied_.rotation.toRotationMatrix();
   for (math::Vec3& p : points) p = rotation * p + level_applied_.translation;
 }

@@ -126,11 +126,12 @@ void skin_mesh(const SkinnedMesh& mesh, std::span<const math::Mat4f> skin,
   // The kernels load each matrix as two 32-byte halves; from a palette that is only 16-byte
   // aligned (what std::vector<Mat4f> gets) every other half straddles two cache lines, which cost
   // the AVX2 loop ~6% in cache. Palettes up to kAlignedPaletteJoints joints (16 KiB) are therefore
-  // copied to an aligned buffer on the stack first (no heap: skin_mesh allocates nothing); the copy
-  // is 64 bytes per joint, against 48 bytes read per vertex.
+  // copied to an aligned buffer on the stack first (no heap: skin_mesh allocates nothing) when the
+  // mesh has at least as many vertices as joints: the copy is 64 bytes per joint, against 48 bytes
+  // read per vertex.
   constexpr size_t kAlignedPaletteJoints = 256;
   alignas(64) float aligned_palette[kAlignedPaletteJoints * 16];
-  if (reinterpret_cast<std::uintptr_t>(job.skin) % 64 != 0 && skin.size() <= kAlignedPaletteJoints) {
+  if (reinterpret_cast<std::uintptr_t>(job.skin) % 64 != 0 && skin.size() <= kAlignedPaletteJoints && n >= skin.size()) {
     std::memcpy(aligned_palette, job.skin, skin.size() * sizeof(math::Mat4f));
     job.skin = aligned_palette;
   }

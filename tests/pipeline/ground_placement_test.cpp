@@ -12,11 +12,13 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <span>
 
 #include "keyrig/demo/humanoid_character.hpp"
 #include "keyrig/demo/synthetic_clip.hpp"
 #include "keyrig/eval/motion_metrics.hpp"
+#include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/ground_placement.hpp"
 #include "keyrig/pipeline/keypoint_source.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
@@ -375,6 +377,54 @@ TEST(GroundPlacement, LongStreamFollowsAFloorThatMoves) {
     if (std::isfinite(memory)) EXPECT_NEAR(after, before, 0.02);
     else EXPECT_GT(after - before, 0.15);  // what the unbounded estimates do
   }
+}
+
+// With a bounded memory a refit can find no tilt: 40 s without a foot standing still (running,
+// feet badly tracked) leave the 20 s window without a standing sample. The levelling then keeps the last
+// fitted floor. It used to slide back to none (here a 0.9 m shift: the clip is moved down as
+// MediaPipe's hip-centred world landmarks are), which the placement made up for, so when the feet
+// came back the level climbed back and the rig stood a metre above its floor.
+TEST(GroundPlacement, LevellingSurvivesAWindowWithoutStandingFeet) {
+  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
+  ASSERT_TRUE(skel);
+  const std::vector<skin::SkinnedMesh> meshes{demo::build_humanoid_mesh()};
+  const auto sole = pipeline::rest_sole_height(*skel, meshes);
+  ASSERT_TRUE(sole);
+  keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = 120.0, .fps = 30.0});
+  for (math::Vec3& p : clip.positions) p.y() -= 0.9;
+  const std::vector<int> feet_points = filter::layout_foot_points(clip);
+  ASSERT_FALSE(feet_points.empty());
+  // 40–80 s: foot points shaking by 8 cm per axis, so that none stands still (slower than
+  // GroundParams::max_speed_mps) even after the stream's smoothing.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> shake(0.0, 0.08);
+  for (size_t f = 0; f < clip.times_s.size(); ++f)
+    if (clip.times_s[f] >= 40.0 && clip.times_s[f] < 80.0)
+      for (int p : feet_points)
+        clip.positions[f * static_cast<size_t>(clip.point_count()) + static_cast<size_t>(p)] += math::Vec3(shake(rng), shake(rng), shake(rng));
+  const std::vector<bool> feet = filter::foot_joints(*skel, filter::humanoid_legs(*skel, keypoints::match_humanoid(*skel)));
+  auto lowest_foot = [&](const pipeline::PoseResult& r, double t0, double t1) {
+    std::vector<double> h;
+    skeleton::Pose pose;
+    for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
+      if (r.solved.times_s[f] < t0 || r.solved.times_s[f] >= t1) continue;
+      solve::pose_at(*skel, r.solved, static_cast<int>(f), pose);
+      const std::vector<math::Mat4> world = skeleton::compute_world(*skel, pose);
+      double lowest = 1e9;
+      for (size_t j = 0; j < feet.size(); ++j)
+        if (feet[j]) lowest = std::min(lowest, math::translation_of(world[j]).y());
+      h.push_back(lowest);
+    }
+    std::sort(h.begin(), h.end());
+    return h[h.size() / 2];
+  };
+  pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .rest_sole_height_m = sole};
+  auto r = pipeline::pose_clip(*skel, clip, {}, {}, {}, o);
+  ASSERT_TRUE(r) << r.error().to_string();
+  const double before = lowest_foot(*r, 25.0, 40.0), after = lowest_foot(*r, 105.0, 120.5);
+  std::printf("[ground] demo character <- MediaPipe demo 0.9 m down, feet shaking at 40-80 s, stream: lowest foot "
+              "joint median %+.4f m at 25-40 s, %+.4f m at 105-120 s\n", before, after);
+  EXPECT_NEAR(after, before, 0.03);
 }
 
 // Defaults: keypoints and mocap through a built-in map are placed on a rig with a mesh, offline,

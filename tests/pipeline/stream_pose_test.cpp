@@ -88,6 +88,18 @@ TEST(StreamPose, OutputForEarlyFramesDoesNotDependOnLaterFrames) {
     ASSERT_TRUE(part.ok()) << part.error().to_string();
     EXPECT_EQ(differences(*full, *part, k), 0) << "frames [0, " << k << ")";
   }
+  // With a memory short enough (1 s) that the quantiles thin and the ground history drops frames
+  // within the clip.
+  pipeline::PoseOptions short_memory = stream;
+  short_memory.stream_memory_s = 1.0;
+  auto short_full = pipeline::pose_clip(rig->skeleton, clip, {}, {}, {}, short_memory);
+  ASSERT_TRUE(short_full.ok()) << short_full.error().to_string();
+  EXPECT_GT(differences(*full, *short_full, clip.frame_count()), 0);  // the memory matters here
+  for (int k : {150, 257}) {
+    auto part = pipeline::pose_clip(rig->skeleton, first_frames(clip, k), {}, {}, {}, short_memory);
+    ASSERT_TRUE(part.ok()) << part.error().to_string();
+    EXPECT_EQ(differences(*short_full, *part, k), 0) << "1 s memory, frames [0, " << k << ")";
+  }
   // The check has teeth: offline smoothing, calibration, ground and foot lock look ahead.
   pipeline::PoseOptions offline = stream;
   offline.filter = filter::FilterMode::Offline;

@@ -3,8 +3,8 @@
 // random 1–4 influence weights with garbage joint indices on the zero weights, every tail length.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <limits>
+#include <new>
 #include <random>
 
 #include "keyrig/skin/lbs.hpp"
@@ -173,11 +173,9 @@ TEST(SkinKernels, ThePalettesAddressAndLengthDoNotChangeTheResult) {
       for (std::size_t joints : {static_cast<std::size_t>(kJoints), kLong}) {
         auto addr = reinterpret_cast<std::uintptr_t>(storage.data());
         addr = (addr + 63) / 64 * 64 + 16 * shift;
-        auto* palette = reinterpret_cast<Mat4f*>(addr);
-        for (std::size_t j = 0; j < joints; ++j) {
-          const Mat4f m = j < c.skin.size() ? c.skin[j] : Mat4f::Constant(1e30f);  // never read
-          std::memcpy(static_cast<void*>(palette + j), m.data(), sizeof(Mat4f));
-        }
+        auto* palette = reinterpret_cast<Mat4f*>(addr);  // storage for `joints` matrices, constructed below
+        for (std::size_t j = 0; j < joints; ++j)
+          new (static_cast<void*>(palette + j)) Mat4f(j < c.skin.size() ? c.skin[j] : Mat4f::Constant(1e30f));  // never read
         std::vector<Vec3f> out_p(37), out_n(37);
         skin::skin_mesh(c.mesh, std::span<const Mat4f>(palette, joints), out_p, out_n, kernel);
         for (std::size_t v = 0; v < 37; ++v) {

@@ -20,8 +20,8 @@ class RunningQuantile {
  public:
   // `q` in [0, 1] (clamped). `capacity` 0: unbounded and exact; otherwise at least 4 (raised).
   explicit RunningQuantile(double q, std::size_t capacity = 0);
-  // Adds a value; non-finite values are ignored. With a capacity, allocates on the first value
-  // only; without, as the heaps grow.
+  // Adds a value; non-finite values are ignored. Allocates as the heaps grow (with a capacity,
+  // until they have held `capacity` values; their storage is then reused).
   void add(double value);
   // The current quantile; NaN before the first value.
   double value() const;

@@ -4,12 +4,13 @@
 // Per frame, in pose_clip's order: keypoint cleaning (filter::StreamCleanup) → depth (Scale: per
 // frame; Auto: bone lengths = running 0.6-quantile of each bone's confident lengths so far, then
 // filter::repair_depth_frame, then the floor levelled with filter::estimate_ground fitted on the
-// frames so far, refitted whenever their count doubles, later refits approached gradually) → solve_frame with the root scale from the
+// frames so far, refitted whenever their count doubles and then every memory_s / 2, later refits
+// approached gradually) → solve_frame with the root scale from the
 // running medians of the map's scale chains → filter::RotationFilter → ground placement (a running
 // offset: StreamPoseConfig::place_feet) → foot lock (filter::FootContactDetector per foot with the
 // running 5th percentile of its height before the placement, plus the offset, as floor, then
 // filter::FootLocker). Early frames therefore see estimates from few frames; they settle as
-// the stream goes on. "So far" is at most the last StreamPoseConfig::memory_s (60 s by default).
+// the stream goes on. "So far" is at most the last StreamPoseConfig::memory_s (20 s by default).
 // Frames and units as solve/solve.hpp: keypoints in keyrig's frame (metres, +Y up); poses are
 // parent_from_joint.
 #pragma once
@@ -64,15 +65,16 @@ struct StreamPoseConfig {
   // shorter than this are posed exactly as with an unbounded memory.
   double memory_s = 20.0;
   // Depth Auto's floor levelling: the first fit with a tilt is applied at once; later refits (the
-  // floor the stream settles on, or a new one) are approached at this speed (metres per second of
-  // shift, and as many radians per second of tilt), not jumped to.
+  // floor the stream settles on, or a new one) are approached, shift and tilt together, so that the
+  // subject (its foot points) moves by at most this speed (metres per second; ≤ 0: the first fit
+  // stays), not jumped to. A refit without a tilt keeps the last fitted floor.
   double level_speed_mps = 0.05;
 };
 
 class StreamPoser {
  public:
-  // `skel` and `plan` must outlive the poser. Allocates here; per frame only while the running
-  // estimates grow, which they do up to memory_s worth of frames.
+  // `skel` and `plan` must outlive the poser. Allocates here; per frame while the running estimates
+  // grow, which they do up to memory_s worth of frames, and at each ground refit (its scratch).
   StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan& plan, const solve::SolveParams& params,
               StreamPoseConfig config);
   // One frame at `t_s` (increasing): `points` / `confidence` (one per point name, asserted) are
