@@ -231,34 +231,35 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
 
 namespace keyrig::pipeline {
 
-Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoints::KeypointClip& raw_clip,
-                                    const solve::SolveParams& params, const std::string& map_path,
-                                    const std::function<void(int, int)>& progress, const PoseOptions& options) {
+Result<std::unique_ptr<StreamSession>> open_stream(const skeleton::Skeleton& skel, const keypoints::KeypointClip& header,
+                                                   const solve::SolveParams& params, const std::string& map_path,
+                                                   const PoseOptions& options) {
   KEYRIG_TRY_STATUS(params.validate());
   KEYRIG_TRY_STATUS(options.validate());
-  auto planned = plan_pose(skel, raw_clip, map_path, params.min_confidence, options);
+  auto planned = plan_pose(skel, header, map_path, params.min_confidence, options);
   if (!planned) return planned.error();
   const solve::SolvePlan& plan = planned->plan;
-  if (plan.point_count != raw_clip.point_count() || raw_clip.point_count() == 0)
-    return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", raw_clip.source);
+  if (plan.point_count != header.point_count() || header.point_count() == 0)
+    return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", header.source);
   const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, planned->map.match);
   const filter::FootLockParams lock_params = filter::FootLockParams::for_rig(skel, legs);
   KEYRIG_TRY_STATUS(lock_params.validate());
-  const FeetMode feet = resolve_feet(options.feet, skel, planned->map);
-  const DepthMode depth = resolve_depth(options.depth, raw_clip.layout);
+  auto session = std::make_unique<StreamSession>();
+  session->feet = resolve_feet(options.feet, skel, planned->map);
+  session->depth = resolve_depth(options.depth, header.layout);
 
   StreamPoseConfig cfg;
-  cfg.point_names = raw_clip.names;
-  if (const auto layout = keypoints::layout_from_id(raw_clip.layout)) cfg.point_parents = keypoints::layout_point_parents(*layout);
+  cfg.point_names = header.names;
+  if (const auto layout = keypoints::layout_from_id(header.layout)) cfg.point_parents = keypoints::layout_point_parents(*layout);
   cfg.clean = true;
   cfg.cleanup = options.cleanup;
   cfg.cleanup.outliers.min_confidence = params.min_confidence;  // as pose_clip
   cfg.cleanup.zero_phase.min_confidence = params.min_confidence;
-  cfg.depth = depth;
+  cfg.depth = session->depth;
   cfg.depth_scale = options.depth_scale;
   cfg.filter_rotations = options.filter_rotations;
   cfg.rotation = options.rotation;
-  if (feet == FeetMode::Lock) {
+  if (session->feet == FeetMode::Lock) {
     cfg.legs = legs;
     cfg.level_feet = feet_to_level(skel, legs, plan);
   }
@@ -271,13 +272,30 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
     cfg.place_speed_mps *= lock_params.max_release_speed_mps / filter::FootLockParams{}.max_release_speed_mps;
   }
   // The stream's nominal rate (a header value, known before the frames), else its first step.
-  if (raw_clip.fps > 0.0) {
-    cfg.frame_time_s = 1.0 / raw_clip.fps;
-  } else if (raw_clip.times_s.size() >= 2) {
-    cfg.frame_time_s = raw_clip.times_s[1] - raw_clip.times_s[0];
+  if (header.fps > 0.0) {
+    cfg.frame_time_s = 1.0 / header.fps;
+  } else if (header.times_s.size() >= 2) {
+    cfg.frame_time_s = header.times_s[1] - header.times_s[0];
   }
   cfg.memory_s = options.stream_memory_s;
-  StreamPoser poser(skel, plan, params, cfg);
+  session->ground = cfg.place_feet.empty() ? GroundMode::Keep : GroundMode::Place;
+  session->planned = std::move(*planned);
+  session->config = cfg;
+  session->poser.emplace(skel, session->planned.plan, params, std::move(cfg));
+  return session;
+}
+
+Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoints::KeypointClip& raw_clip,
+                                    const solve::SolveParams& params, const std::string& map_path,
+                                    const std::function<void(int, int)>& progress, const PoseOptions& options) {
+  auto opened = open_stream(skel, raw_clip, params, map_path, options);
+  if (!opened) return opened.error();
+  StreamSession& session = **opened;
+  const solve::SolvePlan& plan = session.planned.plan;
+  const StreamPoseConfig& cfg = session.config;
+  StreamPoser& poser = *session.poser;
+  const FeetMode feet = session.feet;
+  const DepthMode depth = session.depth;
 
   solve::SolvedClip solved;
   solved.times_s = raw_clip.times_s;
@@ -324,16 +342,16 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   solved.root_scale = poser.root_scale();
   solved.totals = poser.totals();
   PoseResult result;
-  result.map = std::move(planned->map);
-  result.plan = std::move(planned->plan);
+  result.map = std::move(session.planned.map);
+  result.plan = std::move(session.planned.plan);  // the poser is done with it
   result.solved = std::move(solved);
   result.depth = depth;
   result.cleanup.mode = filter::FilterMode::Stream;
   result.cleanup.outliers = poser.cleanup_report();
   result.cleanup.fps = filter::clip_fps(raw_clip.times_s, raw_clip.fps);
   result.feet = feet;
-  result.joint_limits = planned->joint_limits;
-  result.ground = cfg.place_feet.empty() ? GroundMode::Keep : GroundMode::Place;
+  result.joint_limits = session.planned.joint_limits;
+  result.ground = session.ground;
   result.ground_offset_m = poser.ground_offset();
   if (feet == FeetMode::Lock) result.contact = std::move(contact);
   result.prepared = std::move(prepared);

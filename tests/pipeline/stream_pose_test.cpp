@@ -10,6 +10,8 @@
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/pipeline/skeleton_source.hpp"
+#include "keyrig/pipeline/stream_pose.hpp"
+#include "keyrig/skeleton/pose.hpp"
 #include "support/data_dir.hpp"
 
 namespace keyrig {
@@ -107,6 +109,49 @@ TEST(StreamPose, OutputForEarlyFramesDoesNotDependOnLaterFrames) {
   auto off_part = pipeline::pose_clip(rig->skeleton, first_frames(clip, 150), {}, {}, {}, offline);
   ASSERT_TRUE(off_full.ok() && off_part.ok());
   EXPECT_GT(differences(*off_full, *off_part, 150), 0);
+}
+
+// A live source set up by open_stream from a header only (names, layout, fps; no frames) and fed
+// frame by frame gives, bit for bit, what `keyrig pose --filter stream` gives for the whole file:
+// the same map, plan, defaults and stages (pose_clip_stream runs on open_stream).
+TEST(StreamPose, OpenStreamFromAHeaderPosesLikeTheFile) {
+  const KeypointClip clip = noisy_walk();
+  auto rig = io::load_gltf(test::require_data_file("models/gltf/CesiumMan.glb"));
+  ASSERT_TRUE(rig.ok());
+  const pipeline::PoseOptions stream{.filter = filter::FilterMode::Stream,
+                                     .rest_sole_height_m = pipeline::rest_sole_height(rig->skeleton, rig->meshes)};
+  auto file = pipeline::pose_clip(rig->skeleton, clip, {}, {}, {}, stream);
+  ASSERT_TRUE(file.ok()) << file.error().to_string();
+  const KeypointClip header = first_frames(clip, 0);
+  ASSERT_EQ(header.frame_count(), 0);
+  auto session = pipeline::open_stream(rig->skeleton, header, {}, "", stream);
+  ASSERT_TRUE(session.ok()) << session.error().to_string();
+  pipeline::StreamSession& live = **session;
+  EXPECT_EQ(live.depth, pipeline::DepthMode::Auto);
+  EXPECT_EQ(live.feet, pipeline::FeetMode::Lock);
+  EXPECT_EQ(live.ground, pipeline::GroundMode::Place);
+  const auto np = static_cast<size_t>(clip.point_count());
+  const std::vector<int>& joints = file->solved.rotation_joints;
+  skeleton::Pose pose = skeleton::rest_pose(rig->skeleton);
+  long differing = 0;
+  for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
+    std::vector<math::Vec3> points(clip.positions.begin() + static_cast<long>(f * np), clip.positions.begin() + static_cast<long>((f + 1) * np));
+    std::vector<float> confidence(clip.confidence.begin() + static_cast<long>(f * np), clip.confidence.begin() + static_cast<long>((f + 1) * np));
+    live.poser->push(clip.times_s[f], points, confidence, pose);
+    for (size_t k = 0; k < joints.size(); ++k) {
+      const math::Quat& q = pose.local[static_cast<size_t>(joints[k])].rotation;
+      const math::Quat& r = file->solved.rotations[f * joints.size() + k];
+      differing += q.coeffs() != r.coeffs() && q.coeffs() != -r.coeffs();  // the file's are sign-continuous
+    }
+    differing += pose.local[static_cast<size_t>(file->solved.root_joint)].translation != file->solved.root_translations[f];
+  }
+  EXPECT_EQ(differing, 0);
+  EXPECT_EQ(live.poser->ground_offset(), file->ground_offset_m);
+  // A header that does not fit the rig's map fails as the file would.
+  KeypointClip nameless = header;
+  nameless.names.assign(nameless.names.size(), "unknown point");
+  nameless.layout.clear();
+  EXPECT_FALSE(pipeline::open_stream(rig->skeleton, nameless, {}, "", stream).ok());
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 // parent_from_joint.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -140,6 +141,31 @@ class StreamPoser {
   long place_min_samples_ = 1;
   double offset_ = 0.0;
 };
+
+// A live stream set up exactly as `keyrig pose --filter stream` sets up a file (map choice, plan,
+// joint limits, depth, feet, ground placement and their defaults resolved from `options` and the
+// stream's layout): what a tracker or a network source feeds frame by frame.
+//   auto session = open_stream(skel, header, {}, "", options);   // header: names, layout, fps
+//   for each frame: session.value()->poser->push(t_s, points, confidence, pose);
+// `header` is a KeypointClip with the stream's point names, layout and nominal fps; it needs no
+// frames (marker-cluster maps need its first frame, their calibration). Points pushed are in
+// keyrig's frame and metres, as readers produce them (convert units and up axis once at the source:
+// docs/conventions.md). The session owns the plan the poser points at: keep it where it is (it is
+// handed out by pointer). Errors: those of pose_clip for the header.
+struct StreamSession {
+  PosePlan planned;             // the map, the plan the poser uses, the joint limits applied
+  StreamPoseConfig config;      // what the poser was configured with
+  DepthMode depth = DepthMode::None;
+  FeetMode feet = FeetMode::Free;
+  GroundMode ground = GroundMode::Keep;
+  std::optional<StreamPoser> poser;  // set by open_stream
+  StreamSession() = default;
+  StreamSession(const StreamSession&) = delete;
+  StreamSession& operator=(const StreamSession&) = delete;
+};
+Result<std::unique_ptr<StreamSession>> open_stream(const skeleton::Skeleton& skel, const keypoints::KeypointClip& header,
+                                                   const solve::SolveParams& params, const std::string& map_path,
+                                                   const PoseOptions& options);
 
 // pose_clip with options.filter == Stream: the same choices, results and errors as pose_clip,
 // computed by a StreamPoser frame by frame (the output for frames [0, k) does not depend on
