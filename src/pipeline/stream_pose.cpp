@@ -156,7 +156,6 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   // Towards the target along one path for shift and tilt (the same fraction of each), so that
   // the subject — the foot points' centroid p, which a tilt about the tracker's origin moves by
   // about angle · |p| — moves by at most level_speed_mps.
-  double lever = 0.0;
   int counted = 0;
   math::Vec3 centroid = math::Vec3::Zero();
   for (int fp : feet_in_clip_)
@@ -164,10 +163,11 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
       centroid += points[static_cast<size_t>(fp)];
       ++counted;
     }
-  if (counted > 0) lever = (centroid / counted).norm();
-  const double step = std::max(config_.level_speed_mps, 0.0) * config_.frame_time_s;
+  if (counted > 0) level_lever_ = (centroid / counted).norm();  // else the last one seen
+  const double speed = config_.level_speed_mps > 0.0 ? config_.level_speed_mps : 0.0;  // NaN too
+  const double step = speed * config_.frame_time_s;
   const double distance = (level_target_.translation - level_applied_.translation).norm() +
-                          level_applied_.rotation.angularDistance(level_target_.rotation) * lever;
+                          level_applied_.rotation.angularDistance(level_target_.rotation) * level_lever_;
   if (distance <= step) {
     level_applied_ = level_target_;
   } else {
@@ -235,7 +235,13 @@ Result<std::unique_ptr<StreamSession>> open_stream(const skeleton::Skeleton& ske
                                                    const solve::SolveParams& params, const std::string& map_path,
                                                    const PoseOptions& options) {
   KEYRIG_TRY_STATUS(params.validate());
-  KEYRIG_TRY_STATUS(options.validate());
+  PoseOptions as_stream = options;  // what a stream cannot take (image points) is refused whatever `filter` says
+  as_stream.filter = filter::FilterMode::Stream;
+  KEYRIG_TRY_STATUS(as_stream.validate());
+  if (!(header.fps > 0.0) && header.times_s.size() < 2)
+    return make_error(ErrorCode::InvalidArgument,
+                      "a stream needs its nominal frame rate: set the header's fps (or give two frame times)",
+                      header.source);
   auto planned = plan_pose(skel, header, map_path, params.min_confidence, options);
   if (!planned) return planned.error();
   const solve::SolvePlan& plan = planned->plan;
@@ -343,7 +349,6 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   solved.totals = poser.totals();
   PoseResult result;
   result.map = std::move(session.planned.map);
-  result.plan = std::move(session.planned.plan);  // the poser is done with it
   result.solved = std::move(solved);
   result.depth = depth;
   result.cleanup.mode = filter::FilterMode::Stream;
@@ -355,6 +360,7 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   result.ground_offset_m = poser.ground_offset();
   if (feet == FeetMode::Lock) result.contact = std::move(contact);
   result.prepared = std::move(prepared);
+  result.plan = std::move(session.planned.plan);  // last: the poser points at it
   return result;
 }
 

@@ -152,6 +152,20 @@ TEST(StreamPose, OpenStreamFromAHeaderPosesLikeTheFile) {
   nameless.names.assign(nameless.names.size(), "unknown point");
   nameless.layout.clear();
   EXPECT_FALSE(pipeline::open_stream(rig->skeleton, nameless, {}, "", stream).ok());
+  // Without a frame rate (it sets the memory, settling speeds and lock release): an error, not 30 fps.
+  KeypointClip no_rate = header;
+  no_rate.fps = 0.0;
+  auto unrated = pipeline::open_stream(rig->skeleton, no_rate, {}, "", stream);
+  ASSERT_FALSE(unrated.ok());
+  EXPECT_NE(unrated.error().to_string().find("nominal frame rate"), std::string::npos) << unrated.error().to_string();
+  // What a stream cannot take is refused whatever options.filter says (image points need the
+  // whole clip).
+  pipeline::PoseOptions with_images = stream;
+  with_images.filter = filter::FilterMode::Offline;
+  with_images.image_points = keypoints::ImagePoints{};
+  auto imaged = pipeline::open_stream(rig->skeleton, header, {}, "", with_images);
+  ASSERT_FALSE(imaged.ok());
+  EXPECT_NE(imaged.error().to_string().find("image points"), std::string::npos) << imaged.error().to_string();
 }
 
 }  // namespace

@@ -78,6 +78,9 @@ class StreamPoser {
   // grow, which they do up to memory_s worth of frames, and at each ground refit (its scratch).
   StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan& plan, const solve::SolveParams& params,
               StreamPoseConfig config);
+  // It keeps pointers to `skel` and `plan` and running state: not copied or moved.
+  StreamPoser(const StreamPoser&) = delete;
+  StreamPoser& operator=(const StreamPoser&) = delete;
   // One frame at `t_s` (increasing): `points` / `confidence` (one per point name, asserted) are
   // cleaned and depth-prepared in place (what the solver saw); `out_pose.local` (joint_count
   // entries, asserted) receives the pose.
@@ -111,7 +114,8 @@ class StreamPoser {
   std::vector<int> feet_in_clip_;  // foot points (indices into the frame)
   std::vector<int> foot_points_;   // the same, as indices into ground_history_
   filter::Ground ground_;
-  math::Transform level_target_;   // the last fit's levelling (identity when no tilt was fitted)
+  math::Transform level_target_;   // the levelling of the last fit that found a tilt
+  double level_lever_ = 0.0;       // the foot points' distance from the tracker origin, last seen
   math::Transform level_applied_;  // what is applied: level_target_ approached at level_speed_mps
   bool levelling_ = false;         // since the first fit with a tilt
   long next_ground_fit_ = 32;
@@ -150,11 +154,15 @@ class StreamPoser {
 // `header` is a KeypointClip with the stream's point names, layout and nominal fps; it needs no
 // frames (marker-cluster maps need its first frame, their calibration). Points pushed are in
 // keyrig's frame and metres, as readers produce them (convert units and up axis once at the source:
-// docs/conventions.md). The session owns the plan the poser points at: keep it where it is (it is
-// handed out by pointer). Errors: those of pose_clip for the header.
+// docs/conventions.md). The session owns the plan the poser points at: it is handed out by
+// pointer and can be neither copied nor moved, and its fields are for reading (assigning `planned`
+// would pull the plan from under the poser; `config` is a copy). The header must give the nominal
+// frame rate (fps > 0) or, for a file, at least two frame times: it sets the memory, the settling
+// speeds and the foot lock's release. Errors (InvalidArgument unless the planning's own): those of
+// PoseOptions::validate as for a stream, of plan_pose for the header, no points, no frame rate.
 struct StreamSession {
   PosePlan planned;             // the map, the plan the poser uses, the joint limits applied
-  StreamPoseConfig config;      // what the poser was configured with
+  StreamPoseConfig config;      // a copy of what the poser was configured with
   DepthMode depth = DepthMode::None;
   FeetMode feet = FeetMode::Free;
   GroundMode ground = GroundMode::Keep;
