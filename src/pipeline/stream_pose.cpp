@@ -25,13 +25,15 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
       ws_(skel),
       world_(static_cast<size_t>(skel.joint_count())) {
   const size_t n = config_.point_names.size();
+  // Seconds as frames at the nominal rate.
+  const double frames_per_s = 1.0 / std::max(config_.frame_time_s, 1e-6);
   // memory_s in frames, at least 64; +inf (or anything beyond 1e15 frames): unbounded.
-  const double memory_frames = config_.memory_s / std::max(config_.frame_time_s, 1e-6);
+  const double memory_frames = config_.memory_s * frames_per_s;
   memory_frames_ = memory_frames >= 1e15 ? std::numeric_limits<long>::max()
                    : memory_frames >= 64.0 ? std::lround(memory_frames)
                                            : 64L;  // NaN too
   const size_t capacity = memory_frames_ == std::numeric_limits<long>::max() ? 0 : static_cast<size_t>(memory_frames_);
-  place_quantile_ = filter::RunningQuantile(0.1, capacity);
+  place_quantile_ = filter::RunningQuantile(filter::GroundPlacementParams{}.quantile, capacity);  // as offline
   if (config_.depth == DepthMode::Auto && config_.point_parents.size() == n) {
     bones_ = keypoints::point_tree_bones(config_.point_parents);
     filter::BoneLengths none;
@@ -78,7 +80,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
     place_joints_ = filter::joints_moved_by_root_offset(skel, plan.root_joint, translated);
     for (int j : place_joints_)
       place_shift_per_m_.push_back(filter::local_shift(filter::rest_world_from_parent(skel, j), math::Vec3::UnitY()));
-    place_min_samples_ = std::max(1L, std::lround(config_.place_after_s / std::max(config_.frame_time_s, 1e-6)));
+    place_min_samples_ = std::max(1L, std::lround(config_.place_after_s * frames_per_s));
   }
 }
 
@@ -138,8 +140,8 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
     // A refit that finds no tilt (too few standing foot samples in the window: running, feet out
     // of view) keeps the last fitted floor rather than sliding back to no levelling.
     if (ground_.tilt_fitted) {
-      level_target_ = filter::level_transform(ground_);
-      if (!levelling_) level_applied_ = level_target_;
+      levelled_from_tracker_target_ = filter::level_transform(ground_);
+      if (!levelling_) levelled_from_tracker_ = levelled_from_tracker_target_;
       levelling_ = true;
     }
     next_ground_fit_ = std::min(2 * next_ground_fit_, memory_frames_);
@@ -155,28 +157,32 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   if (!levelling_) return;
   // Towards the target along one path for shift and tilt (the same fraction of each), so that
   // the subject — the foot points' centroid p, which a tilt about the tracker's origin moves by
-  // about angle · |p| — moves by at most level_speed_mps.
-  int counted = 0;
-  math::Vec3 centroid = math::Vec3::Zero();
-  for (int fp : feet_in_clip_)
-    if (points[static_cast<size_t>(fp)].allFinite()) {
-      centroid += points[static_cast<size_t>(fp)];
-      ++counted;
-    }
-  if (counted > 0) level_lever_ = (centroid / counted).norm();  // else the last one seen
-  const double speed = config_.level_speed_mps > 0.0 ? config_.level_speed_mps : 0.0;  // NaN too
-  const double step = speed * config_.frame_time_s;
-  const double distance = (level_target_.translation - level_applied_.translation).norm() +
-                          level_applied_.rotation.angularDistance(level_target_.rotation) * level_lever_;
-  if (distance <= step) {
-    level_applied_ = level_target_;
-  } else {
-    const double s = step / distance;
-    level_applied_.translation += s * (level_target_.translation - level_applied_.translation);
-    level_applied_.rotation = level_applied_.rotation.slerp(s, level_target_.rotation);
+  // about angle · |p| — moves by at most level_speed_mps. The lever is measured only while the
+  // tilt still moves (a settled level, the usual frame, needs no centroid).
+  math::Transform& applied = levelled_from_tracker_;
+  const math::Transform& target = levelled_from_tracker_target_;
+  const double angle = applied.rotation.angularDistance(target.rotation);
+  if (angle > 0.0) {
+    int counted = 0;
+    math::Vec3 centroid = math::Vec3::Zero();
+    for (int fp : feet_in_clip_)
+      if (points[static_cast<size_t>(fp)].allFinite()) {
+        centroid += points[static_cast<size_t>(fp)];
+        ++counted;
+      }
+    if (counted > 0) level_lever_ = (centroid / counted).norm();  // else the last one seen
   }
-  const math::Mat3 rotation = level_applied_.rotation.toRotationMatrix();
-  for (math::Vec3& p : points) p = rotation * p + level_applied_.translation;
+  const double distance = (target.translation - applied.translation).norm() + angle * level_lever_;
+  const double speed = config_.level_speed_mps > 0.0 ? config_.level_speed_mps : 0.0;  // NaN too
+  const double s = distance > 0.0 ? speed * config_.frame_time_s / distance : 1.0;
+  if (s >= 1.0) {
+    applied = target;
+  } else {
+    applied.translation += s * (target.translation - applied.translation);
+    applied.rotation = applied.rotation.slerp(s, target.rotation);
+  }
+  const math::Mat3 rotation = applied.rotation.toRotationMatrix();
+  for (math::Vec3& p : points) p = rotation * p + applied.translation;
 }
 
 double StreamPoser::update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence) {
@@ -213,10 +219,10 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
   if (locker_) {
     if (leveller_) leveller_->apply(out_pose);
     for (size_t k = 0; k < config_.legs.size(); ++k) {
-      const math::Vec3 foot = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]) +
-                              math::Vec3(0.0, offset_, 0.0);
       // The floor over the frames so far is measured before the placement, which moves.
-      floor_quantiles_[k].add(foot.y() - offset_);
+      const math::Vec3 unplaced = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
+      const math::Vec3 foot = unplaced + math::Vec3(0.0, offset_, 0.0);
+      floor_quantiles_[k].add(unplaced.y());
       floors_[k] = floor_quantiles_[k].value() + offset_;
       detectors_[k].set_floor(floors_[k]);
       contact_[k] = detectors_[k].update(t_s, foot);
@@ -238,15 +244,19 @@ Result<std::unique_ptr<StreamSession>> open_stream(const skeleton::Skeleton& ske
   PoseOptions as_stream = options;  // what a stream cannot take (image points) is refused whatever `filter` says
   as_stream.filter = filter::FilterMode::Stream;
   KEYRIG_TRY_STATUS(as_stream.validate());
-  if (!(header.fps > 0.0) && header.times_s.size() < 2)
-    return make_error(ErrorCode::InvalidArgument,
-                      "a stream needs its nominal frame rate: set the header's fps (or give two frame times)",
-                      header.source);
   auto planned = plan_pose(skel, header, map_path, params.min_confidence, options);
   if (!planned) return planned.error();
   const solve::SolvePlan& plan = planned->plan;
   if (plan.point_count != header.point_count() || header.point_count() == 0)
     return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", header.source);
+  // The stream's nominal rate (a header value, known before the frames), else its first step.
+  const double frame_time_s = header.fps > 0.0               ? 1.0 / header.fps
+                              : header.times_s.size() >= 2 ? header.times_s[1] - header.times_s[0]
+                                                           : 0.0;
+  if (!(frame_time_s > 0.0) || !std::isfinite(frame_time_s))
+    return make_error(ErrorCode::InvalidArgument,
+                      "a stream needs its nominal frame rate: set the header's fps (or give two frame times)",
+                      header.source);
   const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, planned->map.match);
   const filter::FootLockParams lock_params = filter::FootLockParams::for_rig(skel, legs);
   KEYRIG_TRY_STATUS(lock_params.validate());
@@ -277,16 +287,10 @@ Result<std::unique_ptr<StreamSession>> open_stream(const skeleton::Skeleton& ske
     // The settling speed scales with the rig's legs as the lock's thresholds do (for_rig).
     cfg.place_speed_mps *= lock_params.max_release_speed_mps / filter::FootLockParams{}.max_release_speed_mps;
   }
-  // The stream's nominal rate (a header value, known before the frames), else its first step.
-  if (header.fps > 0.0) {
-    cfg.frame_time_s = 1.0 / header.fps;
-  } else if (header.times_s.size() >= 2) {
-    cfg.frame_time_s = header.times_s[1] - header.times_s[0];
-  }
+  cfg.frame_time_s = frame_time_s;
   cfg.memory_s = options.stream_memory_s;
   session->ground = cfg.place_feet.empty() ? GroundMode::Keep : GroundMode::Place;
   session->planned = std::move(*planned);
-  session->config = cfg;
   session->poser.emplace(skel, session->planned.plan, params, std::move(cfg));
   return session;
 }
@@ -298,7 +302,7 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   if (!opened) return opened.error();
   StreamSession& session = **opened;
   const solve::SolvePlan& plan = session.planned.plan;
-  const StreamPoseConfig& cfg = session.config;
+  const StreamPoseConfig& cfg = session.poser->config();
   StreamPoser& poser = *session.poser;
   const FeetMode feet = session.feet;
   const DepthMode depth = session.depth;

@@ -112,6 +112,36 @@ Rig read_rig(const std::string& model) {
   return {rig->skeleton, rig->meshes, sole};
 }
 
+// The built-in demo character (`keyrig demo`), with its sole height.
+Rig demo_rig() {
+  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
+  EXPECT_TRUE(skel);
+  if (!skel) return {};
+  std::vector<skin::SkinnedMesh> meshes{demo::build_humanoid_mesh()};
+  const auto sole = pipeline::rest_sole_height(*skel, meshes);
+  EXPECT_TRUE(sole);
+  return {std::move(*skel), std::move(meshes), sole};
+}
+
+// Median over the frames in [t0, t1) of the lowest foot joint's world height (the legs' foot
+// joints and the joints below them).
+double lowest_foot_median(const skeleton::Skeleton& skel, const pipeline::PoseResult& r, double t0, double t1) {
+  const std::vector<bool> feet = filter::foot_joints(skel, filter::humanoid_legs(skel, r.map.match));
+  std::vector<double> h;
+  skeleton::Pose pose;
+  for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
+    if (r.solved.times_s[f] < t0 || r.solved.times_s[f] >= t1) continue;
+    solve::pose_at(skel, r.solved, static_cast<int>(f), pose);
+    const std::vector<math::Mat4> world = skeleton::compute_world(skel, pose);
+    double lowest = 1e9;
+    for (size_t j = 0; j < feet.size(); ++j)
+      if (feet[j]) lowest = std::min(lowest, math::translation_of(world[j]).y());
+    h.push_back(lowest);
+  }
+  std::sort(h.begin(), h.end());
+  return h[h.size() / 2];
+}
+
 // As `keyrig pose MODEL CLIP.bvh`: mocap, no depth repair, offline, feet locked by default.
 pipeline::PoseOptions options(const Rig& rig, pipeline::GroundMode ground) {
   return {.depth = pipeline::DepthMode::None, .ground = ground, .rest_sole_height_m = rig.sole};
@@ -330,39 +360,19 @@ TEST(GroundPlacement, JumpsStillLeaveTheGround) {
 // quantile's samples and the ground fit was not due again until frame 32,768, so the rig floated
 // 20 cm for good (the unbounded memory below).
 TEST(GroundPlacement, LongStreamFollowsAFloorThatMoves) {
-  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
-  ASSERT_TRUE(skel);
-  const std::vector<skin::SkinnedMesh> meshes{demo::build_humanoid_mesh()};
-  const auto sole = pipeline::rest_sole_height(*skel, meshes);
-  ASSERT_TRUE(sole);
+  const Rig demo = demo_rig();
+  ASSERT_TRUE(demo.sole);
   constexpr double kRaiseAt = 540.0, kEnd = 600.0;
   keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = kEnd, .fps = 30.0});
   for (size_t f = 0; f < clip.times_s.size(); ++f)
     if (clip.times_s[f] >= kRaiseAt)
       for (int p = 0; p < clip.point_count(); ++p) clip.positions[f * static_cast<size_t>(clip.point_count()) + static_cast<size_t>(p)].y() += 0.20;
-  const std::vector<bool> feet = filter::foot_joints(*skel, filter::humanoid_legs(*skel, keypoints::match_humanoid(*skel)));
-  // Median over [t0, t1) of the lower foot joint's world height.
-  auto lowest_foot = [&](const pipeline::PoseResult& r, double t0, double t1) {
-    std::vector<double> h;
-    skeleton::Pose pose;
-    for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
-      if (r.solved.times_s[f] < t0 || r.solved.times_s[f] >= t1) continue;
-      solve::pose_at(*skel, r.solved, static_cast<int>(f), pose);
-      const std::vector<math::Mat4> world = skeleton::compute_world(*skel, pose);
-      double lowest = 1e9;
-      for (size_t j = 0; j < feet.size(); ++j)
-        if (feet[j]) lowest = std::min(lowest, math::translation_of(world[j]).y());
-      h.push_back(lowest);
-    }
-    std::sort(h.begin(), h.end());
-    return h[h.size() / 2];
-  };
   for (double memory : {20.0, std::numeric_limits<double>::infinity()}) {
-    pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .rest_sole_height_m = sole};
+    pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .rest_sole_height_m = demo.sole};
     o.stream_memory_s = memory;
-    auto r = pipeline::pose_clip(*skel, clip, {}, {}, {}, o);
+    auto r = pipeline::pose_clip(demo.skel, clip, {}, {}, {}, o);
     ASSERT_TRUE(r) << r.error().to_string();
-    const double before = lowest_foot(*r, kRaiseAt - 30.0, kRaiseAt), after = lowest_foot(*r, kEnd - 15.0, kEnd + 1.0);
+    const double before = lowest_foot_median(demo.skel, *r, kRaiseAt - 30.0, kRaiseAt), after = lowest_foot_median(demo.skel, *r, kEnd - 15.0, kEnd + 1.0);
     std::printf("[ground] demo character <- MediaPipe demo streamed %.0f s, every point +0.20 m from %.0f s, memory %.0f s: "
                 "lowest foot joint median %+.4f m before, %+.4f m over the last 15 s; offset %+.3f m\n",
                 kEnd, kRaiseAt, memory, before, after, r->ground_offset_m);
@@ -371,7 +381,7 @@ TEST(GroundPlacement, LongStreamFollowsAFloorThatMoves) {
     // than 8 cm from one second to the next (it dropped 22 cm in one frame before).
     double largest_change = 0.0;
     for (double t = kRaiseAt + 1.0; t + 2.0 <= kEnd; t += 1.0)
-      largest_change = std::max(largest_change, std::abs(lowest_foot(*r, t + 1.0, t + 2.0) - lowest_foot(*r, t, t + 1.0)));
+      largest_change = std::max(largest_change, std::abs(lowest_foot_median(demo.skel, *r, t + 1.0, t + 2.0) - lowest_foot_median(demo.skel, *r, t, t + 1.0)));
     std::printf("  largest change of the 1 s medians after the raise: %.4f m\n", largest_change);
     EXPECT_LT(largest_change, 0.08);
     if (std::isfinite(memory)) EXPECT_NEAR(after, before, 0.02);
@@ -385,11 +395,8 @@ TEST(GroundPlacement, LongStreamFollowsAFloorThatMoves) {
 // MediaPipe's hip-centred world landmarks are), which the placement made up for, so when the feet
 // came back the level climbed back and the rig stood a metre above its floor.
 TEST(GroundPlacement, LevellingSurvivesAWindowWithoutStandingFeet) {
-  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
-  ASSERT_TRUE(skel);
-  const std::vector<skin::SkinnedMesh> meshes{demo::build_humanoid_mesh()};
-  const auto sole = pipeline::rest_sole_height(*skel, meshes);
-  ASSERT_TRUE(sole);
+  const Rig demo = demo_rig();
+  ASSERT_TRUE(demo.sole);
   keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = 120.0, .fps = 30.0});
   for (math::Vec3& p : clip.positions) p.y() -= 0.9;
   const std::vector<int> feet_points = filter::layout_foot_points(clip);
@@ -402,26 +409,10 @@ TEST(GroundPlacement, LevellingSurvivesAWindowWithoutStandingFeet) {
     if (clip.times_s[f] >= 40.0 && clip.times_s[f] < 80.0)
       for (int p : feet_points)
         clip.positions[f * static_cast<size_t>(clip.point_count()) + static_cast<size_t>(p)] += math::Vec3(shake(rng), shake(rng), shake(rng));
-  const std::vector<bool> feet = filter::foot_joints(*skel, filter::humanoid_legs(*skel, keypoints::match_humanoid(*skel)));
-  auto lowest_foot = [&](const pipeline::PoseResult& r, double t0, double t1) {
-    std::vector<double> h;
-    skeleton::Pose pose;
-    for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
-      if (r.solved.times_s[f] < t0 || r.solved.times_s[f] >= t1) continue;
-      solve::pose_at(*skel, r.solved, static_cast<int>(f), pose);
-      const std::vector<math::Mat4> world = skeleton::compute_world(*skel, pose);
-      double lowest = 1e9;
-      for (size_t j = 0; j < feet.size(); ++j)
-        if (feet[j]) lowest = std::min(lowest, math::translation_of(world[j]).y());
-      h.push_back(lowest);
-    }
-    std::sort(h.begin(), h.end());
-    return h[h.size() / 2];
-  };
-  pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .rest_sole_height_m = sole};
-  auto r = pipeline::pose_clip(*skel, clip, {}, {}, {}, o);
+  pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .rest_sole_height_m = demo.sole};
+  auto r = pipeline::pose_clip(demo.skel, clip, {}, {}, {}, o);
   ASSERT_TRUE(r) << r.error().to_string();
-  const double before = lowest_foot(*r, 25.0, 40.0), after = lowest_foot(*r, 105.0, 120.5);
+  const double before = lowest_foot_median(demo.skel, *r, 25.0, 40.0), after = lowest_foot_median(demo.skel, *r, 105.0, 120.5);
   std::printf("[ground] demo character <- MediaPipe demo 0.9 m down, feet shaking at 40-80 s, stream: lowest foot "
               "joint median %+.4f m at 25-40 s, %+.4f m at 105-120 s\n", before, after);
   EXPECT_NEAR(after, before, 0.03);
@@ -487,16 +478,13 @@ TEST(GroundPlacement, MonocularKeypointsStandOnTheRigsFloor) {
     return soles;
   };
   {
-    auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
-    ASSERT_TRUE(skel);
-    const std::vector<skin::SkinnedMesh> meshes{demo::build_humanoid_mesh()};
-    const auto sole = pipeline::rest_sole_height(*skel, meshes);
-    ASSERT_TRUE(sole);
+    const Rig demo = demo_rig();
+    ASSERT_TRUE(demo.sole);
     const keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({});
     for (auto ground : {pipeline::GroundMode::Keep, pipeline::GroundMode::Default}) {
-      auto r = pipeline::pose_clip(*skel, clip, {}, {}, {}, {.ground = ground, .rest_sole_height_m = sole});
+      auto r = pipeline::pose_clip(demo.skel, clip, {}, {}, {}, {.ground = ground, .rest_sole_height_m = demo.sole});
       ASSERT_TRUE(r) << r.error().to_string();
-      const std::vector<double> s = soles_of(*skel, meshes, *sole, *r);
+      const std::vector<double> s = soles_of(demo.skel, demo.meshes, *demo.sole, *r);
       const double median = s[s.size() / 2];
       std::printf("[ground] demo character <- MediaPipe demo, %s: soles median %+.4f m (min %+.4f, max %+.4f), offset %+.3f\n",
                   ground == pipeline::GroundMode::Keep ? "keep" : "default", median, s.front(), s.back(), r->ground_offset_m);
@@ -574,26 +562,23 @@ TEST(GroundPlacement, StreamKeepsFeetLevelToo) {
 // planted) floated its character 6.5–7.4 cm in a stream before. The root never moves by more than
 // the cap per frame on top of the motion. CMU 02_01 onto the robot: its IK-target feet move too.
 TEST(GroundPlacement, StreamPlacementSettlesWithoutAJump) {
-  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
-  ASSERT_TRUE(skel);
-  const std::vector<skin::SkinnedMesh> meshes{demo::build_humanoid_mesh()};
-  const auto sole = pipeline::rest_sole_height(*skel, meshes);
-  ASSERT_TRUE(sole);
+  const Rig demo = demo_rig();
+  ASSERT_TRUE(demo.sole);
   const keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = 8.0, .fps = 30.0});
-  pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .ground = pipeline::GroundMode::Keep, .rest_sole_height_m = sole};
-  auto keep = pipeline::pose_clip(*skel, clip, {}, {}, {}, o);
+  pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .ground = pipeline::GroundMode::Keep, .rest_sole_height_m = demo.sole};
+  auto keep = pipeline::pose_clip(demo.skel, clip, {}, {}, {}, o);
   o.ground = pipeline::GroundMode::Default;
-  auto placed = pipeline::pose_clip(*skel, clip, {}, {}, {}, o);
+  auto placed = pipeline::pose_clip(demo.skel, clip, {}, {}, {}, o);
   ASSERT_TRUE(keep && placed);
   EXPECT_EQ(placed->ground, pipeline::GroundMode::Place);
-  const std::vector<bool> feet = filter::foot_joints(*skel, filter::humanoid_legs(*skel, placed->map.match));
+  const std::vector<bool> feet = filter::foot_joints(demo.skel, filter::humanoid_legs(demo.skel, placed->map.match));
   auto soles_after = [&](const pipeline::PoseResult& r, double t0) {
     std::vector<double> s;
     skeleton::Pose pose;
     for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
       if (r.solved.times_s[f] < t0) continue;
-      solve::pose_at(*skel, r.solved, static_cast<int>(f), pose);
-      s.push_back(skin::lowest_vertex_height(*skel, meshes, skeleton::compute_world(*skel, pose), feet).value_or(1e9) - *sole);
+      solve::pose_at(demo.skel, r.solved, static_cast<int>(f), pose);
+      s.push_back(skin::lowest_vertex_height(demo.skel, demo.meshes, skeleton::compute_world(demo.skel, pose), feet).value_or(1e9) - *demo.sole);
     }
     std::sort(s.begin(), s.end());
     return s[s.size() / 2];
@@ -611,9 +596,9 @@ TEST(GroundPlacement, StreamPlacementSettlesWithoutAJump) {
               before, after, placed->ground_offset_m, largest_step * 1e3);
   EXPECT_GT(before, 0.05);
   EXPECT_LT(std::abs(after), 0.01);
-  const auto legs = filter::humanoid_legs(*skel, placed->map.match);
+  const auto legs = filter::humanoid_legs(demo.skel, placed->map.match);
   const double leg_scale =  // 1.05 for the demo character: its legs are longer than 0.8 m
-      filter::FootLockParams::for_rig(*skel, legs).max_release_speed_mps / filter::FootLockParams{}.max_release_speed_mps;
+      filter::FootLockParams::for_rig(demo.skel, legs).max_release_speed_mps / filter::FootLockParams{}.max_release_speed_mps;
   EXPECT_LE(largest_step, leg_scale * 0.05 / 30.0 + 1e-9);
   EXPECT_GT(largest_step, 0.0);
 
@@ -622,7 +607,7 @@ TEST(GroundPlacement, StreamPlacementSettlesWithoutAJump) {
   // 241 samples at 0 pulled the running 0.1 quantile, and the offset, to 0).
   keypoints::KeypointClip late = clip;
   for (size_t i = 0; i < static_cast<size_t>(30 * late.point_count()); ++i) late.confidence[i] = 0.0f;
-  auto late_placed = pipeline::pose_clip(*skel, late, {}, {}, {}, o);
+  auto late_placed = pipeline::pose_clip(demo.skel, late, {}, {}, {}, o);
   ASSERT_TRUE(late_placed) << late_placed.error().to_string();
   std::printf("[ground] same, nothing seen for the first second: offset %+.3f m (seen throughout %+.3f m)\n",
               late_placed->ground_offset_m, placed->ground_offset_m);

@@ -88,6 +88,8 @@ class StreamPoser {
   // Per leg: in contact on the last frame pushed.
   const std::vector<bool>& contact() const { return contact_; }
   double root_scale() const { return root_scale_; }
+  // As constructed, with what the poser resolved (depth Auto without a point tree: None).
+  const StreamPoseConfig& config() const { return config_; }
   const solve::FrameReport& totals() const { return totals_; }
   // The ground placement's offset on the last frame pushed (metres, world +Y; 0 without it).
   double ground_offset() const { return offset_; }
@@ -114,9 +116,11 @@ class StreamPoser {
   std::vector<int> feet_in_clip_;  // foot points (indices into the frame)
   std::vector<int> foot_points_;   // the same, as indices into ground_history_
   filter::Ground ground_;
-  math::Transform level_target_;   // the levelling of the last fit that found a tilt
+  // Depth Auto's levelling, levelled (floor y = 0) from the tracker's frame: the last fit that
+  // found a tilt, and what is applied (approaching it at level_speed_mps).
+  math::Transform levelled_from_tracker_target_;
+  math::Transform levelled_from_tracker_;
   double level_lever_ = 0.0;       // the foot points' distance from the tracker origin, last seen
-  math::Transform level_applied_;  // what is applied: level_target_ approached at level_speed_mps
   bool levelling_ = false;         // since the first fit with a tilt
   long next_ground_fit_ = 32;
   long memory_frames_ = 0;  // memory_s in frames: the quantiles' capacity, the ground history's bound
@@ -156,13 +160,12 @@ class StreamPoser {
 // keyrig's frame and metres, as readers produce them (convert units and up axis once at the source:
 // docs/conventions.md). The session owns the plan the poser points at: it is handed out by
 // pointer and can be neither copied nor moved, and its fields are for reading (assigning `planned`
-// would pull the plan from under the poser; `config` is a copy). The header must give the nominal
+// would pull the plan from under the poser; the configuration is poser->config()). The header must give the nominal
 // frame rate (fps > 0) or, for a file, at least two frame times: it sets the memory, the settling
 // speeds and the foot lock's release. Errors (InvalidArgument unless the planning's own): those of
 // PoseOptions::validate as for a stream, of plan_pose for the header, no points, no frame rate.
 struct StreamSession {
   PosePlan planned;             // the map, the plan the poser uses, the joint limits applied
-  StreamPoseConfig config;      // a copy of what the poser was configured with
   DepthMode depth = DepthMode::None;
   FeetMode feet = FeetMode::Free;
   GroundMode ground = GroundMode::Keep;
