@@ -22,9 +22,11 @@ std::optional<FilterMode> filter_mode_from_id(std::string_view id) {
 
 Status CleanupParams::validate() const {
   KEYRIG_TRY_STATUS(outliers.validate());
-  if (stream_smoother != StreamSmoother::Kalman && stream_smoother != StreamSmoother::OneEuro)
+  if (stream_smoother != StreamSmoother::Kalman && stream_smoother != StreamSmoother::OneEuro &&
+      stream_smoother != StreamSmoother::Fir)
     return make_error(ErrorCode::InvalidArgument, "CleanupParams::stream_smoother: unknown smoother");
   KEYRIG_TRY_STATUS(kalman.validate());
+  KEYRIG_TRY_STATUS(fir.validate());
   KEYRIG_TRY_STATUS(one_euro.validate());
   return zero_phase.validate();
 }
@@ -36,34 +38,41 @@ std::string CleanupReport::summary() const {
                   " left/right swaps repaired, " + std::to_string(o.gated) + " teleporting points gated, " +
                   std::to_string(o.filled) + " missing points interpolated, " + std::to_string(o.held) + " held; ";
   if (mode == FilterMode::Stream)
-    s += smoother == StreamSmoother::Kalman ? "Kalman smoothing" : "One Euro smoothing";
+    s += smoother == StreamSmoother::Kalman ? "Kalman smoothing"
+         : smoother == StreamSmoother::Fir  ? "designed FIR smoothing"
+                                            : "One Euro smoothing";
   else
     s += "zero-phase smoothing";
   s += " at " + std::to_string(static_cast<long>(std::lround(fps))) + " fps";
   return s;
 }
 
-StreamCleanup::StreamCleanup(const std::vector<std::string>& point_names, const CleanupParams& params)
+StreamCleanup::StreamCleanup(const std::vector<std::string>& point_names, double frame_time_s, const CleanupParams& params)
     : outliers_(point_names, params.outliers, /*hold_gaps=*/true),
       smoother_(params.stream_smoother),
       kalman_(point_names, params.kalman),
-      one_euro_(point_names, params.one_euro) {
+      one_euro_(point_names, params.one_euro),
+      // Designed only when used (the design solves 7 small systems per noise level).
+      fir_(point_names, params.stream_smoother == StreamSmoother::Fir ? frame_time_s : 0.0, params.kalman, params.fir) {
   kalman_.set_min_confidence(params.outliers.min_confidence);
   one_euro_.set_min_confidence(params.outliers.min_confidence);
+  fir_.set_min_confidence(params.outliers.min_confidence);
 }
 
 void StreamCleanup::process(double t_s, std::span<math::Vec3> points, std::span<float> confidence) {
   outliers_.process(t_s, points, confidence);
-  if (smoother_ == StreamSmoother::Kalman)
-    kalman_.filter(t_s, points, confidence);
-  else
-    one_euro_.filter(t_s, points, confidence);
+  switch (smoother_) {
+    case StreamSmoother::Kalman: kalman_.filter(t_s, points, confidence); break;
+    case StreamSmoother::OneEuro: one_euro_.filter(t_s, points, confidence); break;
+    case StreamSmoother::Fir: fir_.filter(t_s, points, confidence); break;
+  }
 }
 
 void StreamCleanup::reset() {
   outliers_.reset();
   kalman_.reset();
   one_euro_.reset();
+  fir_.reset();
 }
 
 Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mode, const CleanupParams& params) {
@@ -80,7 +89,7 @@ Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mod
     KEYRIG_TRY_STATUS(smooth_clip_zero_phase(clip, params.zero_phase));
     return report;
   }
-  StreamCleanup stream(clip.names, params);
+  StreamCleanup stream(clip.names, report.fps > 0.0 ? 1.0 / report.fps : 0.0, params);
   const size_t n = static_cast<size_t>(clip.point_count());
   for (int f = 0; f < clip.frame_count(); ++f) {
     const size_t base = static_cast<size_t>(f) * n;

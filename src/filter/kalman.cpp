@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 namespace keyrig::filter {
 
@@ -62,7 +63,9 @@ void KalmanFilter::filter(double t_s, std::span<math::Vec3> points, std::span<co
     if (w < min_confidence_) w = 0.0;
     const double r = p.measurement_sigma_m * p.measurement_sigma_m;
     const double dt = t_s - s.t_s;
+    s.innovation = 0.0;
     if (w > 0.0 && (!s.ready || dt > p.reset_after_s)) {
+      s.innovation = std::numeric_limits<double>::infinity();
       s.x = {points[i], math::Vec3::Zero(), math::Vec3::Zero()};
       s.cov = initial_covariance(r / w, p.model);
       s.t_s = t_s;
@@ -105,6 +108,7 @@ void KalmanFilter::filter(double t_s, std::span<math::Vec3> points, std::span<co
     const math::Vec3 y = points[i] - p_pred;
     const double rw = r / w;
     const double e2 = y.squaredNorm() / (pp[0][0] + rw);
+    s.innovation = e2;
     if (e2 > p.innovation_threshold && p.innovation_gain > 0.0) {
       const double m = 1.0 + p.innovation_gain * (e2 - p.innovation_threshold);
       for (auto& row : pp)

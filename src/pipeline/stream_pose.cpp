@@ -21,7 +21,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
       plan_(&plan),
       params_(params),
       config_(std::move(config)),
-      cleanup_(config_.point_names, config_.cleanup),
+      cleanup_(config_.point_names, config_.frame_time_s, config_.cleanup),
       ws_(skel),
       world_(static_cast<size_t>(skel.joint_count())) {
   const size_t n = config_.point_names.size();

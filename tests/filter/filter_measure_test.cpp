@@ -89,7 +89,7 @@ Numbers measure(const KeypointClip& estimate, const KeypointClip& clean) {
 }
 
 KeypointClip cleaned(const KeypointClip& noisy, FilterMode mode,
-                     filter::StreamSmoother smoother = filter::StreamSmoother::Kalman) {
+                     filter::StreamSmoother smoother = filter::StreamSmoother::Fir) {
   KeypointClip c = noisy;
   filter::CleanupParams params;
   params.stream_smoother = smoother;
@@ -107,8 +107,9 @@ void print_row(const char* clip, const char* noise, const char* mode, const Numb
 }
 
 // Floors of the stream smoother's jitter reduction on one clip (total jitter and noise jitter,
-// × less than raw), set just under what the defaults measure (docs/filtering.md); One Euro, the
-// previous smoother, reaches about half of them, so they fail with the Kalman filter taken out.
+// × less than raw), set just under what the defaults measure (docs/filtering.md); One Euro
+// reaches about half of them, and the Kalman filter alone (the default before the designed FIR)
+// misses the 120 fps dance's and the 30 fps punch's.
 struct StreamFloors {
   double jitter = 1.0;
   double noise_jitter = 1.0;
@@ -118,7 +119,8 @@ struct StreamFloors {
   bool offline_total = true;
 };
 
-// Raw vs stream (Kalman, the default; One Euro printed for comparison) vs offline on one clip;
+// Raw vs stream (the designed FIR, the default; One Euro and the Kalman filter alone printed for
+// comparison) vs offline on one clip;
 // asserts the targets. Stream: lag in [0, 1] frame by lag_frames and by position_lag_frames,
 // MPJPE ≤ raw, the jitter floors. Offline: 5× less jitter (total and noise), |lag| ≤ 0.25 frame,
 // MPJPE ≤ raw.
@@ -131,6 +133,7 @@ void check_keypoint_targets(const char* name, const KeypointClip& clean, const e
   print_row(name, noise_name, "raw", raw, raw, c);
   print_row(name, noise_name, "one-euro", measure(cleaned(noisy->clip, FilterMode::Stream, filter::StreamSmoother::OneEuro), clean),
             raw, c);
+  print_row(name, noise_name, "kalman", measure(cleaned(noisy->clip, FilterMode::Stream, filter::StreamSmoother::Kalman), clean), raw, c);
   for (FilterMode mode : {FilterMode::Stream, FilterMode::Offline}) {
     const Numbers f = measure(cleaned(noisy->clip, mode), clean);
     print_row(name, noise_name, std::string(filter::filter_mode_id(mode)).c_str(), f, raw, c);
@@ -162,15 +165,15 @@ TEST(FilterMeasure, CmuWalkKeypoints) {
 
 TEST(FilterMeasure, CmuDanceKeypoints) {
   const Clip c = load("bvh/cmu/05_06.bvh", kCmuUnit);
-  check_keypoint_targets("cmu/05_06 dance 120fps", c.keypoints, gaussian_noise(), "gauss", {4.5, 4.3});
+  check_keypoint_targets("cmu/05_06 dance 120fps", c.keypoints, gaussian_noise(), "gauss", {5.0, 4.5});
 }
 
 // A slow clip (the motion's own acceleration is 6 m/s² at 120 fps): the velocities lag_frames
-// correlates are mostly noise, and it reads 1.2 frames for both smoothers, −0.2 for the
-// offline one; the position lag is asserted instead.
+// correlates are mostly noise; it reads 1.2 frames for the Kalman filter alone and One Euro,
+// 0.8 for the default.
 TEST(FilterMeasure, CmuSlowKeypoints) {
   const Clip c = load("bvh/cmu/131_02.bvh", kCmuUnit);
-  check_keypoint_targets("cmu/131_02 120fps", c.keypoints, gaussian_noise(), "gauss", {6.0, 6.0, false});
+  check_keypoint_targets("cmu/131_02 120fps", c.keypoints, gaussian_noise(), "gauss", {6.5, 6.5});
 }
 
 TEST(FilterMeasure, BandaiWalkKeypoints) {
@@ -180,7 +183,7 @@ TEST(FilterMeasure, BandaiWalkKeypoints) {
 
 TEST(FilterMeasure, BandaiPunchKeypoints) {
   const Clip c = load("bvh/bandai_namco/dataset-1_punch_normal_001.bvh", 0.01);
-  check_keypoint_targets("bandai punch 30fps", c.keypoints, gaussian_noise(), "gauss", {1.9, 2.0});
+  check_keypoint_targets("bandai punch 30fps", c.keypoints, gaussian_noise(), "gauss", {2.1, 2.2});
 }
 
 TEST(FilterMeasure, BandaiRunKeypoints) {
@@ -205,7 +208,7 @@ TEST(FilterMeasure, BandaiWalkTrackerNoise) {
 TEST(FilterMeasure, StreamStepResponse) {
   for (double fps : {120.0, 30.0})
     for (double size : {0.02, 0.05, 0.1})
-      for (filter::StreamSmoother smoother : {filter::StreamSmoother::Kalman, filter::StreamSmoother::OneEuro}) {
+      for (filter::StreamSmoother smoother : {filter::StreamSmoother::Kalman, filter::StreamSmoother::OneEuro, filter::StreamSmoother::Fir}) {
         const std::vector<std::string> names = {"left_wrist", "pelvis", "right_ankle"};
         KeypointClip clip;
         clip.names = names;
@@ -226,10 +229,11 @@ TEST(FilterMeasure, StreamStepResponse) {
         auto r = eval::step_response(x, step, 0.0, size);
         ASSERT_TRUE(r) << r.error().to_string();
         const bool kalman = smoother == filter::StreamSmoother::Kalman;
+        const bool fir = smoother == filter::StreamSmoother::Fir;
         std::printf("measure: step %3.0f mm at %3.0f fps, %-8s: delay %.2f frames, rise %.2f frames, overshoot %.0f %%\n",
-                    1000 * size, fps, kalman ? "kalman" : "one-euro", r->delay_frames, r->rise_frames,
+                    1000 * size, fps, kalman ? "kalman" : fir ? "fir" : "one-euro", r->delay_frames, r->rise_frames,
                     100 * r->overshoot);
-        if (kalman && size >= 0.05) {
+        if ((kalman || fir) && size >= 0.05) {
           EXPECT_LE(r->delay_frames, 1.0) << fps << " fps " << size << " m";
           EXPECT_LT(r->overshoot, 0.3) << fps << " fps " << size << " m";
         }
@@ -372,3 +376,4 @@ TEST(FilterMeasure, RealLifterOutput) {
 
 }  // namespace
 }  // namespace keyrig
+

@@ -169,5 +169,31 @@ TEST(Kalman, ValidateNamesTheField) {
   EXPECT_TRUE(KalmanParams{}.validate());
 }
 
+// innovation(): +inf where the point (re)starts, about 3 (χ² with three degrees of freedom) on
+// noise the model fits, large on a sudden move, 0 where the sample is no measurement.
+TEST(Kalman, InnovationReportsHowFarTheSampleWasFromThePrediction) {
+  KalmanFilter f(std::vector<std::string>{"pelvis"});
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n(0.0, 0.01);
+  double sum = 0.0;
+  int count = 0;
+  for (int i = 0; i < 2000; ++i) {
+    Vec3 p[1] = {Vec3(n(rng), 1.0 + n(rng), n(rng))};
+    const float c[1] = {1.0f};
+    f.filter(i / 120.0, p, c);
+    if (i == 0) {
+      EXPECT_TRUE(std::isinf(f.innovation(0)));
+    }
+    if (i >= 200) sum += f.innovation(0), ++count;
+  }
+  EXPECT_NEAR(sum / count, 3.0, 0.5);
+  Vec3 moved[1] = {Vec3(0.2, 1.0, 0.0)};
+  const float seen[1] = {1.0f}, unseen[1] = {0.0f};
+  f.filter(2000 / 120.0, moved, seen);
+  EXPECT_GT(f.innovation(0), 100.0);
+  f.filter(2001 / 120.0, moved, unseen);
+  EXPECT_EQ(f.innovation(0), 0.0);
+}
+
 }  // namespace
 }  // namespace keyrig::filter

@@ -148,16 +148,16 @@ TEST(SolveAllocation, SolveFrameDoesNotAllocateOnTheHumanoidWithLowConfidencePoi
   EXPECT_GT(totals.held, 0);
 }
 
-// The stream keypoint cleaning (outlier stages + the Kalman or One Euro smoother) does not
+// The stream keypoint cleaning (outlier stages + the Kalman, One Euro or designed FIR smoother) does not
 // allocate per frame either, on a clip with dropouts (held gaps) and confident frames.
 TEST(SolveAllocation, StreamCleanupDoesNotAllocate) {
   keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({});
   const auto np = static_cast<size_t>(clip.point_count());
   for (size_t f = 10; f < 20; ++f) clip.confidence[f * np + 3] = 0.0f;
-  for (filter::StreamSmoother smoother : {filter::StreamSmoother::Kalman, filter::StreamSmoother::OneEuro}) {
+  for (filter::StreamSmoother smoother : {filter::StreamSmoother::Kalman, filter::StreamSmoother::OneEuro, filter::StreamSmoother::Fir}) {
     filter::CleanupParams params;
     params.stream_smoother = smoother;
-    filter::StreamCleanup stream(clip.names, params);
+    filter::StreamCleanup stream(clip.names, clip.times_s[1] - clip.times_s[0], params);
     std::vector<math::Vec3> points(np);
     std::vector<float> conf(np);
     const long before = allocations();
@@ -166,7 +166,7 @@ TEST(SolveAllocation, StreamCleanupDoesNotAllocate) {
       std::copy_n(clip.confidence.begin() + static_cast<std::ptrdiff_t>(f * np), np, conf.begin());
       stream.process(clip.times_s[f], points, conf);
     }
-    EXPECT_EQ(allocations() - before, 0) << (smoother == filter::StreamSmoother::Kalman ? "kalman" : "one-euro");
+    EXPECT_EQ(allocations() - before, 0) << static_cast<int>(smoother);
     EXPECT_GT(stream.report().held, 0);
   }
 }

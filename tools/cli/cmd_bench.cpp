@@ -51,7 +51,7 @@ struct FrameFilter {
   FrameFilter(const std::string& mode, const skeleton::Skeleton& rig, const keypoints::KeypointClip& clip,
               const std::vector<int>& driven, double min_confidence)
       : stream(mode == "stream"),
-        cleanup(clip.names, cleanup_params(min_confidence)),
+        cleanup(clip.names, 1.0 / filter::clip_fps(clip.times_s, clip.fps), cleanup_params(min_confidence)),
         rotations(rig, driven),
         joints(driven),
         scratch(driven.size()) {}

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "keyrig/core/result.hpp"
+#include "keyrig/filter/fir_smoother.hpp"
 #include "keyrig/filter/kalman.hpp"
 #include "keyrig/filter/one_euro.hpp"
 #include "keyrig/filter/outliers.hpp"
@@ -29,15 +30,17 @@ enum class FilterMode { None, Stream, Offline };
 std::string_view filter_mode_id(FilterMode mode);                   // "none", "stream", "offline"
 std::optional<FilterMode> filter_mode_from_id(std::string_view id);
 
-// The keypoint smoother of stream mode. Kalman (the default) reaches about twice One Euro's
-// jitter reduction at the same lag (docs/filtering.md); One Euro is kept for comparison and for
-// users who tuned it.
-enum class StreamSmoother { Kalman, OneEuro };
+// The keypoint smoother of stream mode (docs/filtering.md). Kalman reaches about twice One Euro's
+// jitter reduction at the same lag; Fir (filter/fir_smoother.hpp: taps designed for the stream's
+// rate from a motion model, the Kalman filter beside it for sudden moves) about twice the Kalman
+// filter's at 120 fps. One Euro is kept for comparison and for users who tuned it.
+enum class StreamSmoother { Kalman, OneEuro, Fir };
 
 struct CleanupParams {
   OutlierParams outliers;
-  StreamSmoother stream_smoother = StreamSmoother::Kalman;  // Stream; default Kalman
-  KalmanPartParams kalman;      // Stream, StreamSmoother::Kalman
+  StreamSmoother stream_smoother = StreamSmoother::Fir;  // Stream; default Fir
+  KalmanPartParams kalman;      // Stream, StreamSmoother::Kalman and Fir
+  FirSmootherParams fir;        // Stream, StreamSmoother::Fir
   OneEuroPartParams one_euro;   // Stream, StreamSmoother::OneEuro
   ZeroPhaseParams zero_phase;   // Offline
   [[nodiscard]] Status validate() const;
@@ -50,17 +53,19 @@ struct CleanupReport {
   // 0 held; zero-phase smoothing at 120 fps".
   std::string summary() const;
   double fps = 0.0;  // the rate the smoothing used (clip_fps)
-  StreamSmoother smoother = StreamSmoother::Kalman;  // Stream: the smoother used
+  StreamSmoother smoother = StreamSmoother::Fir;  // Stream: the smoother used
 };
 
 // Cleans `clip` in place. None: no change. Errors: params.validate().
 Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mode, const CleanupParams& params = {});
 
 // Stream mode frame by frame: OutlierFilter (holding gaps) then the chosen smoother
-// (KalmanFilter or OneEuroFilter), both set up here, so process() does not allocate.
+// (KalmanFilter, OneEuroFilter or FirSmoother), set up here, so process() does not allocate.
+// `frame_time_s` is the stream's nominal frame time (FirSmoother designs its taps for it; without
+// one, > 0, it is the Kalman filter alone).
 class StreamCleanup {
  public:
-  StreamCleanup(const std::vector<std::string>& point_names, const CleanupParams& params = {});
+  StreamCleanup(const std::vector<std::string>& point_names, double frame_time_s, const CleanupParams& params = {});
   // One frame in place; spans of one entry per point (asserted); `t_s` increasing. No allocation.
   void process(double t_s, std::span<math::Vec3> points, std::span<float> confidence);
   const OutlierReport& report() const { return outliers_.report(); }
@@ -71,6 +76,7 @@ class StreamCleanup {
   StreamSmoother smoother_;
   KalmanFilter kalman_;
   OneEuroFilter one_euro_;
+  FirSmoother fir_;
 };
 
 }  // namespace keyrig::filter

@@ -81,12 +81,18 @@ class KalmanFilter {
   // Samples with confidence below this are not measurements (see above); default 0.
   void set_min_confidence(double min_confidence) { min_confidence_ = min_confidence; }
 
+  // The last filter() call's normalised innovation e² of `point` (above; about 3 when the model
+  // fits): +inf where that call (re)started the point, 0 where it was no measurement.
+  // filter/fir_smoother.hpp restarts its window where the input left the model.
+  double innovation(int point) const { return state_[static_cast<size_t>(point)].innovation; }
+
  private:
   struct State {
     std::array<math::Vec3, 3> x{math::Vec3::Zero(), math::Vec3::Zero(), math::Vec3::Zero()};  // p, v, a
     std::array<std::array<double, 3>, 3> cov{};  // shared by the three axes (isotropic filter)
     double t_s = 0.0;                            // time of the last measurement
     bool ready = false;
+    double innovation = 0.0;                     // the last call's e² (+inf: (re)started)
   };
   double min_confidence_ = 0.0;
   std::vector<KalmanParams> params_;

@@ -1,0 +1,158 @@
+#include "keyrig/filter/fir_smoother.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace keyrig::filter {
+namespace {
+
+using math::Vec3;
+
+struct Outputs {
+  std::vector<Vec3> fir, kalman;
+};
+
+// One point named `name` through a FirSmoother and a KalmanFilter alone; `x(f)` gives frame f.
+template <class Signal>
+Outputs run(const std::string& name, double fps, int frames, Signal x, double frame_time_s = -1.0,
+        const std::vector<float>& conf = {}) {
+  FirSmoother fir({name}, frame_time_s < 0.0 ? 1.0 / fps : frame_time_s);
+  KalmanFilter kalman(std::vector<std::string>{name});
+  Outputs r;
+  for (int f = 0; f < frames; ++f) {
+    Vec3 a[1] = {x(f)}, b[1] = {x(f)};
+    const float c[1] = {conf.empty() ? 1.0f : conf[static_cast<size_t>(f)]};
+    fir.filter(f / fps, a, c);
+    kalman.filter(f / fps, b, c);
+    r.fir.push_back(a[0]);
+    r.kalman.push_back(b[0]);
+  }
+  return r;
+}
+
+double jitter(const std::vector<Vec3>& p, int from) {
+  double sum = 0.0;
+  for (size_t f = static_cast<size_t>(from) + 1; f + 1 < p.size(); ++f) sum += (p[f + 1] - 2.0 * p[f] + p[f - 1]).norm();
+  return sum / static_cast<double>(p.size() - static_cast<size_t>(from) - 2);
+}
+
+double rms_error(const std::vector<Vec3>& p, const std::vector<Vec3>& truth, int from) {
+  double sum = 0.0;
+  for (size_t f = static_cast<size_t>(from); f < p.size(); ++f) sum += (p[f] - truth[f]).squaredNorm();
+  return std::sqrt(sum / static_cast<double>(p.size() - static_cast<size_t>(from)));
+}
+
+// A hand swinging 10 cm at 1 Hz with 1 cm of noise, 120 fps: 5× less jitter, and closer to the
+// motion than the raw samples. (On this smooth sine the Kalman filter does about as well; on mocap
+// the FIR does better, FilterMeasure.)
+TEST(FirSmoother, SmoothsNoiseAndStaysCloseToTheMotion) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0.0, 0.01);
+  std::vector<Vec3> truth, noisy;
+  for (int f = 0; f < 2400; ++f) {
+    const double t = f / 120.0;
+    truth.emplace_back(0.1 * std::sin(2.0 * std::numbers::pi * t), 1.0 + 0.05 * std::cos(2.0 * std::numbers::pi * t), 0.0);
+    noisy.push_back(truth.back() + Vec3(n(rng), n(rng), n(rng)));
+  }
+  const Outputs r = run("left_wrist", 120.0, 2400, [&](int f) { return noisy[static_cast<size_t>(f)]; });
+  const double raw = jitter(noisy, 60), fir = jitter(r.fir, 60), kalman = jitter(r.kalman, 60);
+  EXPECT_LT(fir, raw / 5.0);
+  EXPECT_LT(fir, 1.2 * kalman);
+  EXPECT_LT(rms_error(r.fir, truth, 60), 0.8 * rms_error(noisy, truth, 60));
+}
+
+// A 10 cm step (no noise) is followed within two frames: the Kalman filter sees the sudden move,
+// the window restarts there.
+TEST(FirSmoother, FollowsASuddenMove) {
+  const Outputs r = run("pelvis", 120.0, 120, [](int f) { return Vec3(f >= 60 ? 0.1 : 0.0, 1.0, 0.0); });
+  EXPECT_NEAR(r.fir[59].x(), 0.0, 1e-12);
+  EXPECT_GT(r.fir[61].x(), 0.09);
+  EXPECT_NEAR(r.fir[119].x(), 0.1, 1e-3);
+}
+
+// Without a nominal frame time there is nothing to design for: the Kalman filter's output, bit for
+// bit. Leg and foot points keep it too (legs_by_kalman: the foot lock was tuned on it).
+TEST(FirSmoother, KalmanOutputWithoutAFrameTimeAndOnLegs) {
+  std::mt19937 rng(2);
+  std::normal_distribution<double> n(0.0, 0.01);
+  std::vector<Vec3> noisy;
+  for (int f = 0; f < 300; ++f) noisy.emplace_back(n(rng), 1.0 + n(rng), n(rng));
+  auto at = [&](int f) { return noisy[static_cast<size_t>(f)]; };
+  const Outputs untimed = run("left_wrist", 120.0, 300, at, 0.0);
+  const Outputs knee = run("left_knee", 120.0, 300, at);
+  const Outputs wrist = run("left_wrist", 120.0, 300, at);
+  int differ = 0;
+  for (size_t f = 0; f < noisy.size(); ++f) {
+    EXPECT_EQ(untimed.fir[f], untimed.kalman[f]) << f;
+    EXPECT_EQ(knee.fir[f], knee.kalman[f]) << f;
+    differ += wrist.fir[f] != wrist.kalman[f];
+  }
+  EXPECT_GT(differ, 250);
+}
+
+// Unconfident samples do not count (the window renormalises over the rest), a long gap hands over
+// to the Kalman filter's hold, and a dropped frame (a double time step) restarts the window.
+TEST(FirSmoother, GapsAndDroppedFrames) {
+  std::vector<float> conf(400, 1.0f);
+  for (int f = 100; f < 104; ++f) conf[static_cast<size_t>(f)] = 0.0f;   // 4 frames: inside one window
+  for (int f = 200; f < 260; ++f) conf[static_cast<size_t>(f)] = 0.0f;   // 0.5 s: longer than the window
+  // Unconfident samples are garbage: they must not show.
+  auto x = [&](int f) { return conf[static_cast<size_t>(f)] > 0.0f ? Vec3(0.001 * f, 1.0, 0.0) : Vec3(5.0, -3.0, 9.0); };
+  const Outputs r = run("left_wrist", 120.0, 400, x, -1.0, conf);
+  for (int f = 30; f < 400; ++f) {
+    ASSERT_TRUE(r.fir[static_cast<size_t>(f)].allFinite()) << f;
+    EXPECT_LT(std::abs(r.fir[static_cast<size_t>(f)].y() - 1.0), 0.01) << f;
+  }
+  for (int f = 230; f < 260; ++f) EXPECT_EQ(r.fir[static_cast<size_t>(f)], r.kalman[static_cast<size_t>(f)]) << f;
+
+  FirSmoother fir({"left_wrist"}, 1.0 / 120.0);
+  KalmanFilter kalman(std::vector<std::string>{"left_wrist"});
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 0.01);
+  double t = 0.0;
+  for (int f = 0; f < 200; ++f) {
+    t += f == 100 ? 2.0 / 120.0 : 1.0 / 120.0;  // frame 100 comes two frame times after 99
+    Vec3 a[1] = {Vec3(n(rng), 1.0, 0.0)}, b[1] = {a[0]};
+    const float c[1] = {1.0f};
+    fir.filter(t, a, c);
+    kalman.filter(t, b, c);
+    if (f >= 100 && f < 100 + fir.taps() - 1) {
+      EXPECT_EQ(a[0], b[0]) << f;  // refilling the window
+    }
+    if (f == 150) {
+      EXPECT_NE(a[0], b[0]);
+    }
+  }
+}
+
+TEST(FirSmoother, NeverSeenPointsAreLeftAsGiven) {
+  FirSmoother fir({"left_wrist"}, 1.0 / 30.0);
+  for (int f = 0; f < 40; ++f) {
+    Vec3 p[1] = {Vec3(std::nan(""), 0.0, 0.0)};
+    const float c[1] = {0.0f};
+    fir.filter(f / 30.0, p, c);
+    EXPECT_TRUE(std::isnan(p[0].x()));
+  }
+}
+
+TEST(FirSmoother, ValidateNamesTheField) {
+  FirSmootherParams p;
+  EXPECT_TRUE(p.validate());
+  p.window_s = 0.0;
+  ASSERT_FALSE(p.validate());
+  EXPECT_NE(p.validate().error().message.find("window_s"), std::string::npos);
+  p = {};
+  p.model.length_s[1] = -1.0;
+  ASSERT_FALSE(p.validate());
+  EXPECT_NE(p.validate().error().message.find("model"), std::string::npos);
+  p = {};
+  p.max_velocity_lag_frames = std::nan("");
+  EXPECT_FALSE(p.validate());
+}
+
+}  // namespace
+}  // namespace keyrig::filter
