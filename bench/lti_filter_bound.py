@@ -16,6 +16,7 @@ filter; trained on one clip and scored on others it is a filter one could ship.
   bench/lti_filter_bound.py CLIP.bvh --scale 0.01 [--lookahead 1]          # oracle, per tap count
   bench/lti_filter_bound.py TEST.bvh ... --train TRAIN.bvh --taps 16 --lambdas 1,3
   bench/lti_filter_bound.py TEST.bvh ... --design WALK.bvh[:SCALE],DANCE.bvh[:SCALE] [--every 4]   # from D(tau)
+  bench/lti_filter_bound.py X.bvh --design WALK.bvh:SCALE,DANCE.bvh:SCALE --fit-model   # filter::MotionModel::mocap()
 
 --design builds the filter without fitting it to any clip's samples: from the structure function
 D(tau) = E|x(t + tau) - x(t)|^2 of the given clips' joints (geometric mean over the clips, lags in
@@ -25,6 +26,7 @@ max(8, 0.15 s) and lambda = fps / 30; --every N scores every N-th frame (a lower
 Needs numpy (Debian: python3-numpy). Results: docs/filtering.md ("A bound for linear filters").
 """
 import argparse
+import itertools
 import numpy as np
 
 
@@ -147,6 +149,23 @@ def design_from_structure(taus, d, fps, taps, sigma, lam):
     return q / q.sum()
 
 
+def fit_model(taus, d, lengths=(0.1, 0.2, 0.4, 0.8, 1.6, 3.2, 6.4)):
+    """Non-negative c_i (relative least squares) with D(tau) ~ sum c_i (1 - exp(-(tau / l_i)^2)):
+    the exact NNLS by trying every subset (seven lengths), keeping the best non-negative solution."""
+    a = np.stack([1.0 - np.exp(-(taus / l) ** 2) for l in lengths], 1) / d[:, None]
+    best = (np.inf, None)
+    for r in range(1, len(lengths) + 1):
+        for sub in itertools.combinations(range(len(lengths)), r):
+            x, *_ = np.linalg.lstsq(a[:, sub], np.ones_like(d), rcond=None)
+            if np.all(x >= 0):
+                c = np.zeros(len(lengths)); c[list(sub)] = x
+                err = np.sum((a @ c - 1.0) ** 2)
+                if err < best[0]:
+                    best = (err, c)
+    c = best[1]
+    return list(zip(lengths, c)), np.max(np.abs(a @ c - 1.0))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('clips', nargs='+', help='BVH clips to score')
@@ -158,6 +177,8 @@ def main():
     ap.add_argument('--lambdas', default=','.join(f'{v:.4g}' for v in np.logspace(-3, 3, 49)))
     ap.add_argument('--design', help='comma-separated model clips, each PATH[:SCALE] (default --scale): design from D(tau)')
     ap.add_argument('--every', type=int, default=1, help='score every N-th frame of the clips')
+    ap.add_argument('--fit-model', action='store_true',
+                    help='fit filter::MotionModel (Gaussian variograms) to D(tau) of the --design clips, up to 1 s')
     a = ap.parse_args()
     if a.design:
         models = []
@@ -167,6 +188,11 @@ def main():
         fns = [structure_function(c, f) for c, f in models]
         n = min(len(t) for t, _ in fns)
         taus, d = fns[0][0][:n], np.exp(np.mean([np.log(dd[:n]) for _, dd in fns], axis=0))
+        if a.fit_model:
+            terms, worst = fit_model(taus, d)
+            print('MotionModel terms (length s, variance m^2): ' +
+                  ', '.join(f'({l:g}, {c:.5g})' for l, c in terms if c > 0) + f'; largest relative error {worst:.3f}')
+            return
         for path in a.clips:
             clean, fps = parse_bvh(path, a.scale)
             clean, fps = clean[::a.every], fps / a.every

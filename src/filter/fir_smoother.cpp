@@ -17,6 +17,8 @@ Status FirSmootherParams::validate() const {
     return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::speed_window_s: expected a finite value > 0");
   if (!(std::isfinite(max_velocity_lag_frames) && max_velocity_lag_frames >= 0.0))
     return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::max_velocity_lag_frames: expected a finite value ≥ 0");
+  if (!positive(restart_residual))
+    return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::restart_residual: expected a finite value > 0");
   if (!positive(restart_innovation))
     return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::restart_innovation: expected a finite value > 0");
   for (size_t i = 0; i < model.length_s.size(); ++i)
@@ -28,12 +30,16 @@ Status FirSmootherParams::validate() const {
 
 FirSmoother::FirSmoother(const std::vector<std::string>& point_names, double frame_time_s, const KalmanPartParams& kalman,
                          const FirSmootherParams& params)
-    : kalman_(point_names, kalman), params_(params), state_(point_names.size()), kalman_out_(point_names.size()) {
+    : kalman_(point_names, kalman),
+      params_(params),
+      state_(point_names.size()),
+      kalman_out_(point_names.size()),
+      last_out_(point_names.size(), math::Vec3::Zero()) {
   if (!(frame_time_s > 0.0) || !std::isfinite(frame_time_s)) return;  // the Kalman filter alone
   frame_time_s_ = frame_time_s;
   const double fps = 1.0 / frame_time_s;
-  taps_ = std::max(8, static_cast<int>(std::lround(std::min(params_.window_s * fps, 1e4))));
-  speed_lag_ = std::max(1, static_cast<int>(std::lround(std::min(params_.speed_window_s * fps, 1e4))));
+  taps_ = std::clamp(static_cast<int>(std::lround(std::min(params_.window_s * fps, 1e4))), 8, kMaxTaps);
+  speed_lag_ = std::clamp(static_cast<int>(std::lround(std::min(params_.speed_window_s * fps, 1e4))), 1, kMaxTaps);
   // One set of banks per distinct σ (usually one for every point). The jitter weight starts at
   // jitter_weight_per_hz · fps and is lowered in half-octave steps until the model's velocity lag
   // of the most smoothing bank is at most max_velocity_lag_frames.
@@ -45,10 +51,12 @@ FirSmoother::FirSmoother(const std::vector<std::string>& point_names, double fra
     auto at = std::find(sigmas.begin(), sigmas.end(), sigma);
     if (at == sigmas.end()) {
       sigmas.push_back(sigma);
+      // (If no λ down to 2⁻²⁰ of the start meets the limit, the last one tried is kept.)
       double lambda = params_.jitter_weight_per_hz * fps;
-      for (int step = 0; step < 40 && lambda > 0.0; ++step, lambda *= std::sqrt(0.5)) {
+      for (int step = 0; step < 40 && lambda > 0.0; ++step) {
         const std::vector<double> h = design_smoothing_fir(params_.model, fps, sigma, taps_, lambda);
-        if (velocity_lag_frames(params_.model, fps, h) <= params_.max_velocity_lag_frames) break;
+        if (step == 39 || velocity_lag_frames(params_.model, fps, h) <= params_.max_velocity_lag_frames) break;
+        lambda *= std::sqrt(0.5);
       }
       for (int b = 0; b < kBanks; ++b) {
         const std::vector<double> h = design_smoothing_fir(params_.model, fps, sigma, taps_, lambda, std::ldexp(1.0, b));
@@ -81,39 +89,59 @@ void FirSmoother::reset() {
   have_last_ = false;
 }
 
-math::Vec3 FirSmoother::estimate(size_t i, const Point& p, int bank, double& weight) const {
+math::Vec3 FirSmoother::estimate(size_t i, const Point& p, int bank, double& coverage) const {
   const auto l = static_cast<size_t>(taps_);
   const double* h = banks_.data() + (static_cast<size_t>(p.design) * kBanks + static_cast<size_t>(bank)) * l;
   const math::Vec3* y = samples_.data() + i * l;
   const float* w = weights_.data() + i * l;
   math::Vec3 sum = math::Vec3::Zero();
-  double den = 0.0;
+  double den = 0.0, seen = 0.0;
   size_t slot = static_cast<size_t>(p.head);
   for (size_t k = 0; k < l; ++k) {
     const double hw = h[k] * static_cast<double>(w[slot]);
     sum += hw * y[slot];
     den += hw;
+    if (w[slot] > 0.0f) seen += h[k];
     slot = slot == 0 ? l - 1 : slot - 1;
   }
-  weight = den;
-  return den != 0.0 ? math::Vec3(sum / den) : math::Vec3::Zero();
+  coverage = den > 0.0 ? seen : 0.0;
+  return den > 0.0 ? math::Vec3(sum / den) : math::Vec3::Zero();
+}
+
+void FirSmoother::push(size_t i, Point& p, const math::Vec3& y, double w) {
+  const auto l = static_cast<size_t>(taps_);
+  p.head = static_cast<int>(static_cast<size_t>(p.head + 1) % l);
+  samples_[i * l + static_cast<size_t>(p.head)] = y;
+  weights_[i * l + static_cast<size_t>(p.head)] = static_cast<float>(w);
+  p.count = std::min(p.count + 1, taps_);
 }
 
 void FirSmoother::filter(double t_s, std::span<math::Vec3> points, std::span<const float> confidence) {
   assert(points.size() == state_.size() && confidence.size() == state_.size());
   std::copy(points.begin(), points.end(), kalman_out_.begin());
   kalman_.filter(t_s, kalman_out_, confidence);
-  const double dt = t_s - last_t_s_;
-  const bool step = !have_last_ || dt > 0.0;  // a new frame (not a repeated time)
-  if (taps_ == 0 || !step) {
+  if (taps_ == 0) {  // no design: the Kalman filter alone (which holds on repeated times itself)
     std::copy(kalman_out_.begin(), kalman_out_.end(), points.begin());
     return;
   }
-  if (have_last_ && (dt < 0.5 * frame_time_s_ || dt > 1.5 * frame_time_s_))
-    for (Point& p : state_) restart(p);  // the window's spacing no longer holds
+  const double dt = t_s - last_t_s_;
+  if (have_last_ && !(dt > 0.0)) {  // a repeated or earlier time: the last output again
+    std::copy(last_out_.begin(), last_out_.end(), points.begin());
+    return;
+  }
+  // Frames missing since the last call (a live tracker drops some): up to kMaxMissing enter the
+  // windows as unconfident samples; any other spacing restarts every window.
+  int missing = 0;
+  if (have_last_) {
+    const double steps = dt / frame_time_s_;
+    const long k = std::lround(steps);
+    if (k >= 1 && k <= kMaxMissing + 1 && std::abs(steps - static_cast<double>(k)) < 0.25)
+      missing = static_cast<int>(k) - 1;
+    else
+      for (Point& p : state_) restart(p);
+  }
   last_t_s_ = t_s;
   have_last_ = true;
-  const auto l = static_cast<size_t>(taps_);
   const auto speed_slots = static_cast<size_t>(speed_lag_ + 1);
   const double speed_scale = 1.0 / (static_cast<double>(speed_lag_) * frame_time_s_ * params_.speed_ref_mps);
   for (size_t i = 0; i < state_.size(); ++i) {
@@ -121,60 +149,57 @@ void FirSmoother::filter(double t_s, std::span<math::Vec3> points, std::span<con
     const math::Vec3& kal = kalman_out_[i];
     double w = std::clamp(static_cast<double>(confidence[i]), 0.0, 1.0);
     if (w < min_confidence_ || !points[i].allFinite()) w = 0.0;
-    if (!kal.allFinite()) {  // never seen (left as given): nothing to smooth
-      restart(p);
-      continue;
-    }
-    if (p.kalman_only) {
+    if (!kal.allFinite() || p.kalman_only) {  // never seen (left as given), or a leg: the Kalman output
+      if (!kal.allFinite()) restart(p);
       points[i] = kal;
+      last_out_[i] = kal;
       continue;
     }
     if (kalman_.innovation(static_cast<int>(i)) > params_.restart_innovation) restart(p);
-    p.head = static_cast<int>((static_cast<size_t>(p.head + 1)) % l);
-    samples_[i * l + static_cast<size_t>(p.head)] = w > 0.0 ? points[i] : kal;
-    weights_[i * l + static_cast<size_t>(p.head)] = static_cast<float>(w);
-    p.count = std::min(p.count + 1, taps_);
-    if (p.count < taps_) {
-      points[i] = kal;
-      continue;
+    if (missing > 0 && p.count > 0) {
+      for (int m = 0; m < missing; ++m) push(i, p, kal, 0.0);
+      p.speed_count = 0;  // its ring holds one estimate per frame
     }
-    double weight = 0.0;
-    const math::Vec3 base = estimate(i, p, 0, weight);
-    if (weight < 0.5) {
-      p.kalman_share = 1.0;
-      p.speed_count = 0;
-      points[i] = kal;
-      continue;
+    push(i, p, w > 0.0 ? points[i] : kal, w);
+    math::Vec3 out = kal;
+    if (p.count == taps_) {
+      double coverage = 0.0;
+      const math::Vec3 base = estimate(i, p, 0, coverage);
+      if (coverage < 0.5) {  // too little confident input in the window
+        p.kalman_share = 1.0;
+        p.speed_count = 0;
+      } else {
+        p.speed_head = static_cast<int>(static_cast<size_t>(p.speed_head + 1) % speed_slots);
+        math::Vec3* ring = smoothed_.data() + i * speed_slots;
+        ring[p.speed_head] = base;
+        p.speed_count = std::min(p.speed_count + 1, speed_lag_ + 1);
+        math::Vec3 fir = base;
+        if (p.speed_count > speed_lag_) {
+          const size_t oldest = static_cast<size_t>(p.speed_head + 1) % speed_slots;  // speed_lag_ frames back
+          const double u = (base - ring[oldest]).norm() * speed_scale;
+          const double level = std::clamp(std::log2(1.0 + u * u), 0.0, static_cast<double>(kBanks - 1));
+          const int b0 = std::min(static_cast<int>(level), kBanks - 2);
+          const double frac = level - b0;
+          double c0 = coverage, c1 = 0.0;
+          const math::Vec3 e0 = b0 == 0 ? base : estimate(i, p, b0, c0);
+          const math::Vec3 e1 = estimate(i, p, b0 + 1, c1);
+          if (c0 >= 0.5 && c1 >= 0.5) fir = (1.0 - frac) * e0 + frac * e1;
+        }
+        // A sudden move both filters see: the Kalman filter's innovation above its own threshold
+        // (it inflated) and the sample beyond restart_residual from this estimate.
+        const KalmanParams& kp = kalman_.params(static_cast<int>(i));
+        if (w > 0.0 && kalman_.innovation(static_cast<int>(i)) > kp.innovation_threshold &&
+            (points[i] - fir).squaredNorm() > params_.restart_residual * kp.measurement_sigma_m * kp.measurement_sigma_m) {
+          restart(p);
+          push(i, p, points[i], w);  // the window restarts at this sample
+        } else {
+          p.kalman_share = std::max(0.0, p.kalman_share - 1.0 / static_cast<double>(taps_));
+          out = p.kalman_share * kal + (1.0 - p.kalman_share) * fir;
+        }
+      }
     }
-    p.speed_head = static_cast<int>(static_cast<size_t>(p.speed_head + 1) % speed_slots);
-    math::Vec3* ring = smoothed_.data() + i * speed_slots;
-    ring[p.speed_head] = base;
-    p.speed_count = std::min(p.speed_count + 1, speed_lag_ + 1);
-    math::Vec3 fir = base;
-    if (p.speed_count > speed_lag_) {
-      const size_t oldest = static_cast<size_t>(p.speed_head + 1) % speed_slots;
-      const double u = (base - ring[oldest]).norm() * speed_scale;
-      const double level = std::clamp(std::log2(1.0 + u * u), 0.0, static_cast<double>(kBanks - 1));
-      const int b0 = std::min(static_cast<int>(level), kBanks - 2);
-      const double frac = level - b0;
-      double w0 = 0.0, w1 = 0.0;
-      const math::Vec3 e0 = b0 == 0 ? base : estimate(i, p, b0, w0);
-      const math::Vec3 e1 = estimate(i, p, b0 + 1, w1);
-      if (b0 == 0) w0 = weight;
-      if (w0 >= 0.5 && w1 >= 0.5) fir = (1.0 - frac) * e0 + frac * e1;
-    }
-    // A sudden move both filters see: the Kalman filter's innovation above its own threshold (it
-    // inflated) and the sample beyond restart_residual from this estimate.
-    const KalmanParams& kp = kalman_.params(static_cast<int>(i));
-    if (w > 0.0 && kalman_.innovation(static_cast<int>(i)) > kp.innovation_threshold &&
-        (points[i] - fir).squaredNorm() > params_.restart_residual * kp.measurement_sigma_m * kp.measurement_sigma_m) {
-      restart(p);
-      p.count = 1;  // the window restarts at this sample
-      points[i] = kal;
-      continue;
-    }
-    points[i] = p.kalman_share * kal + (1.0 - p.kalman_share) * fir;
-    p.kalman_share = std::max(0.0, p.kalman_share - 1.0 / static_cast<double>(taps_));
+    points[i] = out;
+    last_out_[i] = out;
   }
 }
 

@@ -60,7 +60,7 @@ void KalmanFilter::filter(double t_s, std::span<math::Vec3> points, std::span<co
     State& s = state_[i];
     const KalmanParams& p = params_[i];
     double w = std::clamp(static_cast<double>(confidence[i]), 0.0, 1.0);
-    if (w < min_confidence_) w = 0.0;
+    if (w < min_confidence_ || !points[i].allFinite()) w = 0.0;  // a NaN sample is no measurement
     const double r = p.measurement_sigma_m * p.measurement_sigma_m;
     const double dt = t_s - s.t_s;
     s.innovation = 0.0;

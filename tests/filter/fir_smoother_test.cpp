@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -109,23 +110,98 @@ TEST(FirSmoother, GapsAndDroppedFrames) {
   }
   for (int f = 230; f < 260; ++f) EXPECT_EQ(r.fir[static_cast<size_t>(f)], r.kalman[static_cast<size_t>(f)]) << f;
 
-  FirSmoother fir({"left_wrist"}, 1.0 / 120.0);
-  KalmanFilter kalman(std::vector<std::string>{"left_wrist"});
-  std::mt19937 rng(5);
+  // One dropped frame (a step of two frame times) enters the window as an unconfident sample; a
+  // long pause (ten frame times) restarts it: the Kalman output while the window refills.
+  for (const double pause : {2.0, 10.0}) {
+    FirSmoother fir({"left_wrist"}, 1.0 / 120.0);
+    KalmanFilter kalman(std::vector<std::string>{"left_wrist"});
+    std::mt19937 rng(5);
+    std::normal_distribution<double> n(0.0, 0.01);
+    double t = 0.0;
+    int same = 0;
+    for (int f = 0; f < 200; ++f) {
+      t += f == 100 ? pause / 120.0 : 1.0 / 120.0;
+      Vec3 a[1] = {Vec3(n(rng), 1.0, 0.0)}, b[1] = {a[0]};
+      const float c[1] = {1.0f};
+      fir.filter(t, a, c);
+      kalman.filter(t, b, c);
+      ASSERT_TRUE(a[0].allFinite());
+      if (f >= 100 && f < 100 + fir.taps() - 1) same += a[0] == b[0];
+    }
+    if (pause == 2.0) {
+      EXPECT_EQ(same, 0);
+    } else {
+      EXPECT_EQ(same, fir.taps() - 1);
+    }
+  }
+}
+
+// A repeated time returns the last output (not the Kalman filter's held state); a NaN sample
+// with confidence 1 is no measurement and does not end the smoothing (it used to turn the Kalman
+// state into NaN for good); a stream whose confidence is uniformly low (0.3) is still smoothed by
+// the FIR (the window's coverage counts confident samples, not their weight).
+TEST(FirSmoother, RepeatedTimesNaNAndLowConfidence) {
+  std::mt19937 rng(8);
   std::normal_distribution<double> n(0.0, 0.01);
-  double t = 0.0;
-  for (int f = 0; f < 200; ++f) {
-    t += f == 100 ? 2.0 / 120.0 : 1.0 / 120.0;  // frame 100 comes two frame times after 99
-    Vec3 a[1] = {Vec3(n(rng), 1.0, 0.0)}, b[1] = {a[0]};
+  FirSmoother fir({"left_wrist"}, 1.0 / 120.0), dim({"left_wrist"}, 1.0 / 120.0);
+  KalmanFilter kalman(std::vector<std::string>{"left_wrist"}), dim_kalman(std::vector<std::string>{"left_wrist"});
+  Vec3 last = Vec3::Zero();
+  int smoothed_after_nan = 0, dim_differs = 0;
+  for (int f = 0; f < 300; ++f) {
+    const Vec3 x(n(rng), 1.0 + n(rng), n(rng));
+    Vec3 a[1] = {f == 150 ? Vec3(std::nan(""), 0.0, 0.0) : x};
+    const float one[1] = {1.0f}, low[1] = {0.3f};
+    fir.filter(f / 120.0, a, one);
+    ASSERT_TRUE(a[0].allFinite()) << f;
+    if (f > 170) smoothed_after_nan += (a[0] - x).norm() > 1e-9;
+    if (f == 200) {
+      last = a[0];
+      Vec3 again[1] = {Vec3(0.5, 0.5, 0.5)};
+      fir.filter(f / 120.0, again, one);
+      EXPECT_EQ(again[0], last);
+    }
+    Vec3 d[1] = {x}, k[1] = {x};
+    dim.filter(f / 120.0, d, low);
+    dim_kalman.filter(f / 120.0, k, low);
+    if (f > 60) dim_differs += d[0] != k[0];
+  }
+  EXPECT_EQ(smoothed_after_nan, 129);
+  EXPECT_GT(dim_differs, 200);
+}
+
+// Faster motion, less smoothing: a hand swinging 0.3 m at 2 Hz (up to 3.8 m/s) follows the motion
+// more closely with the speed-picked banks than with the slow-motion bank alone at 30 and 60 fps
+// (at 120 fps the two are close). Both stay above the raw error there: a causal FIR lags this
+// fast a motion at low rates (on mocap clips MPJPE stays below raw, FilterMeasure).
+TEST(FirSmoother, FastMotionPicksLessSmoothing) {
+  for (double FPS : {30.0, 60.0, 120.0}) {
+  const int N = static_cast<int>(10 * FPS);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 0.01);
+  std::vector<Vec3> truth, noisy;
+  for (int f = 0; f < N; ++f) {
+    truth.emplace_back(0.3 * std::sin(4.0 * std::numbers::pi * f / FPS), 1.0, 0.0);
+    noisy.push_back(truth.back() + Vec3(n(rng), n(rng), n(rng)));
+  }
+  FirSmootherParams slow_only;
+  slow_only.speed_ref_mps = 1e6;  // m stays 1
+  FirSmoother adaptive({"left_wrist"}, 1.0 / FPS), fixed({"left_wrist"}, 1.0 / FPS, {}, slow_only);
+  std::vector<Vec3> a_out, f_out;
+  for (int f = 0; f < N; ++f) {
+    Vec3 a[1] = {noisy[static_cast<size_t>(f)]}, b[1] = {noisy[static_cast<size_t>(f)]};
     const float c[1] = {1.0f};
-    fir.filter(t, a, c);
-    kalman.filter(t, b, c);
-    if (f >= 100 && f < 100 + fir.taps() - 1) {
-      EXPECT_EQ(a[0], b[0]) << f;  // refilling the window
-    }
-    if (f == 150) {
-      EXPECT_NE(a[0], b[0]);
-    }
+    adaptive.filter(f / FPS, a, c);
+    fixed.filter(f / FPS, b, c);
+    a_out.push_back(a[0]);
+    f_out.push_back(b[0]);
+  }
+  const int from = static_cast<int>(FPS);
+  const double adaptive_error = rms_error(a_out, truth, from), fixed_error = rms_error(f_out, truth, from);
+  std::printf("[fir] 0.3 m sine at 2 Hz, %.0f fps: RMS error %.4f m with the speed-picked banks, %.4f with bank 1 alone, raw %.4f\n",
+              FPS, adaptive_error, fixed_error, rms_error(noisy, truth, from));
+  if (FPS <= 60.0) {
+    EXPECT_LT(adaptive_error, 0.9 * fixed_error) << FPS;
+  }
   }
 }
 
@@ -151,6 +227,9 @@ TEST(FirSmoother, ValidateNamesTheField) {
   EXPECT_NE(p.validate().error().message.find("model"), std::string::npos);
   p = {};
   p.max_velocity_lag_frames = std::nan("");
+  EXPECT_FALSE(p.validate());
+  p = {};
+  p.restart_residual = -1.0;
   EXPECT_FALSE(p.validate());
 }
 

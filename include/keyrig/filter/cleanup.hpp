@@ -3,7 +3,8 @@
 //
 // Frames and units: keypoints in keyrig's internal frame (metres, +Y up), times in seconds.
 // Order: swaps repaired → teleports gated → gaps filled (filter/outliers.hpp) → smoothing
-// (Stream: adaptive Kalman, filter/kalman.hpp, or One Euro, filter/one_euro.hpp; Offline:
+// (Stream: the designed FIR, filter/fir_smoother.hpp, or adaptive Kalman, filter/kalman.hpp,
+// or One Euro, filter/one_euro.hpp; Offline:
 // zero-phase Butterworth,
 // filter/zero_phase.hpp). Stream mode never looks ahead: frame f of its output depends only on
 // frames 0 … f, so cleanup_clip(Stream) equals feeding StreamCleanup frame by frame.

@@ -13,7 +13,7 @@
 // minimise, for samples y = x + n with white noise n of σ per axis,
 //   E|x(t) − Σ hₖ y(t − kΔt)|²  +  λ · E|second difference of the output|²
 // (the bias and noise of the estimate, and its jitter), all quadratic forms in D and σ: one
-// (L + 1)-square linear solve. `model_scale` multiplies D (faster motion: less smoothing).
+// L-square linear solve. `model_scale` multiplies D (faster motion: less smoothing).
 #pragma once
 
 #include <array>

@@ -16,7 +16,7 @@
 //     m = 1 + (|v| / speed_ref_mps)² (interpolated between banks in log m): faster motion, less
 //     smoothing, as the Kalman filter's process noise grows with speed;
 //   - output = s · Kalman + (1 − s) · FIR estimate. s = 1 (the Kalman filter alone) while the window
-//     is not full and when Σ hₖ wₖ < 0.5 (too little confident input in the window). The window
+//     is not full and when the confident samples' taps sum to less than 0.5. The window
 //     restarts at the sample (s = 1 again) where the Kalman filter (re)started the point, where its
 //     innovation (KalmanFilter::innovation) is above restart_innovation, and where it is above the
 //     Kalman filter's own threshold with the sample more than √restart_residual · σ from the
@@ -24,8 +24,10 @@
 //   - leg and foot points keep the Kalman output (legs_by_kalman).
 // The jitter weight λ of the design is jitter_weight_per_hz · fps, lowered in half-octave steps
 // until the model's velocity lag (fir_design.hpp) is at most max_velocity_lag_frames.
-// A time step outside [0.5, 1.5] × the nominal frame time (a dropped or doubled frame) restarts
-// every window; a non-positive nominal frame time gives the Kalman filter alone.
+// A time step of 2–4 nominal frame times (±0.25: dropped frames) enters the windows as
+// unconfident samples; any other step but one frame time restarts every window. A repeated or
+// earlier time returns the last output. A non-positive nominal frame time gives the Kalman filter
+// alone; L is at most 256.
 // Measured against the Kalman filter alone in docs/filtering.md ("A smoother designed from a
 // motion model").
 #pragma once
@@ -75,7 +77,9 @@ class FirSmoother {
   void set_min_confidence(double min_confidence);
 
  private:
-  static constexpr int kBanks = 7;  // model scales 1, 2, 4, … 64
+  static constexpr int kBanks = 7;       // model scales 1, 2, 4, … 64
+  static constexpr int kMaxTaps = 256;   // L at most (a 1.7 kHz stream at window_s 0.15)
+  static constexpr int kMaxMissing = 3;  // dropped frames taken into the windows as unconfident
   struct Point {
     int design = 0;             // which σ's banks
     int count = 0;              // samples in the window
@@ -86,8 +90,10 @@ class FirSmoother {
     bool kalman_only = false;   // a leg or foot point with legs_by_kalman
   };
   void restart(Point& p) const;
-  // Σ hₖ wₖ yₖ / Σ hₖ wₖ over point i's window for bank `bank`; `weight` gets Σ hₖ wₖ.
-  math::Vec3 estimate(size_t i, const Point& p, int bank, double& weight) const;
+  // Σ hₖ wₖ yₖ / Σ hₖ wₖ over point i's window for bank `bank`; `coverage` gets Σ hₖ over the
+  // confident samples (wₖ > 0), 0 when Σ hₖ wₖ ≤ 0.
+  math::Vec3 estimate(size_t i, const Point& p, int bank, double& coverage) const;
+  void push(size_t i, Point& p, const math::Vec3& y, double w);  // into point i's window
 
   KalmanFilter kalman_;
   FirSmootherParams params_;
@@ -100,6 +106,7 @@ class FirSmoother {
   std::vector<float> weights_;         // [point][tap] ring
   std::vector<math::Vec3> smoothed_;   // [point][speed_lag + 1] ring of the m = 1 estimates
   std::vector<math::Vec3> kalman_out_;  // per point, scratch
+  std::vector<math::Vec3> last_out_;    // per point, the last output (a repeated time returns it)
   double last_t_s_ = 0.0;
   bool have_last_ = false;
 };
