@@ -95,16 +95,19 @@ math::Vec3 FirSmoother::estimate(size_t i, const Point& p, int bank, double& cov
   const math::Vec3* y = samples_.data() + i * l;
   const float* w = weights_.data() + i * l;
   math::Vec3 sum = math::Vec3::Zero();
-  double den = 0.0, seen = 0.0;
+  double den = 0.0, seen = 0.0, most = 0.0;
   size_t slot = static_cast<size_t>(p.head);
   for (size_t k = 0; k < l; ++k) {
     const double hw = h[k] * static_cast<double>(w[slot]);
     sum += hw * y[slot];
     den += hw;
     if (w[slot] > 0.0f) seen += h[k];
+    most = std::max(most, static_cast<double>(w[slot]));
     slot = slot == 0 ? l - 1 : slot - 1;
   }
-  coverage = den > 0.0 ? seen : 0.0;
+  // The taps have negative parts: a small Σ hₖ wₖ (unconfident samples on the positive taps)
+  // would amplify the rest. At least half the weight the window's most confident sample gives.
+  coverage = den >= 0.5 * most && den > 0.0 ? seen : 0.0;
   return den > 0.0 ? math::Vec3(sum / den) : math::Vec3::Zero();
 }
 
@@ -135,7 +138,9 @@ void FirSmoother::filter(double t_s, std::span<math::Vec3> points, std::span<con
   if (have_last_) {
     const double steps = dt / frame_time_s_;
     const long k = std::lround(steps);
-    if (k >= 1 && k <= kMaxMissing + 1 && std::abs(steps - static_cast<double>(k)) < 0.25)
+    if (steps >= 0.5 && steps < 1.5)
+      missing = 0;  // the next frame, with its timing jitter
+    else if (k >= 2 && k <= kMaxMissing + 1 && std::abs(steps - static_cast<double>(k)) < 0.25)
       missing = static_cast<int>(k) - 1;
     else
       for (Point& p : state_) restart(p);

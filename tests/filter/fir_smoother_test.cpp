@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -96,7 +97,7 @@ TEST(FirSmoother, KalmanOutputWithoutAFrameTimeAndOnLegs) {
 }
 
 // Unconfident samples do not count (the window renormalises over the rest), a long gap hands over
-// to the Kalman filter's hold, and a dropped frame (a double time step) restarts the window.
+// to the Kalman filter's hold, dropped frames and pauses are handled as below.
 TEST(FirSmoother, GapsAndDroppedFrames) {
   std::vector<float> conf(400, 1.0f);
   for (int f = 100; f < 104; ++f) conf[static_cast<size_t>(f)] = 0.0f;   // 4 frames: inside one window
@@ -110,29 +111,53 @@ TEST(FirSmoother, GapsAndDroppedFrames) {
   }
   for (int f = 230; f < 260; ++f) EXPECT_EQ(r.fir[static_cast<size_t>(f)], r.kalman[static_cast<size_t>(f)]) << f;
 
-  // One dropped frame (a step of two frame times) enters the window as an unconfident sample; a
-  // long pause (ten frame times) restarts it: the Kalman output while the window refills.
+  // One dropped frame (a step of two frame times) enters the window as an unconfident sample: the
+  // smoothing goes on (no frame equals the Kalman output) and a 0.5 m/s ramp stays within 3.1 mm
+  // (0.65 mm before the drop; the renormalised window has a different centroid; taking the drop
+  // as the next frame gave 3.8 mm; one frame of motion is 4.2 mm). A long pause (ten frame times)
+  // restarts the window: the Kalman output while it refills.
   for (const double pause : {2.0, 10.0}) {
     FirSmoother fir({"left_wrist"}, 1.0 / 120.0);
     KalmanFilter kalman(std::vector<std::string>{"left_wrist"});
-    std::mt19937 rng(5);
-    std::normal_distribution<double> n(0.0, 0.01);
-    double t = 0.0;
+    double t = 0.0, worst = 0.0, before = 0.0;
     int same = 0;
     for (int f = 0; f < 200; ++f) {
       t += f == 100 ? pause / 120.0 : 1.0 / 120.0;
-      Vec3 a[1] = {Vec3(n(rng), 1.0, 0.0)}, b[1] = {a[0]};
+      const Vec3 ramp(0.5 * t, 1.0, 0.0);
+      Vec3 a[1] = {ramp}, b[1] = {ramp};
       const float c[1] = {1.0f};
       fir.filter(t, a, c);
       kalman.filter(t, b, c);
       ASSERT_TRUE(a[0].allFinite());
       if (f >= 100 && f < 100 + fir.taps() - 1) same += a[0] == b[0];
+      if (f >= 100) worst = std::max(worst, (a[0] - ramp).norm());
+      if (f >= 60 && f < 100) before = std::max(before, (a[0] - ramp).norm());
     }
     if (pause == 2.0) {
       EXPECT_EQ(same, 0);
+      std::printf("[fir] 0.5 m/s ramp, one dropped frame: largest error %.2f mm after it, %.2f mm before\n", 1e3 * worst, 1e3 * before);
+      EXPECT_LT(worst, 0.0035);
+      EXPECT_LT(before, 0.001);
     } else {
       EXPECT_EQ(same, fir.taps() - 1);
     }
+  }
+
+  // Unconfident samples on the positive taps must not amplify the rest through the negative ones
+  // (a 0.5 m/s ramp with five samples at confidence 0.19 went 5 m astray with a coverage-only guard).
+  {
+    FirSmoother fir({"left_wrist"}, 1.0 / 120.0);
+    std::mt19937 rng(6);
+    std::normal_distribution<double> n(0.0, 0.01);
+    double worst = 0.0;
+    for (int f = 0; f < 400; ++f) {
+      const Vec3 ramp(0.5 * f / 120.0, 1.0, 0.0);
+      Vec3 a[1] = {ramp + Vec3(n(rng), n(rng), n(rng))};
+      const float c[1] = {f >= 200 && f < 205 ? 0.19f : 1.0f};
+      fir.filter(f / 120.0, a, c);
+      if (f > 60) worst = std::max(worst, (a[0] - ramp).norm());
+    }
+    EXPECT_LT(worst, 0.04);
   }
 }
 
@@ -151,9 +176,11 @@ TEST(FirSmoother, RepeatedTimesNaNAndLowConfidence) {
     const Vec3 x(n(rng), 1.0 + n(rng), n(rng));
     Vec3 a[1] = {f == 150 ? Vec3(std::nan(""), 0.0, 0.0) : x};
     const float one[1] = {1.0f}, low[1] = {0.3f};
+    Vec3 plain[1] = {a[0]};
     fir.filter(f / 120.0, a, one);
+    kalman.filter(f / 120.0, plain, one);
     ASSERT_TRUE(a[0].allFinite()) << f;
-    if (f > 170) smoothed_after_nan += (a[0] - x).norm() > 1e-9;
+    if (f > 170) smoothed_after_nan += a[0] != plain[0];  // the FIR's output, not the Kalman filter's
     if (f == 200) {
       last = a[0];
       Vec3 again[1] = {Vec3(0.5, 0.5, 0.5)};

@@ -6,17 +6,18 @@
 // Frames and units: points in keyrig's internal frame (metres, +Y up); times in seconds. Works in
 // any frame that does not change between calls; isotropic, so it commutes with rotations of it.
 //
-// Per point and frame, with L = max(8, round(window_s · fps)) taps at the nominal rate:
+// Per point and frame, with L = clamp(round(window_s · fps), 8, 256) taps at the nominal rate:
 //   - the KalmanFilter filters the sample as on its own (its parameters per body part; its σ is
 //     the design's noise level);
-//   - the sample and its weight w (confidence, 0 below min_confidence, where the Kalman output's
-//     held position is stored) go into a window of the last L;
+//   - the sample and its weight w (confidence; 0 below min_confidence or for a non-finite sample,
+//     where the Kalman output's held position is stored) go into a window of the last L;
 //   - banks of taps designed with the model scaled by m = 1, 2, 4, … 64 give confidence-weighted
 //     estimates Σ hₖ wₖ yₖ / Σ hₖ wₖ; the speed |v| of the m = 1 estimate over speed_window_s picks
 //     m = 1 + (|v| / speed_ref_mps)² (interpolated between banks in log m): faster motion, less
 //     smoothing, as the Kalman filter's process noise grows with speed;
 //   - output = s · Kalman + (1 − s) · FIR estimate. s = 1 (the Kalman filter alone) while the window
-//     is not full and when the confident samples' taps sum to less than 0.5. The window
+//     is not full, when the confident samples' taps sum to less than 0.5, and when Σ hₖ wₖ is
+//     below half the window's largest w (negative taps on confident samples would amplify). The window
 //     restarts at the sample (s = 1 again) where the Kalman filter (re)started the point, where its
 //     innovation (KalmanFilter::innovation) is above restart_innovation, and where it is above the
 //     Kalman filter's own threshold with the sample more than √restart_residual · σ from the
@@ -24,8 +25,8 @@
 //   - leg and foot points keep the Kalman output (legs_by_kalman).
 // The jitter weight λ of the design is jitter_weight_per_hz · fps, lowered in half-octave steps
 // until the model's velocity lag (fir_design.hpp) is at most max_velocity_lag_frames.
-// A time step of 2–4 nominal frame times (±0.25: dropped frames) enters the windows as
-// unconfident samples; any other step but one frame time restarts every window. A repeated or
+// A time step of 0.5–1.5 nominal frame times is the next frame; 2–4 (±0.25: dropped frames) put
+// unconfident samples into the windows; any other step restarts every window. A repeated or
 // earlier time returns the last output. A non-positive nominal frame time gives the Kalman filter
 // alone; L is at most 256.
 // Measured against the Kalman filter alone in docs/filtering.md ("A smoother designed from a
@@ -44,7 +45,7 @@
 namespace keyrig::filter {
 
 struct FirSmootherParams {
-  double window_s = 0.15;               // taps = max(8, round(window_s · fps)); > 0
+  double window_s = 0.15;               // taps = clamp(round(window_s · fps), 8, 256); > 0
   double jitter_weight_per_hz = 1.0 / 15.0;  // λ = this · fps at most (the design's jitter weight); ≥ 0
   double speed_ref_mps = 1.0;           // speed at which the model scale doubles; > 0
   double speed_window_s = 0.05;         // baseline of the speed estimate; > 0
@@ -70,7 +71,7 @@ class FirSmoother {
   int taps() const { return taps_; }  // L; 0 without a nominal frame time
 
   // Filters one frame in place; spans of point_count() entries (asserted); `t_s` increasing
-  // (a repeated or earlier time returns the held values). Does not allocate.
+  // (a repeated or earlier time returns the last output). Does not allocate.
   void filter(double t_s, std::span<math::Vec3> points, std::span<const float> confidence);
   void reset();  // forget every point's state
   // Samples below this confidence are not measurements (KalmanFilter::set_min_confidence).

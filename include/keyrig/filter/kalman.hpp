@@ -20,7 +20,7 @@
 // output has no lag; the delay is only on changes of acceleration, and the inflation cuts it on
 // sudden ones.
 // Confidence: w scales the measurement's weight (w = 0.5: twice the variance). A sample with
-// w below min_confidence (or w = 0) is not a measurement: the state is left as is and the output
+// w below min_confidence (or w = 0, or a non-finite sample) is not a measurement: the state is left as is and the output
 // is the held position. The first sample above min_confidence initialises a point (velocity and
 // acceleration 0, wide covariance); a point that comes back after more than reset_after_s
 // without a measurement starts again there. Points never seen are left as given.
