@@ -27,8 +27,10 @@ std::vector<double> design_smoothing_fir(const MotionModel& model, double fps, d
                                          double jitter_weight, double model_scale) {
   assert(fps > 0.0 && sigma_m > 0.0 && taps >= 1 && jitter_weight >= 0.0);
   const double dt = 1.0 / fps, noise = 3.0 * sigma_m * sigma_m;  // E|n|², three axes
-  auto d = [&](int k) { return model_scale * model.structure(static_cast<double>(k) * dt); };
   const int n = taps;
+  std::vector<double> table(static_cast<size_t>(n + 2));  // D(k frames), k = 0 … n + 1
+  for (int k = 0; k < n + 2; ++k) table[static_cast<size_t>(k)] = model_scale * model.structure(static_cast<double>(k) * dt);
+  auto d = [&](int k) { return table[static_cast<size_t>(k)]; };
   // Bias: with Σ h = 1, E|x(t) − Σ hⱼ x(t − j)|² = Σⱼₖ hⱼ hₖ · ½ (D(j) + D(k) − D(|j − k|)).
   Eigen::MatrixXd a(n, n);
   for (int j = 0; j < n; ++j)
@@ -50,13 +52,16 @@ std::vector<double> design_smoothing_fir(const MotionModel& model, double fps, d
 
 double velocity_lag_frames(const MotionModel& model, double fps, std::span<const double> taps) {
   const double dt = 1.0 / fps;
-  // The velocity autocovariance at u frames, E[(x(a) − x(a − 1))·(x(b) − x(b − 1))] with a − b = u.
-  auto g = [&](int u) {
-    auto d = [&](int k) { return model.structure(static_cast<double>(k) * dt); };
-    return 0.5 * (d(std::abs(u + 1)) + d(std::abs(u - 1)) - 2.0 * d(std::abs(u)));
-  };
   // Cross-covariance of the output's velocity at t + s with the motion's at t, per shift s.
   const int n = static_cast<int>(taps.size()), reach = n + 4;
+  // The velocity autocovariance at u frames, E[(x(a) − x(a − 1))·(x(b) − x(b − 1))] with a − b = u
+  // (|u| ≤ reach + n), from D at 0 … reach + n + 1 frames.
+  std::vector<double> table(static_cast<size_t>(reach + n + 2));
+  for (size_t k = 0; k < table.size(); ++k) table[k] = model.structure(static_cast<double>(k) * dt);
+  auto g = [&](int u) {
+    auto d = [&](int k) { return table[static_cast<size_t>(k)]; };
+    return 0.5 * (d(std::abs(u + 1)) + d(std::abs(u - 1)) - 2.0 * d(std::abs(u)));
+  };
   std::vector<double> c(static_cast<size_t>(2 * reach + 1));
   for (int s = -reach; s <= reach; ++s) {
     double v = 0.0;
