@@ -50,27 +50,23 @@ std::string CleanupReport::summary() const {
 StreamCleanup::StreamCleanup(const std::vector<std::string>& point_names, double frame_time_s, const CleanupParams& params)
     : outliers_(point_names, params.outliers, /*hold_gaps=*/true),
       smoother_(params.stream_smoother),
-      kalman_(point_names, params.kalman),
       one_euro_(point_names, params.one_euro),
-      // Designed only when used (the design solves 7 small systems per noise level).
+      // Designed only for Fir; without a frame time it is the Kalman filter alone.
       fir_(point_names, params.stream_smoother == StreamSmoother::Fir ? frame_time_s : 0.0, params.kalman, params.fir) {
-  kalman_.set_min_confidence(params.outliers.min_confidence);
   one_euro_.set_min_confidence(params.outliers.min_confidence);
   fir_.set_min_confidence(params.outliers.min_confidence);
 }
 
 void StreamCleanup::process(double t_s, std::span<math::Vec3> points, std::span<float> confidence) {
   outliers_.process(t_s, points, confidence);
-  switch (smoother_) {
-    case StreamSmoother::Kalman: kalman_.filter(t_s, points, confidence); break;
-    case StreamSmoother::OneEuro: one_euro_.filter(t_s, points, confidence); break;
-    case StreamSmoother::Fir: fir_.filter(t_s, points, confidence); break;
-  }
+  if (smoother_ == StreamSmoother::OneEuro)
+    one_euro_.filter(t_s, points, confidence);
+  else
+    fir_.filter(t_s, points, confidence);
 }
 
 void StreamCleanup::reset() {
   outliers_.reset();
-  kalman_.reset();
   one_euro_.reset();
   fir_.reset();
 }

@@ -8,23 +8,20 @@ namespace keyrig::filter {
 
 Status FirSmootherParams::validate() const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!positive(window_s)) return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::window_s: expected a finite value > 0");
-  if (!(std::isfinite(jitter_weight_per_hz) && jitter_weight_per_hz >= 0.0))
-    return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::jitter_weight_per_hz: expected a finite value ≥ 0");
-  if (!positive(speed_ref_mps))
-    return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::speed_ref_mps: expected a finite value > 0");
-  if (!positive(speed_window_s))
-    return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::speed_window_s: expected a finite value > 0");
-  if (!(std::isfinite(max_velocity_lag_frames) && max_velocity_lag_frames >= 0.0))
-    return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::max_velocity_lag_frames: expected a finite value ≥ 0");
-  if (!positive(restart_residual))
-    return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::restart_residual: expected a finite value > 0");
-  if (!positive(restart_innovation))
-    return make_error(ErrorCode::InvalidArgument, "FirSmootherParams::restart_innovation: expected a finite value > 0");
+  auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  auto invalid = [](const char* field, const char* expected) {
+    return make_error(ErrorCode::InvalidArgument, std::string("FirSmootherParams::") + field + ": expected " + expected);
+  };
+  if (!positive(window_s)) return invalid("window_s", "a finite value > 0");
+  if (!non_negative(jitter_weight_per_hz)) return invalid("jitter_weight_per_hz", "a finite value ≥ 0");
+  if (!positive(speed_ref_mps)) return invalid("speed_ref_mps", "a finite value > 0");
+  if (!positive(speed_window_s)) return invalid("speed_window_s", "a finite value > 0");
+  if (!non_negative(max_velocity_lag_frames)) return invalid("max_velocity_lag_frames", "a finite value ≥ 0");
+  if (!positive(restart_residual)) return invalid("restart_residual", "a finite value > 0");
+  if (!positive(restart_innovation)) return invalid("restart_innovation", "a finite value > 0");
   for (size_t i = 0; i < model.length_s.size(); ++i)
-    if (!positive(model.length_s[i]) || !(std::isfinite(model.variance_m2[i]) && model.variance_m2[i] >= 0.0))
-      return make_error(ErrorCode::InvalidArgument,
-                        "FirSmootherParams::model: lengths must be finite and > 0, variances finite and ≥ 0");
+    if (!positive(model.length_s[i]) || !non_negative(model.variance_m2[i]))
+      return invalid("model", "lengths finite and > 0, variances finite and ≥ 0");
   return Ok{};
 }
 
@@ -40,6 +37,7 @@ FirSmoother::FirSmoother(const std::vector<std::string>& point_names, double fra
   const double fps = 1.0 / frame_time_s;
   taps_ = std::clamp(static_cast<int>(std::lround(std::min(params_.window_s * fps, 1e4))), 8, kMaxTaps);
   speed_lag_ = std::clamp(static_cast<int>(std::lround(std::min(params_.speed_window_s * fps, 1e4))), 1, kMaxTaps);
+  speed_scale_ = 1.0 / (static_cast<double>(speed_lag_) * frame_time_s_ * params_.speed_ref_mps);
   // One set of banks per distinct σ (usually one for every point). The jitter weight starts at
   // jitter_weight_per_hz · fps and is lowered in half-octave steps until the model's velocity lag
   // of the most smoothing bank is at most max_velocity_lag_frames.
@@ -148,7 +146,6 @@ void FirSmoother::filter(double t_s, std::span<math::Vec3> points, std::span<con
   last_t_s_ = t_s;
   have_last_ = true;
   const auto speed_slots = static_cast<size_t>(speed_lag_ + 1);
-  const double speed_scale = 1.0 / (static_cast<double>(speed_lag_) * frame_time_s_ * params_.speed_ref_mps);
   for (size_t i = 0; i < state_.size(); ++i) {
     Point& p = state_[i];
     const math::Vec3& kal = kalman_out_[i];
@@ -181,7 +178,7 @@ void FirSmoother::filter(double t_s, std::span<math::Vec3> points, std::span<con
         math::Vec3 fir = base;
         if (p.speed_count > speed_lag_) {
           const size_t oldest = static_cast<size_t>(p.speed_head + 1) % speed_slots;  // speed_lag_ frames back
-          const double u = (base - ring[oldest]).norm() * speed_scale;
+          const double u = (base - ring[oldest]).norm() * speed_scale_;
           const double level = std::clamp(std::log2(1.0 + u * u), 0.0, static_cast<double>(kBanks - 1));
           const int b0 = std::min(static_cast<int>(level), kBanks - 2);
           const double frac = level - b0;

@@ -357,7 +357,7 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   result.depth = depth;
   result.cleanup.mode = filter::FilterMode::Stream;
   result.cleanup.outliers = poser.cleanup_report();
-  result.cleanup.fps = filter::clip_fps(raw_clip.times_s, raw_clip.fps);
+  result.cleanup.fps = 1.0 / cfg.frame_time_s;  // the nominal rate the stream's smoothing was designed for
   result.feet = feet;
   result.joint_limits = session.planned.joint_limits;
   result.ground = session.ground;

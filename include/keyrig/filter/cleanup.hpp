@@ -60,10 +60,10 @@ struct CleanupReport {
 // Cleans `clip` in place. None: no change. Errors: params.validate().
 Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mode, const CleanupParams& params = {});
 
-// Stream mode frame by frame: OutlierFilter (holding gaps) then the chosen smoother
-// (KalmanFilter, OneEuroFilter or FirSmoother), set up here, so process() does not allocate.
-// `frame_time_s` is the stream's nominal frame time (FirSmoother designs its taps for it; without
-// one, > 0, it is the Kalman filter alone).
+// Stream mode frame by frame: OutlierFilter (holding gaps) then the chosen smoother, set up here,
+// so process() does not allocate. `frame_time_s` is the stream's nominal frame time (FirSmoother
+// designs its taps for it; without one, > 0, it is the Kalman filter alone). StreamSmoother::Kalman
+// is the FirSmoother without a frame time: its Kalman filter alone, bit for bit.
 class StreamCleanup {
  public:
   StreamCleanup(const std::vector<std::string>& point_names, double frame_time_s, const CleanupParams& params = {});
@@ -75,9 +75,8 @@ class StreamCleanup {
  private:
   OutlierFilter outliers_;
   StreamSmoother smoother_;
-  KalmanFilter kalman_;
   OneEuroFilter one_euro_;
-  FirSmoother fir_;
+  FirSmoother fir_;  // Kalman and Fir
 };
 
 }  // namespace keyrig::filter

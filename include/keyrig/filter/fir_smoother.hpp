@@ -100,6 +100,7 @@ class FirSmoother {
   FirSmootherParams params_;
   double frame_time_s_ = 0.0;
   int taps_ = 0, speed_lag_ = 1;
+  double speed_scale_ = 0.0;  // 1 / (speed baseline in s · speed_ref_mps): |Δ estimate| → |v| / speed_ref
   double min_confidence_ = 0.0;
   std::vector<double> banks_;          // [design][bank][tap]
   std::vector<Point> state_;
