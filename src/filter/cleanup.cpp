@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "keyrig/keypoints/frame_rate.hpp"
+
 namespace keyrig::filter {
 
 std::string_view filter_mode_id(FilterMode mode) {
@@ -75,7 +77,7 @@ Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mod
   KEYRIG_TRY_STATUS(params.validate());
   CleanupReport report;
   report.mode = mode;
-  report.fps = clip_fps(clip.times_s, clip.fps);
+  report.fps = mode == FilterMode::Stream ? keypoints::nominal_fps(clip) : keypoints::sample_fps(clip.times_s, clip.fps);
   report.smoother = params.stream_smoother;
   if (mode == FilterMode::None) return report;
   if (mode == FilterMode::Offline) {

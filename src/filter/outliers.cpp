@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "keyrig/filter/zero_phase.hpp"
+#include "keyrig/keypoints/frame_rate.hpp"
 #include "keyrig/keypoints/body_parts.hpp"
 
 namespace keyrig::filter {
@@ -172,7 +172,7 @@ Result<OutlierReport> fill_gaps(keypoints::KeypointClip& clip, const OutlierPara
       }
     body[static_cast<size_t>(f)] = body[static_cast<size_t>(f - 1)] + (count > 0 ? math::Vec3(sum / count) : math::Vec3::Zero());
   }
-  const double fps = clip_fps(clip.times_s, clip.fps);
+  const double fps = keypoints::sample_fps(clip.times_s, clip.fps);
   const int short_frames = static_cast<int>(std::lround(params.short_gap_s * fps));
   const int blend_frames = static_cast<int>(std::lround(params.blend_s * fps));
   auto carried = [&](int from, int f, int p) {

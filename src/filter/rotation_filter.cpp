@@ -6,6 +6,7 @@
 
 #include "keyrig/core/parallel.hpp"
 #include "keyrig/filter/zero_phase.hpp"
+#include "keyrig/keypoints/frame_rate.hpp"
 
 namespace keyrig::filter {
 
@@ -143,7 +144,7 @@ Status smooth_rotations_zero_phase(const skeleton::Skeleton& skel, std::span<con
                                                       std::to_string(nj * frames) + " rotations, got " +
                                                       std::to_string(rotations.size()));
   if (frames < 2) return Ok{};
-  const double fps = clip_fps(times_s);
+  const double fps = keypoints::sample_fps(times_s);
   // Joints are independent: each range of joints is filtered with its own scratch.
   parallel_for(nj, params.threads, [&](size_t k_begin, size_t k_end) {
     std::vector<double> sw[4], tw(frames), scratch;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "keyrig/core/parallel.hpp"
+#include "keyrig/keypoints/frame_rate.hpp"
 
 namespace keyrig::filter {
 
@@ -80,16 +81,6 @@ Status ZeroPhaseParams::validate() const {
   return Ok{};
 }
 
-double clip_fps(std::span<const double> times_s, double fallback) {
-  if (times_s.size() < 2) return fallback;
-  std::vector<double> dt;
-  dt.reserve(times_s.size() - 1);
-  for (size_t i = 1; i < times_s.size(); ++i) dt.push_back(times_s[i] - times_s[i - 1]);
-  std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
-  const double median = dt[dt.size() / 2];
-  return median > 0.0 && std::isfinite(median) ? 1.0 / median : fallback;
-}
-
 void filtfilt_lowpass(std::span<double> signal, double cutoff_hz, double fps, std::vector<double>& x) {
   const size_t n = signal.size();
   if (n < 2) return;
@@ -117,7 +108,7 @@ Status smooth_clip_zero_phase(keypoints::KeypointClip& clip, const ZeroPhasePara
   const int frames = clip.frame_count();
   const int points = clip.point_count();
   if (frames < 2) return Ok{};
-  const double fps = clip_fps(clip.times_s, clip.fps);
+  const double fps = keypoints::sample_fps(clip.times_s, clip.fps);
   auto at = [&](int f, int p) {
     return static_cast<size_t>(f) * static_cast<size_t>(points) + static_cast<size_t>(p);
   };

@@ -9,6 +9,7 @@
 #include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/ground_placement.hpp"
 #include "keyrig/filter/zero_phase.hpp"
+#include "keyrig/keypoints/frame_rate.hpp"
 #include "keyrig/keypoints/layouts.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
 #include "keyrig/skeleton/fk.hpp"
@@ -249,10 +250,9 @@ Result<std::unique_ptr<StreamSession>> open_stream(const skeleton::Skeleton& ske
   const solve::SolvePlan& plan = planned->plan;
   if (plan.point_count != header.point_count() || header.point_count() == 0)
     return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", header.source);
-  // The stream's nominal rate (a header value, known before the frames), else its first step.
-  const double frame_time_s = header.fps > 0.0               ? 1.0 / header.fps
-                              : header.times_s.size() >= 2 ? header.times_s[1] - header.times_s[0]
-                                                           : 0.0;
+  // The stream's nominal rate (the header's fps, known before the frames), else its sample rate.
+  const double nominal_fps = keypoints::nominal_fps(header);
+  const double frame_time_s = nominal_fps > 0.0 ? 1.0 / nominal_fps : 0.0;
   if (!(frame_time_s > 0.0) || !std::isfinite(frame_time_s))
     return make_error(ErrorCode::InvalidArgument,
                       "a stream needs its nominal frame rate: set the header's fps (or give two frame times)",

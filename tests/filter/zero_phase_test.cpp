@@ -36,12 +36,6 @@ TEST(ZeroPhase, NoDelayAndEdgesKeepLinearTrends) {
   for (size_t i = 0; i < s.size(); ++i) EXPECT_NEAR(f[i], s[i], 0.02) << i;
 }
 
-TEST(ZeroPhase, ClipFpsIsTheMedianStep) {
-  const std::vector<double> t = {0.0, 0.01, 0.02, 0.035, 0.04, 0.05};
-  EXPECT_NEAR(clip_fps(t), 100.0, 1e-9);
-  EXPECT_EQ(clip_fps(std::vector<double>{0.0}, 25.0), 25.0);
-}
-
 TEST(ZeroPhase, MissingSamplesAreNotSmoothedInAsZeros) {
   keypoints::KeypointClip c;
   c.names = {"pelvis"};

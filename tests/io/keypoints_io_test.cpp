@@ -191,6 +191,17 @@ TEST(KeypointCsv, ReadsMissingCellsAndConfidence) {
   expect_point(clip, 2, 1, 0, 0, 0, 0.0f);
 }
 
+TEST(KeypointCsv, ARateFromTimesIgnoresADroppedFrame) {
+  // 30 fps with frame 2 missing: the rate is the frames' own (1 / median step), not the mean over
+  // the span (5 steps in 6/30 s would give 25 fps and design a stream's smoothing for it).
+  std::string text = "frame,time,a_x,a_y,a_z\n";
+  for (int f : {0, 1, 3, 4, 5, 6}) text += std::to_string(f) + "," + std::to_string(f / 30.0) + ",0,0,0\n";
+  const Result<KeypointClip> r = read_text(text, "drop.csv");
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  ASSERT_EQ(r->frame_count(), 6);
+  EXPECT_NEAR(r->fps, 30.0, 1e-3);
+}
+
 TEST(KeypointCsv, DetectsLayoutAndAppliesUnitOptions) {
   const KeypointClip clip =
       read_good("h36m17_mm_zup.csv", {.csv_metres_per_unit = 0.001, .csv_up = "+z"});

@@ -16,6 +16,7 @@
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
+#include "keyrig/keypoints/frame_rate.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 
 namespace keyrig::cli {
@@ -51,7 +52,7 @@ struct FrameFilter {
   FrameFilter(const std::string& mode, const skeleton::Skeleton& rig, const keypoints::KeypointClip& clip,
               const std::vector<int>& driven, double min_confidence)
       : stream(mode == "stream"),
-        cleanup(clip.names, 1.0 / filter::clip_fps(clip.times_s, clip.fps), cleanup_params(min_confidence)),
+        cleanup(clip.names, 1.0 / keypoints::nominal_fps(clip), cleanup_params(min_confidence)),
         rotations(rig, driven),
         joints(driven),
         scratch(driven.size()) {}

@@ -53,7 +53,7 @@ struct CleanupReport {
   // One line for users, e.g. "offline cleaning: 3 swaps repaired, 12 points gated, 40 filled,
   // 0 held; zero-phase smoothing at 120 fps".
   std::string summary() const;
-  double fps = 0.0;  // the rate the smoothing used (clip_fps)
+  double fps = 0.0;  // the rate the smoothing used: Offline keypoints::sample_fps, Stream keypoints::nominal_fps
   StreamSmoother smoother = StreamSmoother::Fir;  // Stream: the smoother used
 };
 

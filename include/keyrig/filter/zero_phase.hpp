@@ -5,7 +5,7 @@
 // keyrig's internal frame (metres, +Y up), filtered per coordinate (any fixed frame works).
 // Running the filter twice squares its magnitude response: the combined response is 4th-order,
 // −6 dB (×0.5) at the cut-off, with no phase shift.
-// Sample rate: the clip's real rate, 1 / median(times_s[f+1] − times_s[f]) (clip_fps), not the
+// Sample rate: the clip's real rate, 1 / median(times_s[f+1] − times_s[f]) (keypoints::sample_fps), not the
 // file's nominal fps. The filter assumes uniform steps; for the small timing jitter of real
 // recordings that is accurate enough (docs/filtering.md).
 // Cut-offs at or above 0.45 × fps are clamped to 0.45 × fps (the digital design stops working at
@@ -49,10 +49,6 @@ struct ZeroPhaseParams {
   [[nodiscard]] Status validate() const;
 };
 
-// The clip's real sample rate: 1 / median time step (Hz). Returns `fallback` when the clip has
-// fewer than 2 frames or non-increasing times.
-double clip_fps(std::span<const double> times_s, double fallback = 30.0);
-
 // Zero-phase low-pass of one uniformly sampled signal, in place. No-op for fewer than 2 samples.
 // Allocates scratch of about n + 2·pad samples.
 void filtfilt_lowpass(std::span<double> signal, double cutoff_hz, double fps);
@@ -60,7 +56,7 @@ void filtfilt_lowpass(std::span<double> signal, double cutoff_hz, double fps);
 // to n + 2·pad samples).
 void filtfilt_lowpass(std::span<double> signal, double cutoff_hz, double fps, std::vector<double>& scratch);
 
-// Filters every point of the clip in place with its body part's cut-off, at clip_fps(times).
+// Filters every point of the clip in place with its body part's cut-off, at keypoints::sample_fps(times).
 // Errors: those of params.validate().
 Status smooth_clip_zero_phase(keypoints::KeypointClip& clip, const ZeroPhaseParams& params = {});
 

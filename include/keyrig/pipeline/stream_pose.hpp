@@ -161,8 +161,9 @@ class StreamPoser {
 // docs/conventions.md). The session owns the plan the poser points at: it is handed out by
 // pointer and can be neither copied nor moved, and its fields are for reading (assigning `planned`
 // would pull the plan from under the poser; the configuration is poser->config()). The header must give the nominal
-// frame rate (fps > 0) or, for a file, at least two frame times: it sets the memory, the settling
-// speeds and the foot lock's release. Errors (InvalidArgument unless the planning's own): those of
+// frame rate (fps > 0) or, for a file, at least two frame times (keypoints::nominal_fps, the rule
+// cleanup_clip and `keyrig bench` take too): it sets the smoothing's design, the memory, the
+// settling speeds and the foot lock's release. Errors (InvalidArgument unless the planning's own): those of
 // PoseOptions::validate as for a stream, of plan_pose for the header, no points, no frame rate.
 struct StreamSession {
   PosePlan planned;             // the map, the plan the poser uses, the joint limits applied

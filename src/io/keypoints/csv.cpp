@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "keypoints_detail.hpp"
+#include "keyrig/keypoints/frame_rate.hpp"
 #include "keyrig/keypoints/layouts.hpp"
 
 namespace keyrig::io::keypoints_detail {
@@ -136,7 +137,7 @@ class CsvReader {
     if (clip.times_s.empty())
       return make_error(ErrorCode::Format, "expected at least one frame row after the header, found 0",
                         where(line_no));
-    clip.fps = estimate_fps(clip, kDefaultFps);
+    clip.fps = keypoints::sample_fps(clip.times_s, kDefaultFps);
     return clip;
   }
 

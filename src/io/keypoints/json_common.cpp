@@ -217,12 +217,4 @@ std::string_view strip_bom(std::string_view text) {
   return text;
 }
 
-double estimate_fps(const keypoints::KeypointClip& clip, double fallback) {
-  const std::size_t n = clip.times_s.size();
-  if (n < 2) return fallback;
-  const double span = clip.times_s.back() - clip.times_s.front();
-  const double fps = static_cast<double>(n - 1) / span;
-  return span > 0.0 && std::isfinite(fps) && fps > 0.0 ? fps : fallback;
-}
-
 }  // namespace keyrig::io::keypoints_detail

@@ -40,10 +40,6 @@ std::string describe(const Json& v);
 // Skips an UTF-8 byte order mark.
 std::string_view strip_bom(std::string_view text);
 
-// Nominal rate from timestamps: (n − 1) / (t_last − t_first), or `fallback` when that is not
-// defined (fewer than two frames).
-double estimate_fps(const keypoints::KeypointClip& clip, double fallback);
-
 // Source-to-keyrig axis conversion for "+y"/"+z" up sources given in metres-per-unit `scale`:
 // "+z" up uses the right-handed rotation (x, y, z) → (x, z, −y).
 inline math::Vec3 to_keyrig_axes(double x, double y, double z, double scale, bool z_up) {

@@ -12,6 +12,7 @@
 #include <simdjson.h>
 
 #include "keypoints_detail.hpp"
+#include "keyrig/keypoints/frame_rate.hpp"
 #include "keyrig/keypoints/layouts.hpp"
 
 namespace keyrig::io::keypoints_detail {
@@ -182,7 +183,7 @@ Result<KeypointClip> finish(Builder b, const Json* fps_value, const WhereFn& at)
   if (fps_value) {
     b.clip.fps = fps_value->get<double>();
   } else if (b.has_time && *b.has_time) {
-    b.clip.fps = estimate_fps(b.clip, kDefaultFps);
+    b.clip.fps = keypoints::sample_fps(b.clip.times_s, kDefaultFps);
   }
   if (b.image) return std::move(b.clip);  // image coordinates: no floor
   const std::vector<std::string>& names = b.clip.names;
