@@ -418,6 +418,60 @@ TEST(GroundPlacement, LevellingSurvivesAWindowWithoutStandingFeet) {
   EXPECT_NEAR(after, before, 0.03);
 }
 
+// A refit that turns the floor is approached with the lever arm counted: a tilt about the
+// tracker's origin moves a subject standing 4 m out by about angle × 4 m, so shift and tilt
+// together may move the foot points by at most StreamPoseConfig::level_speed_mps (5 cm/s). The
+// demo subject stands on a 3 × 3 grid of spots 1 m apart, 3 s on each (the floor fit needs
+// standing feet spread over the floor), 4 m in front of the tracker; after 60 s the camera is
+// pitched 8° more (every point turned about the tracker's origin). The input jumps there; the
+// levelling then turns its floor over the next refits. Counting the shift alone (no lever arm),
+// the feet moved up to 3.9 mm per frame, 2.3 × the limit.
+TEST(GroundPlacement, StreamLevelRefitMovesTheFeetAtMostLevelSpeed) {
+  const Rig demo = demo_rig();
+  ASSERT_TRUE(demo.sole);
+  constexpr double kFps = 30.0, kPitchAt = 60.0, kEnd = 120.0, kDwell = 3.0;
+  keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = kEnd, .fps = kFps});
+  const math::Quat pitch(Eigen::AngleAxisd(8.0 * std::numbers::pi / 180.0, Vec3::UnitX()));
+  const size_t np = static_cast<size_t>(clip.point_count());
+  auto settled = [&](double t) { return std::fmod(t, kDwell) >= 1.0 && (t < kPitchAt || t >= kPitchAt + 1.0); };
+  for (size_t f = 0; f < clip.times_s.size(); ++f) {
+    const int spot = static_cast<int>(clip.times_s[f] / kDwell) % 9;
+    const Vec3 at(spot % 3 - 1.0, 0.0, spot / 3 - 1.0 - 4.0);
+    for (size_t p = 0; p < np; ++p) {
+      Vec3& x = clip.positions[f * np + p];
+      x += at;
+      if (clip.times_s[f] >= kPitchAt) x = pitch * x;
+    }
+  }
+  const std::vector<int> feet = filter::layout_foot_points(clip);
+  ASSERT_FALSE(feet.empty());
+  pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .rest_sole_height_m = demo.sole};
+  auto r = pipeline::pose_clip(demo.skel, clip, {}, {}, {}, o);
+  ASSERT_TRUE(r) << r.error().to_string();
+  // The levelled foot points' centroid, per frame (prepared: after cleaning, depth and levelling).
+  auto centroid = [&](const keypoints::KeypointClip& c, size_t f) {
+    Vec3 sum = Vec3::Zero();
+    for (int p : feet) sum += c.positions[f * np + static_cast<size_t>(p)];
+    return Vec3(sum / static_cast<double>(feet.size()));
+  };
+  // Per frame, how far the prepared centroid moved beyond the input's own motion, over the frames
+  // that stand still (not the 0.5 s after a move to a new spot or the 1 s after the pitch).
+  double largest = 0.0, levelling_moved = 0.0;
+  for (size_t f = 1; f < clip.times_s.size(); ++f) {
+    if (!settled(clip.times_s[f]) || !settled(clip.times_s[f - 1])) continue;
+    const double own = (centroid(clip, f) - centroid(clip, f - 1)).norm();
+    const double step = (centroid(r->prepared, f) - centroid(r->prepared, f - 1)).norm();
+    largest = std::max(largest, step - own);
+    if (clip.times_s[f] >= kPitchAt) levelling_moved += step;
+  }
+  const double cap = 0.05 / kFps;
+  std::printf("[ground] demo character standing 4 m out, camera pitched 8 deg more at 60 s, stream: the levelling "
+              "moved the feet %.3f m after the pitch, largest step beyond the input's %.2f mm/frame (level speed %.2f)\n",
+              levelling_moved, 1000.0 * largest, 1000.0 * cap);
+  EXPECT_GT(levelling_moved, 0.1);  // the refits turned the floor: the limit was in play
+  EXPECT_LT(largest, 1.2 * cap);
+}
+
 // Defaults: keypoints and mocap through a built-in map are placed on a rig with a mesh, offline,
 // in streams and with depth auto; rigs without a sole height keep the root height.
 TEST(GroundPlacement, DefaultsByInput) {
