@@ -10,28 +10,25 @@ namespace keyrig::math {
 
 Quat swing_rotation(const Vec3& from, const Vec3& to) {
   assert(from.allFinite() && to.allFinite());
-  const double nf = from.norm();
-  const double nt = to.norm();
-  assert(nf > 0.0 && nt > 0.0);
-  const Vec3 a = from / nf;
-  const Vec3 b = to / nt;
-  const double c = a.dot(b);
-  if (c < -1.0 + 1e-9) {
-    // Opposite: half turn about any axis perpendicular to a. Cross with the coordinate axis
-    // least aligned with a, so the axis is well conditioned.
+  // Half-angle form on the unnormalised vectors: q = (f×t, |f||t| + f·t) / |q|, where
+  // |q|² = |f×t|² + (|f||t| + f·t)² = 2|f||t|(|f||t| + f·t). Accurate down to tiny angles and
+  // valid until the opposite case below; two square roots and no per-vector normalisation.
+  const double n = std::sqrt(from.squaredNorm() * to.squaredNorm());
+  assert(n > 0.0);
+  const double w = n + from.dot(to);
+  if (w < 1e-9 * n) {
+    // Opposite: half turn about any axis perpendicular to `from`. Cross with the coordinate axis
+    // least aligned with it, so the axis is well conditioned.
     Vec3 helper = Vec3::UnitX();
-    const Vec3 abs_a = a.cwiseAbs();
+    const Vec3 abs_a = from.cwiseAbs();
     if (abs_a.y() < abs_a.x() && abs_a.y() <= abs_a.z()) helper = Vec3::UnitY();
     else if (abs_a.z() < abs_a.x() && abs_a.z() < abs_a.y()) helper = Vec3::UnitZ();
-    const Vec3 axis = a.cross(helper).normalized();
+    const Vec3 axis = from.cross(helper).normalized();
     return Quat(Eigen::AngleAxisd(kPi, axis));
   }
-  // Half-angle form: q = (a×b, 1 + a·b) normalised. Accurate down to tiny angles and valid
-  // until the opposite case above.
-  const Vec3 v = a.cross(b);
-  Quat q = quat_from_xyzw(v.x(), v.y(), v.z(), 1.0 + c);
-  q.normalize();
-  return q;
+  const Vec3 v = from.cross(to);
+  const double inv = 1.0 / std::sqrt(2.0 * n * w);
+  return quat_from_xyzw(inv * v.x(), inv * v.y(), inv * v.z(), inv * w);
 }
 
 Mat3 closed_form_rotation_between(const Vec3& a, const Vec3& b) {

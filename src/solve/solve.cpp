@@ -621,7 +621,7 @@ FrameReport solve_frame(const skeleton::Skeleton& skel, const SolvePlan& plan, c
     // ancestors come before it, parents first) and, on rigs with attached joints, for their
     // real and virtual parents: other joints skip the 4×4 products.
     if (j < plan.root_joint || !plan.attachments.empty()) ws.world[uj] = world_from_parent * local.to_matrix();
-    ws.world_rotation[uj] = (world_rot_parent * local.rotation).normalized();
+    ws.world_rotation[uj] = world_rot_parent * local.rotation;
     if (at) {
       // Back to the real parent's frame: parent_from_joint = (world_from_parent)⁻¹ · world_from_joint.
       math::Transform real = skel.rest_local(j);

@@ -47,6 +47,18 @@ TEST(Swing, IdenticalVectorsGiveIdentity) {
   EXPECT_NEAR(angle_of(swing_rotation(a, a * 2.0)), 0.0, 1e-12);
 }
 
+// The half-angle form keeps its relative accuracy for tiny angles, on vectors of any length.
+TEST(Swing, TinyAnglesStayAccurate) {
+  const Vec3 a = Vec3(0.3, -0.2, 0.9) * 40.0, axis = Vec3(1.0, 2.0, -0.5).cross(a).normalized();
+  for (double angle : {1e-4, 1e-7, 1e-10}) {
+    const Vec3 b = Quat(Eigen::AngleAxisd(angle, axis)) * a * 1e-3;
+    const Quat q = swing_rotation(a, b);
+    EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+    EXPECT_NEAR(2.0 * q.vec().norm(), angle, 1e-6 * angle) << angle;
+    EXPECT_LT((q.vec().normalized() - axis).norm(), 1e-6) << angle;
+  }
+}
+
 TEST(ClosedForm, RowByRowConstructionMapsAToB) {
   // R = cI + [v]x + k v vᵀ is correct only when written with rows as rows. Writing the same
   // nine numbers into a column-major constructor gives Rᵀ, the inverse rotation.
