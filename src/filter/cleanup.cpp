@@ -50,27 +50,29 @@ std::string CleanupReport::summary() const {
 }
 
 StreamCleanup::StreamCleanup(const std::vector<std::string>& point_names, double frame_time_s, const CleanupParams& params)
-    : outliers_(point_names, params.outliers, /*hold_gaps=*/true),
-      smoother_(params.stream_smoother),
-      one_euro_(point_names, params.one_euro),
-      // Designed only for Fir; without a frame time it is the Kalman filter alone.
-      fir_(point_names, params.stream_smoother == StreamSmoother::Fir ? frame_time_s : 0.0, params.kalman, params.fir) {
-  one_euro_.set_min_confidence(params.outliers.min_confidence);
-  fir_.set_min_confidence(params.outliers.min_confidence);
+    : outliers_(point_names, params.outliers, /*hold_gaps=*/true) {
+  if (params.stream_smoother == StreamSmoother::OneEuro) {
+    one_euro_.emplace(point_names, params.one_euro);
+    one_euro_->set_min_confidence(params.outliers.min_confidence);
+  } else {
+    // Designed only for Fir; without a frame time it is the Kalman filter alone.
+    fir_.emplace(point_names, params.stream_smoother == StreamSmoother::Fir ? frame_time_s : 0.0, params.kalman, params.fir);
+    fir_->set_min_confidence(params.outliers.min_confidence);
+  }
 }
 
 void StreamCleanup::process(double t_s, std::span<math::Vec3> points, std::span<float> confidence) {
   outliers_.process(t_s, points, confidence);
-  if (smoother_ == StreamSmoother::OneEuro)
-    one_euro_.filter(t_s, points, confidence);
+  if (one_euro_)
+    one_euro_->filter(t_s, points, confidence);
   else
-    fir_.filter(t_s, points, confidence);
+    fir_->filter(t_s, points, confidence);
 }
 
 void StreamCleanup::reset() {
   outliers_.reset();
-  one_euro_.reset();
-  fir_.reset();
+  if (one_euro_) one_euro_->reset();
+  if (fir_) fir_->reset();
 }
 
 Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mode, const CleanupParams& params) {

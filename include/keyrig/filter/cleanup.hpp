@@ -74,9 +74,8 @@ class StreamCleanup {
 
  private:
   OutlierFilter outliers_;
-  StreamSmoother smoother_;
-  OneEuroFilter one_euro_;
-  FirSmoother fir_;  // Kalman and Fir
+  std::optional<OneEuroFilter> one_euro_;  // StreamSmoother::OneEuro
+  std::optional<FirSmoother> fir_;         // Kalman and Fir
 };
 
 }  // namespace keyrig::filter
