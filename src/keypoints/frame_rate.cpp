@@ -17,8 +17,13 @@ double sample_fps(std::span<const double> times_s, double fallback) {
 }
 
 double nominal_fps(const KeypointClip& clip) {
-  if (clip.fps > 0.0 && std::isfinite(clip.fps)) return clip.fps;
-  return sample_fps(clip.times_s, 0.0);
+  const double sampled = sample_fps(clip.times_s, 0.0);
+  if (!(clip.fps > 0.0 && std::isfinite(clip.fps))) return sampled;
+  // Frames that contradict the stated rate (their median step outside the 0.5–1.5 frame times a
+  // stream takes as the next frame) set it: KeypointClip's default 30 left on a clip built at
+  // 120 Hz in memory would otherwise design every window for a quarter of its frames.
+  if (sampled > 0.0 && (sampled * 1.5 <= clip.fps || sampled > 2.0 * clip.fps)) return sampled;
+  return clip.fps;
 }
 
 }  // namespace keyrig::keypoints

@@ -10,11 +10,12 @@ namespace keyrig::math {
 
 Quat swing_rotation(const Vec3& from, const Vec3& to) {
   assert(from.allFinite() && to.allFinite());
-  // Half-angle form on the unnormalised vectors: q = (f×t, |f||t| + f·t) / |q|, where
-  // |q|² = |f×t|² + (|f||t| + f·t)² = 2|f||t|(|f||t| + f·t). Accurate down to tiny angles and
-  // valid until the opposite case below; two square roots and no per-vector normalisation.
+  // Half-angle form on the unnormalised vectors: q = (f×t, |f||t| + f·t), normalised. Accurate
+  // down to tiny angles and valid until the opposite case below; two square roots, no
+  // per-vector normalisation. Lengths whose product over- or underflows are normalised first.
   const double n = std::sqrt(from.squaredNorm() * to.squaredNorm());
   assert(n > 0.0);
+  if (!(n > 1e-150 && n < 1e150)) return swing_rotation(from.stableNormalized(), to.stableNormalized());
   const double w = n + from.dot(to);
   if (w < 1e-9 * n) {
     // Opposite: half turn about any axis perpendicular to `from`. Cross with the coordinate axis
@@ -27,7 +28,7 @@ Quat swing_rotation(const Vec3& from, const Vec3& to) {
     return Quat(Eigen::AngleAxisd(kPi, axis));
   }
   const Vec3 v = from.cross(to);
-  const double inv = 1.0 / std::sqrt(2.0 * n * w);
+  const double inv = 1.0 / std::sqrt(v.squaredNorm() + w * w);
   return quat_from_xyzw(inv * v.x(), inv * v.y(), inv * v.z(), inv * w);
 }
 

@@ -29,7 +29,17 @@ TEST(FrameRate, NominalFpsIsTheStatedRateElseTheSampleRate) {
   EXPECT_NEAR(nominal_fps(clip), 50.0, 1e-9);
   clip.fps = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NEAR(nominal_fps(clip), 50.0, 1e-9);
+  // Frames that contradict the stated rate set it (a clip built at 120 Hz in memory with
+  // KeypointClip's default 30 left on it); within 0.5–1.5 frame times the stated rate stands.
+  clip.fps = 30.0;
+  clip.times_s = {0.0, 1 / 120.0, 2 / 120.0, 3 / 120.0};
+  EXPECT_NEAR(nominal_fps(clip), 120.0, 1e-9);
+  clip.times_s = {0.0, 0.1, 0.2};  // 10 Hz against 30 stated
+  EXPECT_NEAR(nominal_fps(clip), 10.0, 1e-9);
+  clip.times_s = {0.0, 1 / 25.0, 2 / 25.0};  // 25 Hz: the stated 30 stands
+  EXPECT_EQ(nominal_fps(clip), 30.0);
   clip.times_s = {0.5};  // no rate known at all
+  clip.fps = 0.0;
   EXPECT_EQ(nominal_fps(clip), 0.0);
 }
 

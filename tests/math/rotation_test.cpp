@@ -39,6 +39,7 @@ TEST(Swing, OppositeVectorsGiveHalfTurnNotNaN) {
     const Quat q2 = swing_rotation(a, b);
     ASSERT_TRUE(q2.coeffs().allFinite());
     EXPECT_LT((q2 * a - b).norm(), 1e-6);
+    EXPECT_NEAR(q2.norm(), 1.0, 1e-15);
   }
 }
 
@@ -56,6 +57,14 @@ TEST(Swing, TinyAnglesStayAccurate) {
     EXPECT_NEAR(q.norm(), 1.0, 1e-15);
     EXPECT_NEAR(2.0 * q.vec().norm(), angle, 1e-6 * angle) << angle;
     EXPECT_LT((q.vec().normalized() - axis).norm(), 1e-6) << angle;
+  }
+  // Lengths whose product would overflow or underflow a double: still a unit rotation onto `to`.
+  for (const double scale : {1e160, 1e-160}) {
+    const Vec3 big = Vec3(0.3, -0.2, 0.9) * scale, other = Vec3(-0.5, 0.1, 0.4);
+    const Quat q = swing_rotation(big, other);
+    ASSERT_TRUE(q.coeffs().allFinite()) << scale;
+    EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+    EXPECT_LT((q * big.stableNormalized() - other.normalized()).norm(), 1e-12) << scale;
   }
 }
 

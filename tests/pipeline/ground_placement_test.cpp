@@ -455,7 +455,8 @@ TEST(GroundPlacement, StreamLevelRefitMovesTheFeetAtMostLevelSpeed) {
     return Vec3(sum / static_cast<double>(feet.size()));
   };
   // Per frame, how far the prepared centroid moved beyond the input's own motion, over the frames
-  // that stand still (not the 0.5 s after a move to a new spot or the 1 s after the pitch).
+  // that stand still (not the first second on a new spot: the cleaning's catch-up after a 1 m
+  // move still steps 3–4 mm at 0.6 s; nor the second after the pitch).
   double largest = 0.0, levelling_moved = 0.0;
   for (size_t f = 1; f < clip.times_s.size(); ++f) {
     if (!settled(clip.times_s[f]) || !settled(clip.times_s[f - 1])) continue;

@@ -4,7 +4,10 @@
 // - The sample rate, 1 / median(times_s[f+1] − times_s[f]): what the frames really are. Offline
 //   filters tie their cut-offs to it; readers set a clip's `fps` from it when the file states none.
 //   A median, not a mean over the clip's span, so dropped frames do not lower it.
-// - The nominal rate: the clip's stated `fps` when it has one (> 0), else its sample rate. A
+// - The nominal rate: the clip's stated `fps` when it has one (> 0) and its frames do not
+//   contradict it (their median step within 0.5–1.5 of its frame time, what a stream takes as the
+//   next frame: a clip built in memory with KeypointClip's default 30 left on 120 Hz times is
+//   not designed for 30), else its sample rate. A
 //   stream designs its smoothing once for it, before it has seen the frames: keypoints::nominal_fps
 //   is the one rule every stream caller takes it by (open_stream from a header, cleanup_clip and
 //   `keyrig bench` from a whole clip), so a file posed as a stream and the same file's header
@@ -21,7 +24,8 @@ namespace keyrig::keypoints {
 // finite and > 0.
 double sample_fps(std::span<const double> times_s, double fallback = 30.0);
 
-// clip.fps when finite and > 0, else sample_fps(clip.times_s, 0); 0 when neither is known.
+// clip.fps when finite, > 0 and not contradicted by the frames (above), else
+// sample_fps(clip.times_s, 0); 0 when neither is known.
 double nominal_fps(const KeypointClip& clip);
 
 }  // namespace keyrig::keypoints
