@@ -19,6 +19,10 @@ Status FirSmootherParams::validate() const {
   if (!non_negative(max_velocity_lag_frames)) return invalid("max_velocity_lag_frames", "a finite value ≥ 0");
   if (!positive(restart_residual)) return invalid("restart_residual", "a finite value > 0");
   if (!positive(restart_innovation)) return invalid("restart_innovation", "a finite value > 0");
+  if (!non_negative(mismatch_from)) return invalid("mismatch_from", "a finite value ≥ 0");
+  if (!(std::isfinite(mismatch_to) && mismatch_to > mismatch_from))
+    return invalid("mismatch_to", "a finite value > mismatch_from");
+  if (!(std::isfinite(mismatch_frames) && mismatch_frames >= 1.0)) return invalid("mismatch_frames", "a finite value ≥ 1");
   for (size_t i = 0; i < model.length_s.size(); ++i)
     if (!positive(model.length_s[i]) || !non_negative(model.variance_m2[i]))
       return invalid("model", "lengths finite and > 0, variances finite and ≥ 0");
@@ -79,6 +83,7 @@ void FirSmoother::restart(Point& p) const {
   p.count = 0;
   p.speed_count = 0;
   p.kalman_share = 1.0;
+  p.residual2 = 0.0;
 }
 
 void FirSmoother::reset() {
@@ -190,13 +195,19 @@ void FirSmoother::filter(double t_s, std::span<math::Vec3> points, std::span<con
         // A sudden move both filters see: the Kalman filter's innovation above its own threshold
         // (it inflated) and the sample beyond restart_residual from this estimate.
         const KalmanParams& kp = kalman_.params(static_cast<int>(i));
+        const double sigma2 = kp.measurement_sigma_m * kp.measurement_sigma_m;
+        const double miss2 = w > 0.0 ? (points[i] - fir).squaredNorm() : 0.0;  // sample − estimate
         if (w > 0.0 && kalman_.innovation(static_cast<int>(i)) > kp.innovation_threshold &&
-            (points[i] - fir).squaredNorm() > params_.restart_residual * kp.measurement_sigma_m * kp.measurement_sigma_m) {
+            miss2 > params_.restart_residual * sigma2) {
           restart(p);
           push(i, p, points[i], w);  // the window restarts at this sample
         } else {
           p.kalman_share = std::max(0.0, p.kalman_share - 1.0 / static_cast<double>(taps_));
-          out = p.kalman_share * kal + (1.0 - p.kalman_share) * fir;
+          // Model mismatch: samples further from the estimate than the noise explains.
+          if (w > 0.0) p.residual2 += (miss2 / (3.0 * sigma2) - p.residual2) / params_.mismatch_frames;
+          const double mismatch = std::clamp((p.residual2 - params_.mismatch_from) / (params_.mismatch_to - params_.mismatch_from), 0.0, 1.0);
+          const double share = std::max(p.kalman_share, mismatch);
+          out = share * kal + (1.0 - share) * fir;
         }
       }
     }

@@ -198,8 +198,9 @@ TEST(FirSmoother, RepeatedTimesNaNAndLowConfidence) {
 
 // Faster motion, less smoothing: a hand swinging 0.3 m at 2 Hz (up to 3.8 m/s) follows the motion
 // more closely with the speed-picked banks than with the slow-motion bank alone at 30 and 60 fps
-// (at 120 fps the two are close). Both stay above the raw error there: a causal FIR lags this
-// fast a motion at low rates (on mocap clips MPJPE stays below raw, FilterMeasure).
+// (at 120 fps the two are close). At 30 and 60 fps a causal FIR designed for mocap still lags
+// this fast a motion: without the model-mismatch hand-over to the Kalman filter the RMS error was
+// 21.6 and 19.5 mm against 17.3 raw; with it 17.8 mm (3 % above raw) at 30 fps and 16.6 at 60.
 TEST(FirSmoother, FastMotionPicksLessSmoothing) {
   for (double FPS : {30.0, 60.0, 120.0}) {
   const int N = static_cast<int>(10 * FPS);
@@ -210,25 +211,34 @@ TEST(FirSmoother, FastMotionPicksLessSmoothing) {
     truth.emplace_back(0.3 * std::sin(4.0 * std::numbers::pi * f / FPS), 1.0, 0.0);
     noisy.push_back(truth.back() + Vec3(n(rng), n(rng), n(rng)));
   }
-  FirSmootherParams slow_only;
+  FirSmootherParams slow_only, no_mismatch;
   slow_only.speed_ref_mps = 1e6;  // m stays 1
-  FirSmoother adaptive({"left_wrist"}, 1.0 / FPS), fixed({"left_wrist"}, 1.0 / FPS, {}, slow_only);
-  std::vector<Vec3> a_out, f_out;
+  slow_only.mismatch_from = no_mismatch.mismatch_from = 1e12;  // never hands over
+  slow_only.mismatch_to = no_mismatch.mismatch_to = 2e12;
+  FirSmoother adaptive({"left_wrist"}, 1.0 / FPS), fixed({"left_wrist"}, 1.0 / FPS, {}, slow_only),
+      unguarded({"left_wrist"}, 1.0 / FPS, {}, no_mismatch);
+  std::vector<Vec3> a_out, f_out, u_out;
   for (int f = 0; f < N; ++f) {
-    Vec3 a[1] = {noisy[static_cast<size_t>(f)]}, b[1] = {noisy[static_cast<size_t>(f)]};
+    Vec3 a[1] = {noisy[static_cast<size_t>(f)]}, b[1] = {noisy[static_cast<size_t>(f)]}, u[1] = {noisy[static_cast<size_t>(f)]};
     const float c[1] = {1.0f};
     adaptive.filter(f / FPS, a, c);
     fixed.filter(f / FPS, b, c);
+    unguarded.filter(f / FPS, u, c);
     a_out.push_back(a[0]);
     f_out.push_back(b[0]);
+    u_out.push_back(u[0]);
   }
   const int from = static_cast<int>(FPS);
-  const double adaptive_error = rms_error(a_out, truth, from), fixed_error = rms_error(f_out, truth, from);
-  std::printf("[fir] 0.3 m sine at 2 Hz, %.0f fps: RMS error %.4f m with the speed-picked banks, %.4f with bank 1 alone, raw %.4f\n",
-              FPS, adaptive_error, fixed_error, rms_error(noisy, truth, from));
+  const double adaptive_error = rms_error(a_out, truth, from), fixed_error = rms_error(f_out, truth, from),
+               unguarded_error = rms_error(u_out, truth, from), raw_error = rms_error(noisy, truth, from);
+  std::printf("[fir] 0.3 m sine at 2 Hz, %.0f fps: RMS error %.4f m (without the mismatch hand-over %.4f, "
+              "and with bank 1 alone %.4f), raw %.4f\n",
+              FPS, adaptive_error, unguarded_error, fixed_error, raw_error);
   if (FPS <= 60.0) {
-    EXPECT_LT(adaptive_error, 0.9 * fixed_error) << FPS;
+    EXPECT_LT(unguarded_error, 0.9 * fixed_error) << FPS;  // the speed-picked banks
+    EXPECT_LT(adaptive_error, 0.9 * unguarded_error) << FPS;  // the hand-over
   }
+  EXPECT_LT(adaptive_error, (FPS < 60.0 ? 1.05 : 1.0) * raw_error) << FPS;
   }
 }
 

@@ -22,6 +22,8 @@
 //     innovation (KalmanFilter::innovation) is above restart_innovation, and where it is above the
 //     Kalman filter's own threshold with the sample more than √restart_residual · σ from the
 //     estimate: a sudden move both see. s falls back to 0 over L frames.
+//   - where the samples stray from the FIR estimate by more than the noise explains (model
+//     mismatch, FirSmootherParams::mismatch_*), the output moves towards the Kalman filter's;
 //   - leg and foot points keep the Kalman output (legs_by_kalman).
 // The jitter weight λ of the design is jitter_weight_per_hz · fps, lowered in half-octave steps
 // until the model's velocity lag (fir_design.hpp) is at most max_velocity_lag_frames.
@@ -56,6 +58,14 @@ struct FirSmootherParams {
   // stream's causal foot-contact detector and lock were tuned on it, and with the FIR on the
   // feet their skating in contact grew (docs/filtering.md).
   bool legs_by_kalman = true;
+  // Model mismatch: where the samples stray from the FIR estimate by more than noise explains
+  // (the running mean over about mismatch_frames frames of |sample − estimate|² / 3σ² above
+  // mismatch_from), the output moves to the Kalman filter's, all of it at mismatch_to. A motion
+  // faster than the model (a hand shaken at 2 Hz, filmed at 30 fps) made the FIR lag above the
+  // raw error; mocap clips hardly ever trigger it (docs/filtering.md).
+  double mismatch_from = 1.5;   // ≥ 0
+  double mismatch_to = 2.5;     // > mismatch_from
+  double mismatch_frames = 4.0;  // ≥ 1
   MotionModel model = MotionModel::mocap();
   [[nodiscard]] Status validate() const;  // InvalidArgument naming the field
 };
@@ -88,6 +98,7 @@ class FirSmoother {
     int speed_count = 0;        // m = 1 estimates in their ring
     int speed_head = -1;
     double kalman_share = 1.0;  // s above
+    double residual2 = 0.0;     // running mean of |sample − FIR estimate|² / 3σ² (mismatch_*)
     bool kalman_only = false;   // a leg or foot point with legs_by_kalman
   };
   void restart(Point& p) const;
