@@ -89,7 +89,7 @@ Result<CleanupReport> cleanup_clip(keypoints::KeypointClip& clip, FilterMode mod
     KEYRIG_TRY_STATUS(smooth_clip_zero_phase(clip, params.zero_phase));
     return report;
   }
-  StreamCleanup stream(clip.names, report.fps > 0.0 ? 1.0 / report.fps : 0.0, params);
+  StreamCleanup stream(clip.names, keypoints::nominal_frame_time_s(clip), params);
   const size_t n = static_cast<size_t>(clip.point_count());
   for (int f = 0; f < clip.frame_count(); ++f) {
     const size_t base = static_cast<size_t>(f) * n;

@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "keyrig/keypoints/frame_rate.hpp"
 #include "keyrig/skeleton/fk.hpp"
 #include "keyrig/solve/two_bone_ik.hpp"
 
@@ -219,13 +220,8 @@ Result<FootLockReport> lock_feet(const skeleton::Skeleton& skel, const std::vect
     floors[k] = floor_height_of(tracks[k]);
     report.contact.push_back(detect_contacts(tracks[k], times_s, params.contact, floors[k]));
   }
-  std::vector<double> steps;
-  for (size_t f = 1; f < times_s.size(); ++f) steps.push_back(times_s[f] - times_s[f - 1]);
-  double dt = 0.0;
-  if (!steps.empty()) {
-    std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
-    dt = steps[steps.size() / 2];
-  }
+  const double fps = keypoints::sample_fps(times_s, 0.0);  // the frames' own rate
+  const double dt = fps > 0.0 ? 1.0 / fps : 0.0;
   FootLocker locker(skel, legs, params.release_frames, params.max_release_speed_mps * dt);
   // Both feet stand on one floor: the lower of the feet's own floors (on CMU 02_01 the subject's
   // right ankle stands 1.4 cm above the left at CesiumMan's size; per-foot floors held the robot's

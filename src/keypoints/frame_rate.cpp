@@ -26,4 +26,9 @@ double nominal_fps(const KeypointClip& clip) {
   return clip.fps;
 }
 
+double nominal_frame_time_s(const KeypointClip& clip) {
+  const double fps = nominal_fps(clip);
+  return fps > 0.0 ? 1.0 / fps : 0.0;
+}
+
 }  // namespace keyrig::keypoints

@@ -8,7 +8,6 @@
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/ground_placement.hpp"
-#include "keyrig/filter/zero_phase.hpp"
 #include "keyrig/keypoints/frame_rate.hpp"
 #include "keyrig/keypoints/layouts.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
@@ -251,8 +250,7 @@ Result<std::unique_ptr<StreamSession>> open_stream(const skeleton::Skeleton& ske
   if (plan.point_count != header.point_count() || header.point_count() == 0)
     return make_error(ErrorCode::InvalidArgument, "the keypoint clip has no points", header.source);
   // The stream's nominal rate (the header's fps, known before the frames), else its sample rate.
-  const double nominal_fps = keypoints::nominal_fps(header);
-  const double frame_time_s = nominal_fps > 0.0 ? 1.0 / nominal_fps : 0.0;
+  const double frame_time_s = keypoints::nominal_frame_time_s(header);
   if (!(frame_time_s > 0.0) || !std::isfinite(frame_time_s))
     return make_error(ErrorCode::InvalidArgument,
                       "a stream needs its nominal frame rate: set the header's fps (or give two frame times)",

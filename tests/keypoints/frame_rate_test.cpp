@@ -38,9 +38,11 @@ TEST(FrameRate, NominalFpsIsTheStatedRateElseTheSampleRate) {
   EXPECT_NEAR(nominal_fps(clip), 10.0, 1e-9);
   clip.times_s = {0.0, 1 / 25.0, 2 / 25.0};  // 25 Hz: the stated 30 stands
   EXPECT_EQ(nominal_fps(clip), 30.0);
+  EXPECT_DOUBLE_EQ(nominal_frame_time_s(clip), 1.0 / 30.0);
   clip.times_s = {0.5};  // no rate known at all
   clip.fps = 0.0;
   EXPECT_EQ(nominal_fps(clip), 0.0);
+  EXPECT_EQ(nominal_frame_time_s(clip), 0.0);
 }
 
 // The stream's smoothing is designed for the nominal rate whoever runs it (cleanup_clip here,

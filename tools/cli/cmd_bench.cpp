@@ -52,7 +52,7 @@ struct FrameFilter {
   FrameFilter(const std::string& mode, const skeleton::Skeleton& rig, const keypoints::KeypointClip& clip,
               const std::vector<int>& driven, double min_confidence)
       : stream(mode == "stream"),
-        cleanup(clip.names, 1.0 / keypoints::nominal_fps(clip), cleanup_params(min_confidence)),
+        cleanup(clip.names, keypoints::nominal_frame_time_s(clip), cleanup_params(min_confidence)),
         rotations(rig, driven),
         joints(driven),
         scratch(driven.size()) {}

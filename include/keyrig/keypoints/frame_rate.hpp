@@ -27,5 +27,7 @@ double sample_fps(std::span<const double> times_s, double fallback = 30.0);
 // clip.fps when finite, > 0 and not contradicted by the frames (above), else
 // sample_fps(clip.times_s, 0); 0 when neither is known.
 double nominal_fps(const KeypointClip& clip);
+// 1 / nominal_fps(clip) in seconds, the frame time a stream is set up with; 0 when no rate is known.
+double nominal_frame_time_s(const KeypointClip& clip);
 
 }  // namespace keyrig::keypoints
