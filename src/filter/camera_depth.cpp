@@ -20,19 +20,6 @@ CameraRepairCounts& CameraRepairCounts::operator+=(const CameraRepairCounts& o) 
   return *this;
 }
 
-namespace {
-
-// filter/depth_repair.hpp's orthographic rule along `axis`: the offset across the axis kept, the
-// depth offset that gives the bone `length`, signed as `vote`; a segment at least as long is kept.
-Vec3 orthographic_offset(const Vec3& offset, const Vec3& axis, double length, double vote) {
-  if (offset.squaredNorm() >= length * length) return offset;
-  const Vec3 across = offset - offset.dot(axis) * axis;
-  const double depth = std::sqrt(std::max(0.0, length * length - across.squaredNorm()));
-  return across + (vote < 0.0 ? -depth : depth) * axis;
-}
-
-}  // namespace
-
 CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const DepthRepairParams& params,
                                              const PinholeCamera& camera, const Vec3* t, double depth_gain,
                                              std::span<const float> confidence, std::span<const Vec2> pixels,
@@ -71,8 +58,9 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
     }
     const Vec3 prev_offset = previous.empty() ? Vec3::Zero() : Vec3(previous[si] - previous[sp]);
     if (!on_image) {
-      points[si] = parent + orthographic_offset(offset, optical, length,
-                                                (offset + params.temporal_weight * prev_offset).dot(optical));
+      points[si] = parent + orthographic_depth_offset(offset, optical, length,
+                                                      (offset + params.temporal_weight * prev_offset).dot(optical),
+                                                      params.full_depth_evidence);
       ++counts.no_pixel;
       continue;
     }
@@ -83,12 +71,16 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
     const double disc = b * b - (to_centre.squaredNorm() - length * length);
     if (disc >= 0.0) {
       const double h = std::sqrt(disc);
-      // The root whose depth offset from the parent along the optical axis is nearer to the
-      // measured one (undone by depth_gain) plus the temporal prior.
+      // Along the ray from its point nearest to the parent (s = -b), the roots are at ±h. The
+      // vote: the depth offset from the parent along the optical axis that the measurement (undone
+      // by depth_gain) plus the temporal prior ask for, as a distance along the ray from there.
+      // The root on its side when the vote reaches full_ray_evidence · h, else the proportional
+      // point between them (depth_from_vote).
       const double target = depth_gain * offset.dot(optical) + params.temporal_weight * prev_offset.dot(optical);
-      const double near_depth = (centre + (-b - h) * d - parent).dot(optical);
-      const double far_depth = (centre + (-b + h) * d - parent).dot(optical);
-      const double s = std::abs(near_depth - target) <= std::abs(far_depth - target) ? -b - h : -b + h;
+      const double along = d.dot(optical);  // > 0 for a ray in front of the camera
+      const double mid_depth = (centre - b * d - parent).dot(optical);
+      const double vote_u = along > 0.0 ? (target - mid_depth) / along : 0.0;
+      const double s = -b + depth_from_vote(vote_u, h, params.full_ray_evidence);
       if (s > 0.0) {
         points[si] = centre + s * d;
         ++counts.on_ray;
@@ -99,7 +91,8 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
     // closely as its length allows).
     const Vec3 nearest = centre - b * d - parent;
     const double dist = nearest.norm();
-    points[si] = parent + (dist > 0.0 ? Vec3((length / dist) * nearest) : orthographic_offset(offset, d, length, vote));
+    points[si] = parent + (dist > 0.0 ? Vec3((length / dist) * nearest)
+                                       : orthographic_depth_offset(offset, d, length, vote, params.full_depth_evidence));
     ++counts.ray_missed;
   }
   return counts;

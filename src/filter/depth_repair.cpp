@@ -1,5 +1,6 @@
 #include "keyrig/filter/depth_repair.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -14,6 +15,10 @@ Status DepthRepairParams::validate() const {
     return make_error(ErrorCode::InvalidArgument, "min_confidence must be in [0, 1]", "DepthRepairParams");
   if (!(temporal_weight >= 0.0) || !std::isfinite(temporal_weight))
     return make_error(ErrorCode::InvalidArgument, "temporal_weight must be >= 0", "DepthRepairParams");
+  if (!(full_depth_evidence >= 0.0) || !std::isfinite(full_depth_evidence))
+    return make_error(ErrorCode::InvalidArgument, "full_depth_evidence must be >= 0", "DepthRepairParams");
+  if (!(full_ray_evidence >= 0.0) || !std::isfinite(full_ray_evidence))
+    return make_error(ErrorCode::InvalidArgument, "full_ray_evidence must be >= 0", "DepthRepairParams");
   return Ok{};
 }
 
@@ -38,6 +43,20 @@ void DepthModel::to_parent_offsets(std::span<math::Vec3> points) const {
   }
 }
 
+double depth_from_vote(double vote, double full, double full_evidence) {
+  return std::abs(vote) >= full_evidence * full ? std::copysign(full, vote) : vote / full_evidence;
+}
+
+math::Vec3 orthographic_depth_offset(const math::Vec3& offset, const math::Vec3& axis, double length, double vote,
+                                     double full_depth_evidence) {
+  if (offset.squaredNorm() >= length * length) return offset;
+  const double measured = offset.dot(axis);
+  if (!std::isfinite(vote)) vote = measured;  // a previous frame with a point missing
+  const math::Vec3 across = offset - measured * axis;
+  const double full = std::sqrt(std::max(0.0, length * length - across.squaredNorm()));
+  return across + depth_from_vote(vote, full, full_depth_evidence) * axis;
+}
+
 void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params,
                         std::span<const float> confidence, std::span<math::Vec3> points,
                         std::span<const math::Vec3> previous) {
@@ -55,17 +74,10 @@ void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params
     const bool confident = confidence[si] >= params.min_confidence &&
                            confidence[static_cast<size_t>(p)] >= params.min_confidence;
     if (confident && std::isfinite(length) && offset.allFinite()) {
-      const double depth = offset.dot(axis);
-      const math::Vec3 across = offset - depth * axis;
-      const double across2 = across.squaredNorm();
-      const double measured2 = offset.squaredNorm();
-      if (measured2 < length * length) {
-        const double new_depth = std::sqrt(std::max(0.0, length * length - across2));
-        double vote = depth;
-        if (!previous.empty())
-          vote += params.temporal_weight * (previous[si] - previous[static_cast<size_t>(p)]).dot(axis);
-        offset = across + (vote < 0.0 ? -new_depth : new_depth) * axis;
-      }
+      double vote = offset.dot(axis);
+      if (!previous.empty())
+        vote += params.temporal_weight * (previous[si] - previous[static_cast<size_t>(p)]).dot(axis);
+      offset = orthographic_depth_offset(offset, axis, length, vote, params.full_depth_evidence);
     }
     offset += points[static_cast<size_t>(p)];
   }

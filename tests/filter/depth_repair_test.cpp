@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace keyrig::filter {
 namespace {
@@ -143,12 +145,70 @@ TEST(DepthRepair, PreviousFrameOutvotesNoiseAroundZeroDepth) {
   repair_depth_frame(m, {}, conf, p, previous);
   repair_depth_frame(m, {}, conf, alone);
   EXPECT_LT(p[1].z(), 0.0);      // follows the previous frame
-  EXPECT_GT(alone[1].z(), 0.0);  // without it: the measured sign
-  EXPECT_NEAR(p[1].norm(), 0.5, 1e-12);
-  // A clear measurement wins over the previous frame.
-  std::vector<Vec3> clear = {Vec3::Zero(), Vec3(0.0, -0.45, 0.03)};
+  EXPECT_GT(alone[1].z(), 0.0);  // without it: the measured side
+  // Neither vote (1 mm − 12.5 mm; 1 mm) reaches full_depth_evidence (0.4) of the 5.5 cm the
+  // length asks for: the proportional part, vote / 0.4.
+  const double full = std::sqrt(0.25 - 0.497 * 0.497);
+  EXPECT_NEAR(p[1].z(), (0.001 - 0.25 * 0.05) / 0.4, 1e-12);
+  EXPECT_NEAR(alone[1].z(), 0.001 / 0.4, 1e-12);
+  EXPECT_LT(-p[1].z(), full);
+  // A clear measurement wins over the previous frame and gets the whole length.
+  std::vector<Vec3> clear = {Vec3::Zero(), Vec3(0.0, -0.45, 0.12)};
   repair_depth_frame(m, {}, conf, clear, previous);
   EXPECT_GT(clear[1].z(), 0.0);
+  EXPECT_NEAR(clear[1].norm(), 0.5, 1e-12);
+}
+
+// A bone that measures shorter than its calibration (a flexing torso, a length calibrated a little
+// long) while its depth passes through the camera plane: 0.48 m measured against 0.5, the
+// measured depth sweeping from −8 to +8 cm over 160 frames. The length asks for ±14 cm or more
+// throughout, so the old rule (full_depth_evidence 0: the whole depth on the vote's side) jumped
+// from one side to the other in one frame; now the depth moves through the plane, and at both
+// ends (the vote, with the temporal term, beyond 0.4 of the full depth) has the whole length.
+TEST(DepthRepair, DepthPassesThroughTheCameraPlaneWithoutAJump) {
+  const std::vector<int> parents = {-1, 0};
+  BoneLengths b;
+  b.bones = {{0, 1}};
+  b.length_m = {0.5};
+  const DepthModel m = make_depth_model(parents, b);
+  const std::vector<float> conf(2, 1.0f);
+  auto sweep = [&](const DepthRepairParams& params, double& largest_step, std::vector<Vec3>& last) {
+    largest_step = 0.0;
+    std::vector<Vec3> previous;
+    for (int f = 0; f <= 160; ++f) {
+      const double d = -0.08 + 0.16 * f / 160.0;
+      std::vector<Vec3> p = {Vec3::Zero(), Vec3(0.0, -std::sqrt(0.48 * 0.48 - d * d), d)};
+      repair_depth_frame(m, params, conf, p, previous);
+      if (!previous.empty()) largest_step = std::max(largest_step, std::abs(p[1].z() - previous[1].z()));
+      if (f == 0) {
+        EXPECT_NEAR(p[1].norm(), 0.5, 1e-12) << "the first frame, 8 cm behind, has the whole length";
+      }
+      previous = p;
+    }
+    last = previous;
+  };
+  double step = 0.0, step_old = 0.0;
+  std::vector<Vec3> last, last_old;
+  sweep({}, step, last);
+  sweep({.full_depth_evidence = 0.0}, step_old, last_old);
+  std::printf("[depth] 0.48 m bone calibrated 0.5 m, depth -8 -> +8 cm over 160 frames: largest repaired depth "
+              "step %.1f mm (full_depth_evidence 0: %.1f mm)\n", 1000 * step, 1000 * step_old);
+  EXPECT_LT(step, 0.01);
+  EXPECT_GT(step_old, 0.25);  // the jump from -D to +D
+  EXPECT_NEAR(last[1].norm(), 0.5, 1e-12);
+  EXPECT_GT(last[1].z(), 0.1);
+}
+
+TEST(DepthRepair, DepthFromVoteIsContinuousAndSaturates) {
+  EXPECT_DOUBLE_EQ(depth_from_vote(0.05, 0.1, 0.4), 0.1);
+  EXPECT_DOUBLE_EQ(depth_from_vote(-0.04, 0.1, 0.4), -0.1);
+  EXPECT_DOUBLE_EQ(depth_from_vote(0.02, 0.1, 0.4), 0.05);
+  EXPECT_DOUBLE_EQ(depth_from_vote(0.0, 0.1, 0.4), 0.0);
+  EXPECT_DOUBLE_EQ(depth_from_vote(-1e-9, 0.1, 0.0), -0.1);  // evidence 0: the side alone
+  // A vote that is not finite (a point missing in the previous frame) counts as the measurement.
+  const Vec3 o = orthographic_depth_offset(Vec3(0.0, -0.4, -0.05), Vec3::UnitZ(), 0.5, std::nan(""), 0.4);
+  EXPECT_TRUE(o.allFinite());
+  EXPECT_LT(o.z(), 0.0);
 }
 
 TEST(DepthRepair, ValidateRejectsABadAxis) {
@@ -156,6 +216,8 @@ TEST(DepthRepair, ValidateRejectsABadAxis) {
   EXPECT_EQ(DepthRepairParams{.depth_axis = Vec3(0.0, 0.0, 2.0)}.validate().error().code, ErrorCode::InvalidArgument);
   EXPECT_EQ(DepthRepairParams{.min_confidence = -1.0}.validate().error().code, ErrorCode::InvalidArgument);
   EXPECT_EQ(DepthRepairParams{.temporal_weight = -0.1}.validate().error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(DepthRepairParams{.full_depth_evidence = -0.1}.validate().error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(DepthRepairParams{.full_ray_evidence = std::nan("")}.validate().error().code, ErrorCode::InvalidArgument);
 }
 
 }  // namespace

@@ -172,10 +172,14 @@ TEST(CameraDepthMeasure, ProjectedWalkCameraAgainstOrthographicRepair) {
   std::printf("[camera]   known camera: MPJPE %.1f mm, bone spread %.3f, wrong sign %.1f %%; %ld on rays, %ld missed\n",
               1000 * e_known, bone_spread(known), 100 * flip_rate(known, s.clean, axis), known_counts.on_ray,
               known_counts.ray_missed);
-  // The camera path beats the orthographic one; with the known camera by 20 %, with the fitted
-  // one (rotation a few degrees off here) by little (docs/feet-and-depth.md).
-  EXPECT_LT(e_known, 0.85 * e_ortho);
-  EXPECT_LT(e_cam, e_ortho);
+  // Both repairs beat the raw points. Since depth passes continuously through the camera plane
+  // (DepthRepairParams::full_depth_evidence, full_ray_evidence; 2026-12-21) the orthographic
+  // repair is the better of the two on this walk unless the camera is known: with the fitted
+  // one (rotation 4.4° off here) the camera path loses to it (docs/feet-and-depth.md).
+  EXPECT_LT(e_ortho, 0.9 * e_raw);
+  EXPECT_LT(e_cam, e_raw);
+  EXPECT_LT(e_known, e_ortho);
+  EXPECT_LT(e_known, 0.9 * e_cam);
   EXPECT_LT(bone_spread(cam), bone_spread(s.noisy));
   EXPECT_LT(bone_spread(known), bone_spread(*ortho));
   for (double q : {0.75, 0.9}) {

@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <random>
 
+#include "keyrig/demo/humanoid_character.hpp"
+#include "keyrig/demo/synthetic_clip.hpp"
 #include "keyrig/eval/motion_metrics.hpp"
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/ground.hpp"
@@ -153,7 +156,10 @@ TEST(FeetAndDepth, DepthRepairBeatsRawOnDepthCorruptedWalk) {
               "bone-length drift raw %.3f, repaired %.3f (clean %.3f)\n",
               1000 * mpjpe_raw, 1000 * mpjpe_fixed, drift_raw, drift_fixed, drift_clean);
   EXPECT_LT(mpjpe_fixed, 0.8 * mpjpe_raw);  // the root keeps its noisy depth: ~16 mm of the rest
-  EXPECT_LT(drift_fixed, 0.5 * drift_raw);
+  // Bones whose depth the repair cannot tell (votes below full_depth_evidence of the full depth)
+  // keep part of it and stay short, so the lengths spread more than with the hard sign rule
+  // (0.048) while the points come closer (33.3 mm then).
+  EXPECT_LT(drift_fixed, 0.6 * drift_raw);
 }
 
 // Through the whole pipeline: the rig's joints (relative to its root joint) posed from the
@@ -186,6 +192,40 @@ TEST(FeetAndDepth, DepthAutoBringsTheRigCloserToTheCleanSolve) {
   std::printf("[depth] CesiumMan posed from the corrupted walk: root-relative joint error vs the clean solve: "
               "--depth none %.1f mm, --depth auto %.1f mm\n", 1000 * e_raw, 1000 * e_auto);
   EXPECT_LT(e_auto, 0.95 * e_raw);  // noise, not depth, dominates what is left (see docs)
+}
+
+// The torso of the built-in MediaPipe motion (exact depth) leans forward and back again; its hip →
+// shoulder segments then measure shorter than their calibrated 0.6-quantile lengths while their
+// depth passes through the camera plane. The hard sign rule (full_depth_evidence 0) gave them the
+// whole phantom depth on one side and then, in one frame, on the other: the torso of the repaired
+// points jumped by 4.4 deg in one frame (4 s demo; 4.1 deg on a 120 s one, whose input changes by
+// 0.03 deg per frame). Now the depth moves through the plane at up to 1 / (0.4 − 0.25) = 6.7 × the
+// measured depth's own rate, so the torso takes a few frames: 2.2 and 0.13 deg per frame.
+TEST(FeetAndDepth, DepthAutoLeansTheTorsoWithoutAJump) {
+  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
+  ASSERT_TRUE(skel);
+  for (double duration : {4.0, 120.0}) {
+    const KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = duration, .fps = 30.0});
+    const pipeline::PoseOptions o{.depth = pipeline::DepthMode::Auto, .feet = pipeline::FeetMode::Free};
+    auto r = pipeline::pose_clip(*skel, clip, {}, {}, {}, o);
+    ASSERT_TRUE(r) << r.error().to_string();
+    const size_t n = static_cast<size_t>(clip.point_count());
+    auto lean_deg = [&](const KeypointClip& c, size_t f) {  // hips' mid → shoulders' mid against +Y
+      const Vec3 hip = 0.5 * (c.positions[f * n + 23] + c.positions[f * n + 24]);
+      const Vec3 shoulder = 0.5 * (c.positions[f * n + 11] + c.positions[f * n + 12]);
+      return std::acos(std::clamp((shoulder - hip).normalized().y(), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+    };
+    double input_step = 0.0, repaired_step = 0.0, largest_lean = 0.0;
+    for (size_t f = 1; f < clip.times_s.size(); ++f) {
+      input_step = std::max(input_step, std::abs(lean_deg(clip, f) - lean_deg(clip, f - 1)));
+      repaired_step = std::max(repaired_step, std::abs(lean_deg(r->prepared, f) - lean_deg(r->prepared, f - 1)));
+      largest_lean = std::max(largest_lean, lean_deg(clip, f));
+    }
+    std::printf("[depth] built-in MediaPipe motion, %.0f s, --depth auto: torso lean up to %.1f deg, largest "
+                "per-frame change input %.2f deg, repaired %.2f deg\n", duration, largest_lean, input_step, repaired_step);
+    EXPECT_GT(largest_lean, 10.0);  // it does lean
+    EXPECT_LT(repaired_step, 2.5 * input_step + 0.2);
+  }
 }
 
 TEST(FeetAndDepth, ManualDepthScaleUndoesAKnownFactor) {

@@ -8,10 +8,14 @@
 //   measured distance from the camera);
 // * a child P with parent Q (repaired) and bone length L: the ray C + s·d (C the optical centre,
 //   d the unit ray through the child's pixel) meets the sphere |X − Q| = L where
-//   s² + 2s·d·(C − Q) + |C − Q|² − L² = 0. Of the two roots (the child nearer to or further from
-//   the camera) the one whose depth offset from its parent along the optical axis is nearer to
-//   depth_gain × the measured one (measured child − measured parent) plus temporal_weight × the
-//   previous repaired frame's is taken. depth_gain undoes the tracker's depth compression: the
+//   s² + 2s·d·(C − Q) + |C − Q|² − L² = 0. Its two roots (the child nearer to or further from
+//   the camera) lie at ±h along the ray from the ray's point nearest to Q. The vote: the depth
+//   offset from the parent along the optical axis that depth_gain × the measured one (measured
+//   child − measured parent) plus temporal_weight × the previous repaired frame's asks for, as a
+//   distance u along the ray from that point; the child goes to the root on u's side when
+//   |u| ≥ full_ray_evidence · h, else to u / full_ray_evidence (between the roots, on the ray:
+//   continuous where the two are hard to tell apart; depth_from_vote). depth_gain undoes the
+//   tracker's depth compression: the
 //   whole-clip repair estimates it (mean measured |depth offset| over the offset the bone lengths
 //   ask for, over bones not lying across the camera plane; the gain is its inverse, 1 to 5);
 // * when the ray misses the sphere (the pixel is further from the parent's image than the bone

@@ -12,13 +12,16 @@
 //   known, hand-tuned depth factor (scale 2.5 undoes a tracker's 0.4).
 // * Auto mode walks the point tree parents first (keypoints/point_tree.hpp). Each child keeps its
 //   offset from its parent across the camera plane (orthographic model) and gets the depth offset
-//   that makes the segment its calibrated length, with the sign of the measured depth offset (the
-//   choice closest to the measurement) — or, given the previous repaired frame, the sign of
-//   measured + temporal_weight · previous depth offset, so that noise around zero depth does not
-//   flip a limb back and forth. A segment already as long as its bone, or a bone without
-//   a length, keeps its measured offset. Roots keep their measured position; children follow
-//   their parent's repaired position. Points below `min_confidence` are left as they are, and so
-//   are their descendants' offsets.
+//   D that makes the segment its calibrated length, on the side of the vote: the measured depth
+//   offset, plus temporal_weight · the previous repaired frame's, so that noise around zero depth
+//   does not flip a limb back and forth. A vote of at least full_depth_evidence · D gets all of D;
+//   a smaller one the proportional part (orthographic_depth_offset). So a bone whose depth passes
+//   through the camera plane while it measures shorter than its calibration (a flexing torso, a
+//   length calibrated a little long, noise) moves through the plane instead of jumping from −D
+//   to +D in one frame. A segment already as long as its bone, or a bone without a length, keeps
+//   its measured offset. Roots keep their measured position; children follow their parent's
+//   repaired position. Points below `min_confidence` are left as they are, and so are their
+//   descendants' offsets.
 // Metres, keyrig frame; per frame, so usable on a stream.
 #pragma once
 
@@ -41,8 +44,20 @@ struct DepthRepairParams {
   // Kept below the depth compression it has to overcome (a wrong sign is given up once the
   // measured offset exceeds temporal_weight × the full one).
   double temporal_weight = 0.25;
+  // How much of the depth offset the bone's length asks for the vote must show before all of it
+  // is given (a fraction, ≥ 0; default 0.4). Below it the depth offset is the proportional part,
+  // continuous through the camera plane. With the temporal vote a steady measurement reaches the
+  // full depth from (full_depth_evidence − temporal_weight) of it, 0.15 by default: a tracker's
+  // depth compressed to 0.4 (the factor people undo by hand) is restored in full. 0: the full
+  // depth on the vote's side always (the rule until 2026-12-21; it jumped by 2D at a sign change).
+  double full_depth_evidence = 0.4;
+  // The camera repair's counterpart (filter/camera_depth.hpp), along the child's ray: the two
+  // points at the bone's length lie at ±h from the ray's point nearest to the parent, and the
+  // vote there is the measured depth offset × the clip's depth gain (compression undone) plus the
+  // temporal term, so the natural scale is 1; default 0.8 (1 on exact inputs sits on the edge).
+  double full_ray_evidence = 0.8;
   // Errors (InvalidArgument): depth_axis not unit length, min_confidence outside [0, 1],
-  // negative temporal_weight.
+  // negative temporal_weight, full_depth_evidence or full_ray_evidence.
   [[nodiscard]] Status validate() const;
 };
 
@@ -60,6 +75,19 @@ struct DepthModel {
 // Builds the model from a tree and calibrated lengths (BoneLengths.bones must be the tree's
 // bones; others are ignored).
 DepthModel make_depth_model(const std::vector<int>& parents, const BoneLengths& lengths);
+
+// The signed depth the repairs give a bone whose length asks for `full` (≥ 0) on either side,
+// given a `vote` for a side: `full` on the vote's side when |vote| ≥ full_evidence · full, else
+// vote / full_evidence (continuous through 0). full_evidence 0: the side alone.
+double depth_from_vote(double vote, double full, double full_evidence);
+
+// The orthographic rule for one bone: `offset` (child − parent, metres) keeps its part across the
+// unit `axis`; its depth along the axis becomes D = sqrt(length² − |across|²) on the side of `vote`
+// (a depth offset along the axis), all of D when |vote| ≥ full_depth_evidence · D, else
+// vote / full_depth_evidence; a vote that is not finite counts as the measured depth offset. An
+// offset at least `length` long is returned as it is.
+math::Vec3 orthographic_depth_offset(const math::Vec3& offset, const math::Vec3& axis, double length, double vote,
+                                     double full_depth_evidence);
 
 // Auto mode on one frame: `points` and `confidence` have one entry per tree point (asserted);
 // `points` is rewritten in place. `previous`: the previous frame's repaired points (same size),
