@@ -41,6 +41,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
     none.length_m.assign(bones_.size(), std::nan(""));
     depth_model_ = filter::make_depth_model(config_.point_parents, none);
     bone_quantiles_.assign(bones_.size(), filter::RunningQuantile(0.6, capacity));  // as offline (docs/feet-and-depth.md)
+    provisional_floor_ = filter::RunningQuantile(0.5, capacity);
     previous_points_.assign(n, math::Vec3::Zero());
     keypoints::KeypointClip names_only;
     names_only.names = config_.point_names;
@@ -135,13 +136,29 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
     h.positions.push_back(points[static_cast<size_t>(fp)]);
     h.confidence.push_back(confidence[static_cast<size_t>(fp)]);
   }
+  if (!levelling_) {
+    // Until the first fit: the floor at the median height of each frame's lowest foot point, a
+    // shift only (the fit's own fallback statistic), so that a tracker whose floor is a metre off
+    // (MediaPipe's world landmarks are about the hips) does not put the rig, and the running
+    // estimates after this stage (placement, foot floors), a metre off until then.
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int fp : feet_in_clip_) {
+      const size_t i = static_cast<size_t>(fp);
+      if (confidence[i] >= min_conf && points[i].allFinite()) lowest = std::min(lowest, points[i].y());
+    }
+    if (std::isfinite(lowest)) provisional_floor_.add(lowest);
+    if (provisional_floor_.count() > 0) levelled_from_tracker_.translation = math::Vec3(0.0, -provisional_floor_.value(), 0.0);
+  }
   if (static_cast<long>(h.times_s.size()) >= next_ground_fit_) {
+    const bool first_attempt = next_ground_fit_ == kFirstGroundFit;
     ground_ = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence});
     // A refit that finds no tilt (too few standing foot samples in the window: running, feet out
-    // of view) keeps the last fitted floor rather than sliding back to no levelling.
+    // of view) keeps the last fitted floor rather than sliding back to no levelling. Only the
+    // first attempt is applied at once (start-up); a first floor found later is approached from
+    // the provisional one like any refit.
     if (ground_.tilt_fitted) {
       levelled_from_tracker_target_ = filter::level_transform(ground_);
-      if (!levelling_) levelled_from_tracker_ = levelled_from_tracker_target_;
+      if (!levelling_ && first_attempt) levelled_from_tracker_ = levelled_from_tracker_target_;
       levelling_ = true;
     }
     next_ground_fit_ = std::min(2 * next_ground_fit_, memory_frames_);
@@ -154,7 +171,11 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
       h.confidence.erase(h.confidence.begin(), h.confidence.begin() + drop * per_frame);
     }
   }
-  if (!levelling_) return;
+  if (!levelling_) {
+    const math::Vec3 shift = levelled_from_tracker_.translation;
+    for (math::Vec3& p : points) p += shift;
+    return;
+  }
   // Towards the target along one path for shift and tilt (the same fraction of each), so that
   // the subject — the foot points' centroid p, which a tilt about the tracker's origin moves by
   // about angle · |p| — moves by at most level_speed_mps. The lever is measured only while the

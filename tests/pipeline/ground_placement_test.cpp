@@ -689,5 +689,54 @@ TEST(GroundPlacement, StreamPlacementSettlesWithoutAJump) {
   }
 }
 
+
+// MediaPipe's world landmarks are about the hips: the floor is about 0.9 m below y = 0. A live
+// stream used to keep that until its first floor fit (32 frames), then jump every point 0.9 m up
+// at once; the running estimates after the levelling (the placement's quantile, the foot lock's
+// floors) still held the frames from before, so the demo character floated up to 0.59 m above
+// its floor and no foot contact was found for the first 20 s. When the feet did not stand still
+// at the start (here they shake for 30 s), the rig stood 0.84 m deep, was placed up slowly, and
+// jumped 0.96 m up when the floor was first found (at 40 s), floating for 30 s more. Now the
+// frames are shifted by a provisional floor (each frame's lowest foot point, median) until then,
+// and a first floor found late is approached, not jumped to.
+TEST(GroundPlacement, StreamFromHipCentredLandmarksStandsFromTheStart) {
+  const Rig demo = demo_rig();
+  ASSERT_TRUE(demo.sole);
+  for (double shake_until : {0.0, 30.0}) {
+    keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = 90.0, .fps = 30.0});
+    for (math::Vec3& p : clip.positions) p.y() -= 0.9;
+    const std::vector<int> feet_points = filter::layout_foot_points(clip);
+    ASSERT_FALSE(feet_points.empty());
+    std::mt19937 rng(3);
+    std::normal_distribution<double> shake(0.0, 0.08);  // as LevellingSurvivesAWindowWithoutStandingFeet
+    for (size_t f = 0; f < clip.times_s.size(); ++f)
+      if (clip.times_s[f] < shake_until)
+        for (int p : feet_points)
+          clip.positions[f * static_cast<size_t>(clip.point_count()) + static_cast<size_t>(p)] += math::Vec3(shake(rng), shake(rng), shake(rng));
+    pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .rest_sole_height_m = demo.sole};
+    auto r = pipeline::pose_clip(demo.skel, clip, {}, {}, {}, o);
+    ASSERT_TRUE(r) << r.error().to_string();
+    const double settled = lowest_foot_median(demo.skel, *r, 80.0, 90.5);
+    double worst = 0.0, least_contact = 1.0;
+    for (double t = 2.0; t + 2.0 <= 90.0; t += 2.0) {
+      worst = std::max(worst, std::abs(lowest_foot_median(demo.skel, *r, t, t + 2.0) - settled));
+      if (t < shake_until + 2.0) continue;
+      int in_contact = 0, frames = 0;
+      for (size_t f = 0; f < clip.times_s.size(); ++f)
+        if (clip.times_s[f] >= t && clip.times_s[f] < t + 2.0) {
+          ++frames;
+          in_contact += r->contact[0][f] + r->contact[1][f];
+        }
+      least_contact = std::min(least_contact, in_contact / (2.0 * frames));
+    }
+    std::printf("[ground] demo character <- MediaPipe demo 0.9 m down (hip-centred), feet shaking for the first %.0f s, stream: "
+                "2 s medians of the lowest foot joint from 2 s on within %.3f m of the last 10 s' (%+.3f m); feet in contact "
+                "%.0f%% of the frames at least, from %.0f s on\n",
+                shake_until, worst, settled, 100.0 * least_contact, shake_until + 2.0);
+    EXPECT_LT(worst, 0.05);
+    EXPECT_GT(least_contact, 0.9);  // the demo stands throughout
+  }
+}
+
 }  // namespace
 }  // namespace keyrig

@@ -5,7 +5,7 @@
 // frame; Auto: bone lengths = running 0.6-quantile of each bone's confident lengths so far, then
 // filter::repair_depth_frame, then the floor levelled with filter::estimate_ground fitted on the
 // frames so far, refitted whenever their count doubles and then every memory_s / 2, later refits
-// approached gradually) → solve_frame with the root scale from the
+// approached gradually; before the first fit a provisional floor, see level_speed_mps) → solve_frame with the root scale from the
 // running medians of the map's scale chains → filter::RotationFilter → ground placement (a running
 // offset: StreamPoseConfig::place_feet) → foot lock (filter::FootContactDetector per foot with the
 // running 5th percentile of its height before the placement, plus the offset, as floor, then
@@ -65,10 +65,12 @@ struct StreamPoseConfig {
   // another person) within seconds rather than a fraction of everything since it started. Clips
   // shorter than this are posed exactly as with an unbounded memory.
   double memory_s = 20.0;
-  // Depth Auto's floor levelling: the first fit with a tilt is applied at once; later refits (the
-  // floor the stream settles on, or a new one) are approached, shift and tilt together, so that the
-  // subject (its foot points) moves by at most this speed (metres per second; ≤ 0: the first fit
-  // stays), not jumped to. A refit without a tilt keeps the last fitted floor.
+  // Depth Auto's floor levelling: until the first fit with a tilt, the frames are shifted so that
+  // the median of each frame's lowest foot point is at y = 0; the first fit (32 frames), if it has
+  // a tilt, is applied at once; later refits (the floor the stream settles on, or a new one), and a
+  // first tilted fit that only comes at one of them, are approached, shift and tilt together, so
+  // that the subject (its foot points) moves by at most this speed (metres per second; ≤ 0: the
+  // floor stays), not jumped to. A refit without a tilt keeps the last fitted floor.
   double level_speed_mps = 0.05;
 };
 
@@ -122,7 +124,9 @@ class StreamPoser {
   math::Transform levelled_from_tracker_;
   double level_lever_ = 0.0;       // the foot points' distance from the tracker origin, last seen
   bool levelling_ = false;         // since the first fit with a tilt
-  long next_ground_fit_ = 32;
+  filter::RunningQuantile provisional_floor_{0.5};  // until then: each frame's lowest foot point
+  static constexpr long kFirstGroundFit = 32;  // frames
+  long next_ground_fit_ = kFirstGroundFit;
   long memory_frames_ = 0;  // memory_s in frames: the quantiles' capacity, the ground history's bound
   int depth_root_ = 0;
   // Solve.
