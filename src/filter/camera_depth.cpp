@@ -56,7 +56,10 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
       ++counts.kept;
       continue;
     }
-    const Vec3 prev_offset = previous.empty() ? Vec3::Zero() : Vec3(previous[si] - previous[sp]);
+    // A point missing (not finite) in the previous frame gives no temporal prior.
+    Vec3 prev_offset = previous.empty() ? Vec3::Zero() : Vec3(previous[si] - previous[sp]);
+    const bool have_prev = !previous.empty() && prev_offset.allFinite();
+    if (!have_prev) prev_offset.setZero();
     if (!on_image) {
       points[si] = parent + orthographic_depth_offset(offset, optical, length,
                                                       (offset + params.temporal_weight * prev_offset).dot(optical),
@@ -72,14 +75,16 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
     if (disc >= 0.0) {
       const double h = std::sqrt(disc);
       // Along the ray from its point nearest to the parent (s = -b), the roots are at ±h. The
-      // vote: the depth offset from the parent along the optical axis that the measurement (undone
-      // by depth_gain) plus the temporal prior ask for, as a distance along the ray from there.
-      // The root on its side when the vote reaches full_ray_evidence · h, else the proportional
-      // point between them (depth_from_vote).
-      const double target = depth_gain * offset.dot(optical) + params.temporal_weight * prev_offset.dot(optical);
+      // vote, as a distance along the ray from there: where the measured depth offset from the
+      // parent along the optical axis (undone by depth_gain) puts the child, plus temporal_weight
+      // × where the previous frame's was, both measured from that point (as the orthographic rule
+      // measures both from the camera plane). The root on its side when the vote reaches
+      // full_ray_evidence · h, else the proportional point between them (depth_from_vote).
       const double along = d.dot(optical);  // > 0 for a ray in front of the camera
       const double mid_depth = (centre - b * d - parent).dot(optical);
-      const double vote_u = along > 0.0 ? (target - mid_depth) / along : 0.0;
+      const double measured_u = (depth_gain * offset.dot(optical) - mid_depth) / along;
+      const double previous_u = have_prev ? (prev_offset.dot(optical) - mid_depth) / along : 0.0;
+      const double vote_u = along > 0.0 ? measured_u + params.temporal_weight * previous_u : 0.0;
       const double s = -b + depth_from_vote(vote_u, h, params.full_ray_evidence);
       if (s > 0.0) {
         points[si] = centre + s * d;

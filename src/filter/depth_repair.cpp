@@ -19,6 +19,12 @@ Status DepthRepairParams::validate() const {
     return make_error(ErrorCode::InvalidArgument, "full_depth_evidence must be >= 0", "DepthRepairParams");
   if (!(full_ray_evidence >= 0.0) || !std::isfinite(full_ray_evidence))
     return make_error(ErrorCode::InvalidArgument, "full_ray_evidence must be >= 0", "DepthRepairParams");
+  // With the temporal vote at or above the evidence needed, a depth below it feeds itself: it
+  // latches on its side whatever is measured.
+  if ((full_depth_evidence > 0.0 && temporal_weight >= full_depth_evidence) ||
+      (full_ray_evidence > 0.0 && temporal_weight >= full_ray_evidence))
+    return make_error(ErrorCode::InvalidArgument,
+                      "temporal_weight must be below full_depth_evidence and full_ray_evidence", "DepthRepairParams");
   return Ok{};
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -151,6 +152,56 @@ TEST(CameraDepth, ExactWithExactInputsAndRootOnItsRay) {
   repair_depth_camera_frame(model_for(truth), {}, cam, &t, 2.5, std::span(s.clip.confidence).subspan(0, 8),
                             std::span(s.image.pixels).subspan(40, 8), std::span(s.image.confidence).subspan(0, 8), p);
   for (size_t i = 0; i < 8; ++i) EXPECT_LT((p[i] - truth[i]).norm(), 1e-9) << "point " << i;
+}
+
+// The camera path's counterpart of DepthRepair.DepthPassesThroughTheCameraPlaneWithoutAJump: a
+// bone calibrated 0.5 m whose child lies on one ray, 14 cm or more from the two points at 0.5 m
+// on it (the bone measures shorter than its calibration), its measured position sweeping along
+// the ray through the middle between them over 160 frames. The old choice of the nearer root
+// (full_ray_evidence 0) jumped 28 cm along the ray in one frame; now the child moves along the
+// ray, on it in every frame.
+TEST(CameraDepth, ChildMovesAlongItsRayBetweenTheRootsWithoutAJump) {
+  const PinholeCamera cam = true_camera();
+  const Vec3 t = translation_of(cam), c = cam.centre_keyrig(t);
+  const Vec3 parent(0.0, 1.0, 0.0);
+  const Vec3 d = (parent + Vec3(0.45, 0.0, 0.1) - c).normalized();  // the child's ray
+  const Vec3 mid = c + (parent - c).dot(d) * d;                     // its point nearest the parent
+  const double r = (mid - parent).norm(), h = 0.14;
+  BoneLengths b;
+  b.bones = {{0, 1}};
+  b.length_m = {std::sqrt(r * r + h * h)};
+  const DepthModel model = make_depth_model({-1, 0}, b);
+  const std::vector<float> conf(2, 1.0f);
+  const std::vector<Vec2> pixels = {cam.project(cam.camera_from_keyrig * parent + t),
+                                    cam.project(cam.camera_from_keyrig * (mid + 0.1 * d) + t)};
+  auto sweep = [&](const DepthRepairParams& params, double& largest_step, double& off_ray) {
+    largest_step = off_ray = 0.0;
+    std::vector<Vec3> previous;
+    for (int f = 0; f <= 160; ++f) {
+      const double u = -0.08 + 0.16 * f / 160.0;
+      std::vector<Vec3> p = {parent, mid + u * d};
+      const auto counts = repair_depth_camera_frame(model, params, cam, &t, 1.0, conf, pixels, conf, p, previous);
+      EXPECT_EQ(counts.on_ray, 1) << f;
+      off_ray = std::max(off_ray, ((p[1] - c) - (p[1] - c).dot(d) * d).norm());
+      if (f > 10) largest_step = std::max(largest_step, (p[1] - previous[1]).norm());  // after the start
+      previous = p;
+    }
+  };
+  double step = 0.0, step_old = 0.0, off = 0.0, off_old = 0.0;
+  sweep({}, step, off);
+  sweep({.full_ray_evidence = 0.0}, step_old, off_old);
+  std::printf("[camera] child swept along its ray between the two roots: largest step %.1f mm (nearer root: %.1f mm)\n",
+              1000 * step, 1000 * step_old);
+  EXPECT_LT(step, 0.03);
+  EXPECT_GT(step_old, 0.2);
+  EXPECT_LT(off, 1e-9);
+  // A point missing in the previous frame (not finite) gives no temporal prior: still on the ray.
+  std::vector<Vec3> p = {parent, mid + 0.05 * d};
+  const std::vector<Vec3> previous = {parent, Vec3::Constant(std::nan(""))};
+  const auto counts = repair_depth_camera_frame(model, {}, cam, &t, 1.0, conf, pixels, conf, p, previous);
+  EXPECT_EQ(counts.on_ray, 1);
+  EXPECT_LT(((p[1] - c) - (p[1] - c).dot(d) * d).norm(), 1e-9);
+  EXPECT_NEAR((p[1] - mid).dot(d), 0.05 / 0.8, 1e-9);  // the vote alone, proportional
 }
 
 TEST(CameraDepth, MissedRaysAndMissingPixelsFallBack) {

@@ -201,7 +201,8 @@ TEST(DepthRepair, DepthPassesThroughTheCameraPlaneWithoutAJump) {
 
 TEST(DepthRepair, DepthFromVoteIsContinuousAndSaturates) {
   EXPECT_DOUBLE_EQ(depth_from_vote(0.05, 0.1, 0.4), 0.1);
-  EXPECT_DOUBLE_EQ(depth_from_vote(-0.04, 0.1, 0.4), -0.1);
+  EXPECT_DOUBLE_EQ(depth_from_vote(-0.05, 0.1, 0.4), -0.1);
+  EXPECT_DOUBLE_EQ(depth_from_vote(-0.039, 0.1, 0.4), -0.0975);
   EXPECT_DOUBLE_EQ(depth_from_vote(0.02, 0.1, 0.4), 0.05);
   EXPECT_DOUBLE_EQ(depth_from_vote(0.0, 0.1, 0.4), 0.0);
   EXPECT_DOUBLE_EQ(depth_from_vote(-1e-9, 0.1, 0.0), -0.1);  // evidence 0: the side alone
@@ -218,6 +219,12 @@ TEST(DepthRepair, ValidateRejectsABadAxis) {
   EXPECT_EQ(DepthRepairParams{.temporal_weight = -0.1}.validate().error().code, ErrorCode::InvalidArgument);
   EXPECT_EQ(DepthRepairParams{.full_depth_evidence = -0.1}.validate().error().code, ErrorCode::InvalidArgument);
   EXPECT_EQ(DepthRepairParams{.full_ray_evidence = std::nan("")}.validate().error().code, ErrorCode::InvalidArgument);
+  // A temporal weight at or above the evidence needed would latch a depth on its side.
+  EXPECT_EQ(DepthRepairParams{.temporal_weight = 0.4}.validate().error().code, ErrorCode::InvalidArgument);
+  const DepthRepairParams ray_latches{.temporal_weight = 0.3, .full_depth_evidence = 0.0, .full_ray_evidence = 0.3};
+  EXPECT_EQ(ray_latches.validate().error().code, ErrorCode::InvalidArgument);
+  const DepthRepairParams hard_rules{.temporal_weight = 0.5, .full_depth_evidence = 0.0, .full_ray_evidence = 0.0};
+  EXPECT_TRUE(hard_rules.validate().ok());
 }
 
 }  // namespace

@@ -159,7 +159,7 @@ TEST(FeetAndDepth, DepthRepairBeatsRawOnDepthCorruptedWalk) {
   // Bones whose depth the repair cannot tell (votes below full_depth_evidence of the full depth)
   // keep part of it and stay short, so the lengths spread more than with the hard sign rule
   // (0.048) while the points come closer (33.3 mm then).
-  EXPECT_LT(drift_fixed, 0.6 * drift_raw);
+  EXPECT_LT(drift_fixed, 0.55 * drift_raw);  // 0.53 measured
 }
 
 // Through the whole pipeline: the rig's joints (relative to its root joint) posed from the

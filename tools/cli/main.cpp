@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   p->add_option("--model-units", pose.model_units,
                 "Units of a .bvh MODEL (default: --units when given, else guessed from its leg length and printed)");
   p->add_option("--depth", pose.depth,
-                "Monocular depth: auto (restore bone lengths, level the floor), none, or a factor for camera depth "
+                "Monocular depth: auto (restore bone lengths where the side is clear, level the floor), none, or a factor "
+                "for camera depth "
                 "(default: auto for MediaPipe/H36M/COCO/BODY_25 keypoints, none for BVH, C3D/TRC and other clips)");
   p->add_option("--image-points", pose.image_points,
                 "2D image points of the keypoints (.npy (frames, points, 2|3), pixels; 25 points = OpenPose BODY_25; "

@@ -11,8 +11,8 @@
 //   s² + 2s·d·(C − Q) + |C − Q|² − L² = 0. Its two roots (the child nearer to or further from
 //   the camera) lie at ±h along the ray from the ray's point nearest to Q. The vote: the depth
 //   offset from the parent along the optical axis that depth_gain × the measured one (measured
-//   child − measured parent) plus temporal_weight × the previous repaired frame's asks for, as a
-//   distance u along the ray from that point; the child goes to the root on u's side when
+//   child − measured parent) asks for, as a distance along the ray from that point, plus
+//   temporal_weight × the previous repaired frame's, measured the same way: u; the child goes to the root on u's side when
 //   |u| ≥ full_ray_evidence · h, else to u / full_ray_evidence (between the roots, on the ray:
 //   continuous where the two are hard to tell apart; depth_from_vote). depth_gain undoes the
 //   tracker's depth compression: the
@@ -44,7 +44,7 @@ namespace keyrig::filter {
 
 // What one frame's repair did (counts of non-root points).
 struct CameraRepairCounts {
-  long on_ray = 0;       // placed on their ray at the bone length
+  long on_ray = 0;       // placed on their ray: at the bone length, or between its two such points
   long ray_missed = 0;   // ray missed the sphere: orthographic rule along the ray
   long no_pixel = 0;     // 2D point unconfident (or no frame translation): orthographic rule
   long kept = 0;         // unconfident in 3D or no bone length: measured offset kept

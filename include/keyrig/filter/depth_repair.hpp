@@ -49,7 +49,10 @@ struct DepthRepairParams {
   // continuous through the camera plane. With the temporal vote a steady measurement reaches the
   // full depth from (full_depth_evidence − temporal_weight) of it, 0.15 by default: a tracker's
   // depth compressed to 0.4 (the factor people undo by hand) is restored in full. 0: the full
-  // depth on the vote's side always (the rule until 2026-12-21; it jumped by 2D at a sign change).
+  // depth on the vote's side always (the rule until 2026-12-21, but for a vote of −0, which it put
+  // on the + side; it jumped by 2D at a sign change). Must exceed temporal_weight when > 0 (else
+  // a depth in the proportional zone feeds itself and latches). In that zone depth noise is
+  // amplified: 1 / (full_depth_evidence − temporal_weight) in steady state.
   double full_depth_evidence = 0.4;
   // The camera repair's counterpart (filter/camera_depth.hpp), along the child's ray: the two
   // points at the bone's length lie at ±h from the ray's point nearest to the parent, and the
@@ -57,7 +60,8 @@ struct DepthRepairParams {
   // temporal term, so the natural scale is 1; default 0.8 (1 on exact inputs sits on the edge).
   double full_ray_evidence = 0.8;
   // Errors (InvalidArgument): depth_axis not unit length, min_confidence outside [0, 1],
-  // negative temporal_weight, full_depth_evidence or full_ray_evidence.
+  // negative temporal_weight, full_depth_evidence or full_ray_evidence, temporal_weight not below
+  // a non-zero full_depth_evidence or full_ray_evidence.
   [[nodiscard]] Status validate() const;
 };
 
