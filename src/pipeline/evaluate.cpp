@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "keyrig/filter/root_from_feet.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/skeleton/fk.hpp"
@@ -65,20 +66,43 @@ double median(std::vector<double> v) {
 
 Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig,
                                         std::span<const skeleton::Pose> poses,
-                                        const KeypointClip& clip, const EvaluateOptions& options) {
+                                        const KeypointClip& input, const EvaluateOptions& options) {
   const solve::SolveParams& params = options.params;
   KEYRIG_TRY_STATUS(params.validate());
-  if (static_cast<int>(poses.size()) != clip.frame_count())
+  if (static_cast<int>(poses.size()) != input.frame_count())
     return make_error(ErrorCode::InvalidArgument,
                       "expected one pose per keypoint frame (" +
-                          std::to_string(clip.frame_count()) + "), got " +
+                          std::to_string(input.frame_count()) + "), got " +
                           std::to_string(poses.size()),
-                      clip.source);
-  auto choice = choose_map(rig, clip, options.map_path);
+                      input.source);
+  auto choice = choose_map(rig, input, options.map_path);
   if (!choice) return choice.error();
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
-  auto plan = solve::compile_plan(rig, choice->map, clip.names, axes);
+  auto plan = solve::compile_plan(rig, choice->map, input.names, axes);
   if (!plan) return plan.error();
+  bool move_keypoints = options.root_motion == RootMotion::Feet;
+  if (options.root_motion == RootMotion::Default && rig.joint_count() > 0 && !poses.empty()) {
+    // Does the animation move across the floor? Its root-most joint, from where it starts.
+    const size_t root = plan->root_joint >= 0 ? static_cast<size_t>(plan->root_joint) : 0;
+    std::vector<math::Mat4> world(static_cast<size_t>(rig.joint_count()));
+    skeleton::compute_world(rig, poses.front().local, world);
+    const math::Vec3 start = math::translation_of(world[root]);
+    for (const skeleton::Pose& pose : poses) {
+      skeleton::compute_world(rig, pose.local, world);
+      const math::Vec3 d = math::translation_of(world[root]) - start;
+      if (std::hypot(d.x(), d.z()) > 0.01) {
+        move_keypoints = true;
+        break;
+      }
+    }
+  }
+  KeypointClip moved;
+  if (move_keypoints) {
+    moved = input;
+    KEYRIG_TRY_STATUS(filter::add_root_from_feet(moved, {.min_confidence = params.min_confidence},
+                                                 options.root_motion == RootMotion::Feet));
+  }
+  const KeypointClip& clip = move_keypoints ? moved : input;
   const double min_conf = params.min_confidence;
 
   eval::EvaluationReport r;

@@ -1,5 +1,7 @@
 #include "keyrig/pipeline/pose_pipeline.hpp"
 
+#include "keyrig/filter/root_from_feet.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -427,6 +429,17 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   params.threads = threads;
   // Cleaned in place: the caller's clip was copied (const& overload) or handed over.
   keypoints::KeypointClip cleaned_clip = std::move(raw_clip);
+  // Root motion from the feet (RootMotion::Default: while the source's own centre stays in place),
+  // decided on the input as given: cleaning, depth repair and levelling move the centre.
+  std::vector<bool> source_root_fixed;
+  if (options.root_motion == RootMotion::Default) {
+    filter::FixedRootWatch watch(cleaned_clip.names, 0.01, params.min_confidence);
+    const size_t np = static_cast<size_t>(cleaned_clip.point_count());
+    source_root_fixed.resize(static_cast<size_t>(cleaned_clip.frame_count()));
+    for (size_t f = 0; f < source_root_fixed.size(); ++f)
+      source_root_fixed[f] = watch.observe(std::span<const math::Vec3>(cleaned_clip.positions).subspan(f * np, np),
+                                           std::span<const float>(cleaned_clip.confidence).subspan(f * np, np));
+  }
   filter::CleanupParams cleanup = options.cleanup;
   // Points the solver ignores are missing to the cleaning stages too.
   cleanup.outliers.min_confidence = params.min_confidence;
@@ -434,6 +447,21 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   cleanup.zero_phase.threads = threads;
   auto cleaned = filter::cleanup_clip(cleaned_clip, options.filter, cleanup);
   if (!cleaned) return cleaned.error();
+  // Before the depth stage: its repair amplifies depth noise near the camera plane, which the
+  // feet would take for steps (the whole frame moved commutes with the repair).
+  double root_travel_m = 0.0;
+  if (options.root_motion != RootMotion::Keep) {
+    filter::RootFromFeet root(cleaned_clip.names, {.min_confidence = params.min_confidence});
+    const size_t np = static_cast<size_t>(cleaned_clip.point_count());
+    for (size_t f = 0; f < static_cast<size_t>(cleaned_clip.frame_count()); ++f) {
+      const bool move = source_root_fixed.empty() || source_root_fixed[f];
+      if (!move && root.offset() == math::Vec3::Zero()) break;  // a source that moves itself: nothing to add
+      root.push(f > 0 ? cleaned_clip.times_s[f] - cleaned_clip.times_s[f - 1] : 0.0,
+                std::span(cleaned_clip.positions).subspan(f * np, np), std::span(cleaned_clip.confidence).subspan(f * np, np),
+                move);
+    }
+    root_travel_m = root.travelled_m();
+  }
   const DepthMode depth = resolve_depth(options.depth, cleaned_clip.layout);
   std::optional<filter::PinholeCamera> camera;
   filter::CameraRepairCounts camera_counts;
@@ -458,6 +486,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.plan = std::move(planned->plan);
   result.solved = std::move(*solved);
   result.depth = depth;
+  result.root_travel_m = root_travel_m;
   result.camera = camera;
   result.camera_counts = camera_counts;
   result.cleanup = std::move(*cleaned);

@@ -74,6 +74,12 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
                     config_.lock.max_release_speed_mps * config_.frame_time_s);
   }
   contact_.assign(config_.legs.size(), false);
+  if (config_.root_from_feet) {
+    filter::RootFromFeetParams root = config_.root;
+    root.min_confidence = params_.min_confidence;
+    root_from_feet_.emplace(config_.point_names, root, capacity);
+    if (!config_.root_always) root_watch_.emplace(config_.point_names, 0.01, params_.min_confidence);
+  }
   if (!config_.place_feet.empty() && plan.has_root_point && plan.root_joint >= 0) {
     // As post_process (pose_pipeline.cpp): the root and the IK-target feet not below it.
     std::vector<int> translated;
@@ -220,7 +226,11 @@ double StreamPoser::update_root_scale(std::span<const math::Vec3> points, std::s
 void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float> confidence,
                        skeleton::Pose& out_pose) {
   assert(points.size() == config_.point_names.size() && confidence.size() == points.size());
+  const bool move_root = root_from_feet_ && (!root_watch_ || root_watch_->observe(points, confidence));
   if (config_.clean) cleanup_.process(t_s, points, confidence);
+  if (root_from_feet_)
+    root_from_feet_->push(std::isnan(previous_t_s_) ? 0.0 : t_s - previous_t_s_, points, confidence, move_root);
+  previous_t_s_ = t_s;
   prepare_depth(t_s, points, confidence);
   root_scale_ = update_root_scale(points, confidence);
   const solve::FrameReport r = solve::solve_frame(*skel_, *plan_, params_, root_scale_, points, confidence, ws_, out_pose);
@@ -308,6 +318,8 @@ Result<std::unique_ptr<StreamSession>> open_stream(const skeleton::Skeleton& ske
   }
   cfg.frame_time_s = frame_time_s;
   cfg.memory_s = options.stream_memory_s;
+  cfg.root_from_feet = options.root_motion != RootMotion::Keep;
+  cfg.root_always = options.root_motion == RootMotion::Feet;
   session->ground = cfg.place_feet.empty() ? GroundMode::Keep : GroundMode::Place;
   session->planned = std::move(*planned);
   session->poser.emplace(skel, session->planned.plan, params, std::move(cfg));
@@ -381,6 +393,7 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   result.joint_limits = session.planned.joint_limits;
   result.ground = session.ground;
   result.ground_offset_m = poser.ground_offset();
+  result.root_travel_m = poser.root_travel();
   if (feet == FeetMode::Lock) result.contact = std::move(contact);
   result.prepared = std::move(prepared);
   result.plan = std::move(session.planned.plan);  // last: the poser points at it

@@ -228,6 +228,81 @@ TEST(FeetAndDepth, DepthAutoLeansTheTorsoWithoutAJump) {
   }
 }
 
+// MediaPipe's world landmarks and root-relative lifters keep the hips in place: CMU 02_01 with its
+// pelvis held in place across the floor walks on the spot, its standing foot sliding backwards
+// at walking speed. The default root motion (PoseOptions::root_motion, filter/root_from_feet.hpp)
+// moves it by its feet again. Foot skating of CesiumMan's feet during the clean walk's contacts
+// (feet free: the solve itself; locked: as delivered), offline and streamed.
+TEST(FeetAndDepth, AWalkOnTheSpotWalksAgain) {
+  const KeypointClip clean = cmu_walk_h36m();
+  KeypointClip spot = clean;
+  const int pelvis = clean.find("pelvis");
+  double path = 0.0;
+  for (int f = 0; f < clean.frame_count(); ++f) {
+    Vec3 shift = clean.position(0, pelvis) - clean.position(f, pelvis);
+    shift.y() = 0.0;
+    for (int p = 0; p < clean.point_count(); ++p) spot.positions[static_cast<size_t>(f * clean.point_count() + p)] += shift;
+    if (f > 0) path += std::hypot(clean.position(f, pelvis).x() - clean.position(f - 1, pelvis).x(),
+                                  clean.position(f, pelvis).z() - clean.position(f - 1, pelvis).z());
+  }
+  const io::GltfModel rig = cesium();
+  for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream})
+    for (const pipeline::FeetMode feet : {pipeline::FeetMode::Free, pipeline::FeetMode::Lock}) {
+      double skate[2] = {0.0, 0.0}, travel = 0.0;
+      for (const pipeline::RootMotion root : {pipeline::RootMotion::Keep, pipeline::RootMotion::Default}) {
+        pipeline::PoseOptions o{.filter = mode, .feet = feet};
+        o.root_motion = root;
+        auto r = pipeline::pose_clip(rig.skeleton, spot, {}, {}, {}, o);
+        ASSERT_TRUE(r.ok()) << r.error().to_string();
+        skate[root == pipeline::RootMotion::Default] = skating(rig_feet(rig.skeleton, *r), clean).mean_m;
+        if (root == pipeline::RootMotion::Default) travel = r->root_travel_m;
+        else EXPECT_EQ(r->root_travel_m, 0.0);
+      }
+      std::printf("[root] CMU 02_01 walked on the spot -> CesiumMan, %s, feet %s: moved %.2f m by its feet (pelvis path "
+                  "%.2f m); foot skating in contact %.1f mm kept, %.1f mm moved\n",
+                  mode == filter::FilterMode::Stream ? "stream" : "offline", feet == pipeline::FeetMode::Lock ? "locked" : "free",
+                  travel, path, 1000 * skate[0], 1000 * skate[1]);
+      EXPECT_GT(travel, 0.7 * path);  // ankle points only: 20 % short (RootFromFeet.PutsAWalkOnTheSpotBackOnItsPath)
+      EXPECT_LT(travel, 1.1 * path);
+      EXPECT_LT(skate[1], 0.3 * skate[0]);
+    }
+  // The walk with its own root motion is left as it is.
+  auto walk = pipeline::pose_clip(rig.skeleton, clean, {}, {}, {}, {});
+  ASSERT_TRUE(walk.ok());
+  EXPECT_EQ(walk->root_travel_m, 0.0);
+}
+
+// A subject who stands (the built-in MediaPipe motion: it squats and waves, its feet stay put)
+// seen as MediaPipe gives it, hips at the origin, with 1 cm of tracker noise on every point: the
+// root motion from the feet must not make it wander (noise is not a step). Measured: 5 mm moved
+// offline, 11 mm streamed. With the stage after the depth repair, whose proportional depth
+// amplifies noise near the camera plane (filter/depth_repair.hpp), it was 0.49 m and 4.1 m, the
+// streamed root ending 0.92 m from where it started: the stage runs before it.
+TEST(FeetAndDepth, AStandingSubjectWithoutRootMotionDoesNotWander) {
+  KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = 60.0, .fps = 30.0});
+  const int l = clip.find("left_hip"), r = clip.find("right_hip");
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    const Vec3 c = 0.5 * (clip.position(f, l) + clip.position(f, r));
+    for (int p = 0; p < clip.point_count(); ++p) {
+      Vec3& x = clip.positions[static_cast<size_t>(f * clip.point_count() + p)];
+      x -= Vec3(c.x(), 0.0, c.z());
+      if (p != l && p != r) x += Vec3(noise(rng), noise(rng), noise(rng));
+    }
+  }
+  const io::GltfModel rig = cesium();
+  for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
+    auto res = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, {.filter = mode});
+    ASSERT_TRUE(res.ok()) << res.error().to_string();
+    const Vec3 a = res->solved.root_translations.front(), b = res->solved.root_translations.back();
+    std::printf("[root] built-in MediaPipe motion, hips at the origin, 1 cm noise, 60 s, %s: moved %.3f m by its feet, "
+                "root %.3f m from where it started\n", mode == filter::FilterMode::Stream ? "stream" : "offline",
+                res->root_travel_m, std::hypot(b.x() - a.x(), b.z() - a.z()));
+    EXPECT_LT(res->root_travel_m, 0.05);
+  }
+}
+
 TEST(FeetAndDepth, ManualDepthScaleUndoesAKnownFactor) {
   const KeypointClip clean = cmu_walk_h36m();
   const KeypointClip raw = corrupt(clean, 0.4, 0.0, 0.0, 7);

@@ -714,6 +714,9 @@ TEST(GroundPlacement, StreamFromHipCentredLandmarksStandsFromTheStart) {
         for (int p : feet_points)
           clip.positions[f * static_cast<size_t>(clip.point_count()) + static_cast<size_t>(p)] += math::Vec3(shake(rng), shake(rng), shake(rng));
     pipeline::PoseOptions o{.filter = filter::FilterMode::Stream, .rest_sole_height_m = demo.sole};
+    // Feet shaking by 8 cm per frame would be taken for steps by the root motion from the feet
+    // (the demo's hips stay in place across the floor until it squats): this measures the height.
+    o.root_motion = pipeline::RootMotion::Keep;
     auto r = pipeline::pose_clip(demo.skel, clip, {}, {}, {}, o);
     ASSERT_TRUE(r) << r.error().to_string();
     const double settled = lowest_foot_median(demo.skel, *r, 80.0, 90.5);

@@ -68,6 +68,7 @@ struct PoseArgs {
   std::string depth;  // auto | none | SCALE
   std::string feet;   // lock | free
   std::string ground;  // place | keep
+  std::string root_motion;  // auto | feet | keep
   std::string joint_limits;  // hinges | all | off; empty: the pipeline's default (hinges with the built-in humanoid maps)
   std::string filter = "offline";  // none | stream | offline (filter/cleanup.hpp)
   // 2D image points of the keypoints (.npy; docs/feet-and-depth.md, "Camera depth repair"), the
@@ -124,6 +125,7 @@ struct EvalArgs {
   double confidence = 0.5;
   std::string layout = "h36m17", units, up;  // the keypoint file, as for `keyrig pose`
   std::string model_units, model_up = "+y";  // MODEL/ANIMATED when .bvh (default: guessed units, +y)
+  std::string root_motion;                    // auto | feet | keep, as for `keyrig pose`
 };
 int run_eval(const EvalArgs& a);
 

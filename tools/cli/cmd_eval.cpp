@@ -99,6 +99,8 @@ int run_eval(const EvalArgs& a) {
   pipeline::EvaluateOptions eo;
   eo.params.min_confidence = a.confidence;
   eo.map_path = a.map;
+  if (a.root_motion == "feet") eo.root_motion = pipeline::RootMotion::Feet;
+  if (a.root_motion == "keep") eo.root_motion = pipeline::RootMotion::Keep;
   if (auto s = eo.params.validate(); !s)
     return report(make_error(s.error().code, s.error().message, "--confidence"));
 

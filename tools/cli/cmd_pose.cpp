@@ -58,6 +58,8 @@ Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
   if (a.feet == "free") o.feet = pipeline::FeetMode::Free;
   if (a.ground == "place") o.ground = pipeline::GroundMode::Place;
   if (a.ground == "keep") o.ground = pipeline::GroundMode::Keep;
+  if (a.root_motion == "feet") o.root_motion = pipeline::RootMotion::Feet;
+  if (a.root_motion == "keep") o.root_motion = pipeline::RootMotion::Keep;
   return o;
 }
 
@@ -164,6 +166,8 @@ int run_pose(const PoseArgs& a) {
                                                                                              : "off");
   if (result->ground == pipeline::GroundMode::Place)
     std::printf("; placed on the ground (root %+.3f m)", result->ground_offset_m);
+  if (result->root_travel_m > 0.0)
+    std::printf("; moved %.2f m by its feet (keypoints without root motion)", result->root_travel_m);
   std::printf("\n");
   if (result->camera) {
     const filter::PinholeCamera& cam = *result->camera;

@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lock", "free"}));
   p->add_option("--ground", pose.ground, "Root height: place (the rig's standing foot on its floor: one offset for the clip, a running one in a stream) or keep (the subject's, scaled; default: place for keypoints and mocap through the built-in humanoid maps onto a rig with a mesh; keep otherwise)")
       ->check(CLI::IsMember({"place", "keep"}));
+  p->add_option("--root-motion", pose.root_motion, "Root motion across the floor: auto (moved by the standing foot while the keypoints' hips stay in place, as MediaPipe world landmarks and root-relative lifters give them: the subject walks instead of walking on the spot; default), feet (always) or keep (as given)")
+      ->check(CLI::IsMember({"auto", "feet", "keep"}));
   p->add_option("--joint-limits", pose.joint_limits, "Humanoid joint limits while solving: hinges (knees and elbows never bent backwards), all (also cones and twist ranges about the rest pose for the other bones) or off (default: hinges with the built-in humanoid maps, off otherwise; docs/feet-and-depth.md)")
       ->check(CLI::IsMember({"hinges", "all", "off"}));
   p->add_option("--filter", pose.filter,
@@ -93,6 +95,8 @@ int main(int argc, char** argv) {
   bt->add_option("--depth", batch.options.depth, "Monocular depth, as for pose: auto, none or a factor");
   bt->add_option("--feet", batch.options.feet, "Foot contact, as for pose")->check(CLI::IsMember({"lock", "free"}));
   bt->add_option("--ground", batch.options.ground, "Root height, as for pose")->check(CLI::IsMember({"place", "keep"}));
+  bt->add_option("--root-motion", batch.options.root_motion, "Root motion across the floor, as for pose")
+      ->check(CLI::IsMember({"auto", "feet", "keep"}));
   bt->add_option("--joint-limits", batch.options.joint_limits, "Joint limits, as for pose")
       ->check(CLI::IsMember({"hinges", "all", "off"}));
 
@@ -126,6 +130,8 @@ int main(int argc, char** argv) {
   v->add_option("--json", ev.json, "Write the full report (per frame and summary) as JSON");
   v->add_option("--plot", ev.plot, "Write a chart of direction error and jitter over time (.svg, or .png through the renderer)");
   v->add_option("--map", ev.map, "Map file (JSON), as given to `keyrig pose`");
+  v->add_option("--root-motion", ev.root_motion, "Keypoints without root motion moved by their feet first, as given to `keyrig pose` (default auto)")
+      ->check(CLI::IsMember({"auto", "feet", "keep"}));
   v->add_option("--fps", ev.fps, "Override the keypoints' frame rate")->check(CLI::PositiveNumber);
   v->add_option("--confidence", ev.confidence, "Points below this confidence are not measured [0, 1]")->capture_default_str();
   v->add_option("--layout", ev.layout, "Point layout of a .npy file")

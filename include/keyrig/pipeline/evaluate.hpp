@@ -11,6 +11,7 @@
 #include "keyrig/core/result.hpp"
 #include "keyrig/eval/evaluation_report.hpp"
 #include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/skeleton/pose.hpp"
 #include "keyrig/skeleton/skeleton.hpp"
 #include "keyrig/solve/solve.hpp"
@@ -20,6 +21,14 @@ namespace keyrig::pipeline {
 struct EvaluateOptions {
   solve::SolveParams params;  // min_confidence (samples below it are not counted) and root_scale
   std::string map_path;       // as `keyrig pose --map`; empty: the map `keyrig pose` would choose
+  // Keypoints without root motion of their own (filter/root_from_feet.hpp) are moved by their
+  // feet first, as `keyrig pose --root-motion` moves them, so that positions compare. Default: as
+  // pose's default, but only when the animation's root joint moves across the floor (more than
+  // 1 cm from where it starts; an animation that kept the root in place, as video2bvh's own
+  // solve does, is measured against the keypoints as given); Feet: always; Keep: never. (From the
+  // keypoints as read: a pose made from cleaned or depth-repaired keypoints was moved a little
+  // differently, which counts as error.)
+  RootMotion root_motion = RootMotion::Default;
 };
 
 // `poses[f]` is the rig's pose at keypoint frame f (sample_last_animation). Chooses and compiles

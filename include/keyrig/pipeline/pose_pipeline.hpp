@@ -69,6 +69,17 @@ enum class GroundMode {
   Place,    // one vertical offset of the root (a stream: a running one) puts the rig's standing
             // foot at its standing height
 };
+// Root motion across the floor for keypoints that have none (filter/root_from_feet.hpp): after
+// the cleaning and before the depth stage (whose repair amplifies depth noise near the camera
+// plane), every point of a frame moved by the step that keeps the standing foot in place.
+enum class RootMotion {
+  Default,  // Feet while the clip's body centre stays in place across the floor (MediaPipe's
+            // hip-centred world landmarks, root-relative lifters such as video2bvh): the subject
+            // walks instead of walking on the spot; a clip that moves its root itself is left as
+            // it is from the frame it does (within its first centimetre)
+  Keep,     // the root as given
+  Feet,     // always moved by the feet, even a source with its own root motion
+};
 // Joint limits (filter/joint_limits.hpp), applied inside the solve joint by joint; they need a
 // recognised humanoid rig (body axes), else they are Off whatever was asked.
 enum class JointLimitMode {
@@ -100,6 +111,7 @@ struct PoseOptions {
   filter::CameraFitParams camera;  // field of view (--camera-fov), rotation fit
   FeetMode feet = FeetMode::Default;     // default: see FeetMode::Default
   GroundMode ground = GroundMode::Default;  // default: see GroundMode::Default
+  RootMotion root_motion = RootMotion::Default;  // default: see RootMotion::Default
   // The rig's soles in its rest pose (world y, metres): rest_sole_height (the CLI passes it).
   // Placement keeps the rig's feet that far above their soles (filter::standing_foot_height);
   // empty (no mesh): GroundMode::Default keeps the root height, and Place puts the foot joints on y = 0.
@@ -126,6 +138,7 @@ struct PoseResult {
   FeetMode feet = FeetMode::Free;
   GroundMode ground = GroundMode::Keep;
   double ground_offset_m = 0.0;             // Place: the root's world height change (metres, +Y; a stream: on its last frame)
+  double root_travel_m = 0.0;               // how far the feet moved the subject (RootMotion; metres, keypoint scale)
   JointLimitMode joint_limits = JointLimitMode::Off;
   keypoints::KeypointClip prepared;         // the clip the solver saw (after cleaning and depth)
   std::optional<filter::PinholeCamera> camera;  // Auto with image points: the fitted camera
@@ -136,8 +149,8 @@ struct PoseResult {
 
 // Chooses the map, compiles its marker clusters against the clip (keypoints/marker_cluster.hpp)
 // and the map against the rig, and solves the clip. `progress(done, total)` as solve_clip.
-// In order: keypoint cleaning (options.filter: swaps → velocity gate → gaps → smoothing) → depth
-// (options.depth) → solve, with joint limits applied joint by joint when on → rotation filtering
+// In order: keypoint cleaning (options.filter: swaps → velocity gate → gaps → smoothing) → root
+// motion from the feet (options.root_motion) → depth (options.depth) → solve, with joint limits applied joint by joint when on → rotation filtering
 // → feet that are not below their lower legs put back on them (solve::follow_attachments) → ground
 // placement (options.ground) → foot lock (options.feet). The solver's root scale comes from the prepared clip's bone
 // lengths, which depth repair calibrates.

@@ -1,7 +1,8 @@
 // keyrig/pipeline/stream_pose.hpp — `keyrig pose --filter stream` as live use runs it: every stage
 // causal, frame by frame, each frame's output fixed by that frame and the ones before it.
 //
-// Per frame, in pose_clip's order: keypoint cleaning (filter::StreamCleanup) → depth (Scale: per
+// Per frame, in pose_clip's order: keypoint cleaning (filter::StreamCleanup) → root motion from
+// the feet (StreamPoseConfig::root_from_feet) → depth (Scale: per
 // frame; Auto: bone lengths = running 0.6-quantile of each bone's confident lengths so far, then
 // filter::repair_depth_frame, then the floor levelled with filter::estimate_ground fitted on the
 // frames so far, refitted whenever their count doubles and then every memory_s / 2, later refits
@@ -15,6 +16,7 @@
 // parent_from_joint.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -25,6 +27,7 @@
 #include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/foot_lock.hpp"
 #include "keyrig/filter/ground.hpp"
+#include "keyrig/filter/root_from_feet.hpp"
 #include "keyrig/filter/rotation_filter.hpp"
 #include "keyrig/filter/running_quantile.hpp"
 #include "keyrig/keypoints/keypoint_clip.hpp"
@@ -72,6 +75,12 @@ struct StreamPoseConfig {
   // that the subject (its foot points) moves by at most this speed (metres per second; ≤ 0: the
   // floor stays), not jumped to. A refit without a tilt keeps the last fitted floor.
   double level_speed_mps = 0.05;
+  // Root motion from the feet between the cleaning and the depth stage (filter/root_from_feet.hpp; PoseOptions::
+  // root_motion): while the input's centre stays in place across the floor (filter::
+  // FixedRootWatch on each frame as pushed, before cleaning), or on every frame with root_always.
+  bool root_from_feet = false;
+  bool root_always = false;
+  filter::RootFromFeetParams root;
 };
 
 class StreamPoser {
@@ -95,6 +104,8 @@ class StreamPoser {
   const solve::FrameReport& totals() const { return totals_; }
   // The ground placement's offset on the last frame pushed (metres, world +Y; 0 without it).
   double ground_offset() const { return offset_; }
+  // How far the feet moved the subject so far (metres; 0 without root_from_feet).
+  double root_travel() const { return root_from_feet_ ? root_from_feet_->travelled_m() : 0.0; }
   const filter::OutlierReport& cleanup_report() const { return cleanup_.report(); }
 
  private:
@@ -133,6 +144,9 @@ class StreamPoser {
   std::vector<filter::RunningQuantile> chain_quantiles_;
   std::vector<double> chain_medians_;  // chain_quantiles_' values, per frame
   double root_scale_ = 1.0;
+  std::optional<filter::RootFromFeet> root_from_feet_;
+  std::optional<filter::FixedRootWatch> root_watch_;
+  double previous_t_s_ = std::numeric_limits<double>::quiet_NaN();
   solve::SolveWorkspace ws_;
   solve::FrameReport totals_;
   // Rotation filter and foot lock.

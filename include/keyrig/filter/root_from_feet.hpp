@@ -1,0 +1,122 @@
+// keyrig/filter/root_from_feet.hpp — root motion for keypoints that have none.
+//
+// MediaPipe's world landmarks are centred between the hips and root-relative pose lifters
+// (video2bvh's Human3.6M-17) keep the pelvis in one place, so a subject who walks walks on the
+// spot and its standing foot slides backwards under it. RootFromFeet moves every point of a frame
+// across the floor (x and z; y is left alone) by the step that keeps the standing foot where it
+// was. Per frame, each foot point (ankles, heels, toes) moves by Δ relative to the body's centre
+// (pelvis, mid_hip or the hips' midpoint) since the previous frame; a point counts by how near it is to the lowest one's height (stance_band_m) and
+// by how still it would stand in the world if the body kept its last velocity (speed_sigma_mps; a
+// swing foot comes down to the stance foot's height while still moving fast), and the body moves
+// by −(weighted mean Δ), smoothed over smoothing_s: in early stance the heel or ankle decides, in
+// late stance the toe. While
+// the lowest foot point is more than flight_height_m above the floor (the running 5th percentile
+// of the lowest foot point's height) the body keeps its last velocity, fading with coast_time_s. Speeds are shrunk
+// smoothly near min_speed_mps (slower steps are taken as tracker noise, so a subject who stands
+// still does not drift). The motion accumulates: there is no correction of drift. Metres, keyrig
+// frame (+Y up), seconds. Causal, frame by frame (streams); allocates per frame only while the
+// floor's running quantile grows (filter/running_quantile.hpp).
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "keyrig/core/result.hpp"
+#include "keyrig/filter/running_quantile.hpp"
+#include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/math/types.hpp"
+
+namespace keyrig::filter {
+
+struct RootFromFeetParams {
+  // A foot point this far above the lowest one no longer counts as standing (metres; default 0.03).
+  double stance_band_m = 0.03;
+  // A foot point counts less the faster it would move in the world if the body kept its last
+  // velocity: weight exp(−½ (speed / speed_sigma_mps)²) (metres per second; default 0.5). A swing
+  // foot comes down to the stance foot's height at 3–4 m/s.
+  double speed_sigma_mps = 0.5;
+  // The lowest foot point this far above the floor: both feet are off it (metres; default 0.15).
+  double flight_height_m = 0.15;
+  // Off the floor the body's last velocity fades with this time constant (seconds; default 0.3).
+  double coast_time_s = 0.3;
+  // The body's velocity from the feet is smoothed with this time constant (seconds; default
+  // 0.1): a step's velocity is smooth, the tracker's noise is not.
+  double smoothing_s = 0.1;
+  // Speeds well below this are taken as tracker noise: the body moves by its velocity × s² / (s²
+  // + this²), s the speed of the velocity averaged over gate_time_s (metres per second, default
+  // 0.15; seconds, default 0.3). Noise averages out over that time, a walk does not.
+  double min_speed_mps = 0.15;
+  double gate_time_s = 0.3;
+  // Points below this confidence do not count.
+  double min_confidence = 0.5;
+  // Errors (InvalidArgument): a non-positive band, speed sigma, flight height, coast time,
+  // smoothing or gate time, a negative min_speed_mps, a
+  // confidence outside [0, 1].
+  [[nodiscard]] Status validate() const;
+};
+
+// Whether a clip's body centre (its `pelvis` or `mid_hip` point, else the midpoint of `left_hip`
+// and `right_hip`) stays within `tolerance_m` of where it first is, over the frames where it is
+// confident (at least 2): the clip has no root motion of its own. False when the clip has no
+// such points.
+bool has_fixed_root(const keypoints::KeypointClip& clip, double tolerance_m = 1e-3, double min_confidence = 0.5);
+
+// The same, causally, frame by frame on the input as the source gives it (before cleaning, depth
+// repair and levelling, which move the centre): whether the centre has stayed within
+// `tolerance_m` of where it was first seen, across the floor (x, z), up to and including this
+// frame. Once it has moved, it stays false. True while the centre has not been seen; false from
+// the start when the names have no centre.
+class FixedRootWatch {
+ public:
+  explicit FixedRootWatch(const std::vector<std::string>& point_names, double tolerance_m = 0.01,
+                          double min_confidence = 0.5);
+  bool observe(std::span<const math::Vec3> points, std::span<const float> confidence);
+  bool fixed() const { return fixed_; }
+
+ private:
+  std::vector<int> centre_;
+  double tolerance_m_, min_confidence_;
+  bool have_first_ = false, fixed_ = true;
+  math::Vec3 first_ = math::Vec3::Zero();
+};
+
+class RootFromFeet {
+ public:
+  // Finds each side's foot points by name (left_/right_ ankle, heel, foot_index). The floor's
+  // quantile holds at most `memory_frames` values (0: unbounded; RunningQuantile). Allocates.
+  RootFromFeet(const std::vector<std::string>& point_names, RootFromFeetParams params = {},
+               std::size_t memory_frames = 0);
+  // Both sides have foot points (else push leaves frames alone).
+  bool usable() const { return has_left_ && has_right_; }
+  // One frame, `dt_s` after the previous one (> 0; the first frame's is unused): adds the motion
+  // so far to every finite point, in place. `points` and `confidence` have one entry per point name.
+  // `move` false (a source that moves its root itself: FixedRootWatch): the offset so far is
+  // added, no new motion.
+  void push(double dt_s, std::span<math::Vec3> points, std::span<const float> confidence, bool move = true);
+  // The horizontal offset added to the last frame pushed (metres; y = 0).
+  const math::Vec3& offset() const { return offset_; }
+  // The distance the body was moved so far (metres, summed per frame).
+  double travelled_m() const { return travelled_m_; }
+
+ private:
+  RootFromFeetParams params_;
+  std::vector<int> feet_;  // foot points, both sides
+  bool has_left_ = false, has_right_ = false;
+  std::vector<int> centre_;           // the body centre's points (relative to it, when seen)
+  bool had_centre_ = false;
+  std::vector<math::Vec3> previous_;  // each foot point in the previous frame, from the centre
+  std::vector<bool> seen_;            // ... and whether it was confident there
+  math::Vec3 offset_ = math::Vec3::Zero();
+  math::Vec3 velocity_ = math::Vec3::Zero();  // the body's, last frame (metres per second)
+  math::Vec3 slow_velocity_ = math::Vec3::Zero();  // averaged over gate_time_s
+  RunningQuantile floor_;
+  double travelled_m_ = 0.0;
+};
+
+// The whole clip in place, frame by frame (times from clip.times_s), moved while FixedRootWatch
+// says so on the clip itself (`always`: every frame). Errors: params.validate().
+Status add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params = {}, bool always = false);
+
+}  // namespace keyrig::filter

@@ -1,0 +1,200 @@
+#include "keyrig/filter/root_from_feet.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace keyrig::filter {
+
+using math::Vec3;
+
+Status RootFromFeetParams::validate() const {
+  if (!(stance_band_m > 0.0) || !std::isfinite(stance_band_m))
+    return make_error(ErrorCode::InvalidArgument, "stance_band_m must be > 0", "RootFromFeetParams");
+  if (!(flight_height_m > 0.0) || !std::isfinite(flight_height_m))
+    return make_error(ErrorCode::InvalidArgument, "flight_height_m must be > 0", "RootFromFeetParams");
+  if (!(speed_sigma_mps > 0.0) || !std::isfinite(speed_sigma_mps))
+    return make_error(ErrorCode::InvalidArgument, "speed_sigma_mps must be > 0", "RootFromFeetParams");
+  if (!(smoothing_s > 0.0) || !std::isfinite(smoothing_s))
+    return make_error(ErrorCode::InvalidArgument, "smoothing_s must be > 0", "RootFromFeetParams");
+  if (!(gate_time_s > 0.0) || !std::isfinite(gate_time_s))
+    return make_error(ErrorCode::InvalidArgument, "gate_time_s must be > 0", "RootFromFeetParams");
+  if (!(coast_time_s > 0.0) || !std::isfinite(coast_time_s))
+    return make_error(ErrorCode::InvalidArgument, "coast_time_s must be > 0", "RootFromFeetParams");
+  if (!(min_speed_mps >= 0.0) || !std::isfinite(min_speed_mps))
+    return make_error(ErrorCode::InvalidArgument, "min_speed_mps must be >= 0", "RootFromFeetParams");
+  if (!(min_confidence >= 0.0 && min_confidence <= 1.0))
+    return make_error(ErrorCode::InvalidArgument, "min_confidence must be in [0, 1]", "RootFromFeetParams");
+  return Ok{};
+}
+
+namespace {
+
+// The body centre's points: `pelvis` or `mid_hip`, else `left_hip` and `right_hip`; empty if none.
+std::vector<int> centre_points(const std::vector<std::string>& names) {
+  auto find = [&](const char* name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+  };
+  for (const char* name : {"pelvis", "mid_hip"})
+    if (const int i = find(name); i >= 0) return {i};
+  const int l = find("left_hip"), r = find("right_hip");
+  if (l < 0 || r < 0) return {};
+  return {l, r};
+}
+
+}  // namespace
+
+bool has_fixed_root(const keypoints::KeypointClip& clip, double tolerance_m, double min_confidence) {
+  const std::vector<int> centre = centre_points(clip.names);
+  if (centre.empty()) return false;
+  bool have_first = false;
+  Vec3 first = Vec3::Zero();
+  int seen = 0;
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    Vec3 c = Vec3::Zero();
+    bool ok = true;
+    for (int p : centre) {
+      ok = ok && clip.conf(f, p) >= min_confidence && clip.position(f, p).allFinite();
+      c += clip.position(f, p);
+    }
+    if (!ok) continue;
+    c /= static_cast<double>(centre.size());
+    if (!have_first) {
+      first = c;
+      have_first = true;
+    } else if ((c - first).norm() > tolerance_m) {
+      return false;
+    }
+    ++seen;
+  }
+  return seen >= 2;
+}
+
+RootFromFeet::RootFromFeet(const std::vector<std::string>& point_names, RootFromFeetParams params,
+                           std::size_t memory_frames)
+    : params_(params), floor_(0.05, memory_frames) {
+  for (size_t i = 0; i < point_names.size(); ++i)
+    for (const char* side : {"left_", "right_"})
+      for (const char* foot : {"ankle", "heel", "foot_index"})
+        if (point_names[i] == std::string(side) + foot) {
+          feet_.push_back(static_cast<int>(i));
+          (side[0] == 'l' ? has_left_ : has_right_) = true;
+        }
+  previous_.assign(feet_.size(), Vec3::Zero());
+  seen_.assign(feet_.size(), false);
+  centre_ = centre_points(point_names);
+}
+
+FixedRootWatch::FixedRootWatch(const std::vector<std::string>& point_names, double tolerance_m, double min_confidence)
+    : centre_(centre_points(point_names)), tolerance_m_(tolerance_m), min_confidence_(min_confidence) {
+  if (centre_.empty()) fixed_ = false;  // nothing tells
+}
+
+bool FixedRootWatch::observe(std::span<const Vec3> points, std::span<const float> confidence) {
+  if (!fixed_) return false;
+  Vec3 c = Vec3::Zero();
+  for (int p : centre_) {
+    const size_t i = static_cast<size_t>(p);
+    if (confidence[i] < min_confidence_ || !points[i].allFinite()) return fixed_;
+    c += points[i];
+  }
+  c /= static_cast<double>(centre_.size());
+  if (!have_first_) {
+    first_ = c;
+    have_first_ = true;
+  } else if (Eigen::Vector2d(c.x() - first_.x(), c.z() - first_.z()).norm() > tolerance_m_) {
+    fixed_ = false;  // the source moves its root itself
+  }
+  return fixed_;
+}
+
+void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const float> confidence, bool move) {
+  if (!usable()) return;
+  auto seen_now = [&](size_t k) {
+    const size_t i = static_cast<size_t>(feet_[k]);
+    return confidence[i] >= params_.min_confidence && points[i].allFinite();
+  };
+  if (!move) velocity_.setZero(), slow_velocity_.setZero();
+  // Foot points relative to the body's centre (what the source holds in place): the depth repair
+  // and the levelling before this stage move whole frames, which is not a step.
+  Vec3 centre = Vec3::Zero();
+  bool have_centre = !centre_.empty();
+  for (int p : centre_) {
+    const size_t i = static_cast<size_t>(p);
+    have_centre = have_centre && confidence[i] >= params_.min_confidence && points[i].allFinite();
+    centre += points[i];
+  }
+  centre = have_centre ? Vec3(centre / static_cast<double>(centre_.size())) : Vec3::Zero();
+  if (have_centre != had_centre_) std::fill(seen_.begin(), seen_.end(), false);  // another reference
+  if (move && dt_s > 0.0 && std::isfinite(dt_s)) {
+    double lower = std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < feet_.size(); ++k)
+      if (seen_[k] && seen_now(k)) lower = std::min(lower, points[static_cast<size_t>(feet_[k])].y());
+    // The floor: the running 5th percentile of the lowest foot point (y = 0 once levelled).
+    if (std::isfinite(lower)) floor_.add(lower);
+    if (lower <= floor_.value() + params_.flight_height_m) {
+      // Each foot point seen in both frames, weighted by how near it is to the lowest one's height
+      // and by how still it would stand in the world if the body kept its last velocity: in early
+      // stance the heel or ankle, in late stance the toe.
+      Vec3 feet_step = Vec3::Zero();
+      double weight = 0.0;
+      for (size_t k = 0; k < feet_.size(); ++k) {
+        if (!seen_[k] || !seen_now(k)) continue;
+        const Vec3& p = points[static_cast<size_t>(feet_[k])];
+        Vec3 relative = (p - centre - previous_[k]) / dt_s;
+        relative.y() = 0.0;
+        const double world_speed = (relative + velocity_).norm() / params_.speed_sigma_mps;
+        const double w = std::clamp(1.0 - (p.y() - lower) / params_.stance_band_m, 0.0, 1.0) *
+                         std::exp(-0.5 * world_speed * world_speed);
+        feet_step += w * relative;
+        weight += w;
+      }
+      if (weight > 1e-300) {
+        // Smoothed over smoothing_s: a step's velocity is smooth, tracker noise is not.
+        const double a = 1.0 - std::exp(-dt_s / params_.smoothing_s);
+        velocity_ += a * (Vec3(-feet_step / weight) - velocity_);
+      }
+    } else {
+      // Both feet off the floor (a run's flight, a jump): the body keeps its last velocity, fading.
+      velocity_ *= std::exp(-dt_s / params_.coast_time_s);
+    }
+    velocity_.y() = 0.0;
+    // Tracker noise is not a step: the body moves by g · velocity, where g = s² / (s² + min²)
+    // of the speed s of the velocity averaged over gate_time_s (noise averages out there, a walk
+    // does not: walking at 1.2 m/s keeps 98 %).
+    const double b = 1.0 - std::exp(-dt_s / params_.gate_time_s);
+    slow_velocity_ += b * (velocity_ - slow_velocity_);
+    const double v2 = slow_velocity_.squaredNorm(), m2 = params_.min_speed_mps * params_.min_speed_mps;
+    if (v2 > 0.0) {
+      const Vec3 step = velocity_ * (dt_s * v2 / (v2 + m2));
+      offset_ += step;
+      travelled_m_ += step.norm();
+    }
+  }
+  for (size_t k = 0; k < feet_.size(); ++k) {
+    seen_[k] = seen_now(k);
+    if (seen_[k]) previous_[k] = points[static_cast<size_t>(feet_[k])] - centre;
+  }
+  had_centre_ = have_centre;
+  for (Vec3& p : points)
+    if (p.allFinite()) p += offset_;
+}
+
+Status add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params, bool always) {
+  KEYRIG_TRY_STATUS(params.validate());
+  RootFromFeet root(clip.names, params, 0);
+  FixedRootWatch watch(clip.names, 0.01, params.min_confidence);
+  const size_t n = static_cast<size_t>(clip.point_count());
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    const size_t base = static_cast<size_t>(f) * n;
+    const auto points = std::span<Vec3>(clip.positions).subspan(base, n);
+    const auto conf = std::span<const float>(clip.confidence).subspan(base, n);
+    const bool move = watch.observe(points, conf) || always;
+    const double dt = f > 0 ? clip.times_s[static_cast<size_t>(f)] - clip.times_s[static_cast<size_t>(f) - 1] : 0.0;
+    root.push(dt, points, conf, move);
+  }
+  return Ok{};
+}
+
+}  // namespace keyrig::filter

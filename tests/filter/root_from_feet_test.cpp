@@ -1,0 +1,131 @@
+#include "keyrig/filter/root_from_feet.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "keyrig/demo/synthetic_clip.hpp"
+#include "keyrig/io/bvh.hpp"
+#include "keyrig/keypoints/humanoid.hpp"
+#include "keyrig/pipeline/skeleton_source.hpp"
+#include "support/data_dir.hpp"
+
+namespace keyrig::filter {
+namespace {
+
+using keypoints::KeypointClip;
+using math::Vec3;
+
+KeypointClip cmu_walk_h36m() {
+  auto bvh = io::read_bvh(test::require_data_file("bvh/cmu/02_01.bvh"), {.metres_per_unit = 0.056444});
+  EXPECT_TRUE(bvh.ok());
+  const auto match = keypoints::match_humanoid(bvh->skeleton);
+  KeypointClip c = pipeline::humanoid_as_h36m(bvh->skeleton, match, io::bvh_frame_poses(*bvh), bvh->frame_time_s);
+  // On its floor (y = 0), as after the pipeline's levelling: the ankles' 5th percentile.
+  std::vector<double> ankle;
+  for (int f = 0; f < c.frame_count(); ++f)
+    for (const char* name : {"left_ankle", "right_ankle"}) ankle.push_back(c.position(f, c.find(name)).y());
+  std::nth_element(ankle.begin(), ankle.begin() + static_cast<long>(ankle.size() / 20), ankle.end());
+  for (Vec3& p : c.positions) p.y() -= ankle[ankle.size() / 20];
+  return c;
+}
+
+// The clip with its pelvis held at the first frame's place across the floor (x, z), as a
+// root-relative lifter gives it; the pelvis height is kept.
+KeypointClip on_the_spot(const KeypointClip& clip) {
+  KeypointClip out = clip;
+  const int pelvis = clip.find("pelvis");
+  const Vec3 start = clip.position(0, pelvis);
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    Vec3 shift = start - clip.position(f, pelvis);
+    shift.y() = 0.0;
+    for (int p = 0; p < clip.point_count(); ++p)
+      out.positions[static_cast<size_t>(f * clip.point_count() + p)] += shift;
+  }
+  return out;
+}
+
+TEST(RootFromFeet, FixedRootIsDetected) {
+  const KeypointClip walk = cmu_walk_h36m();
+  EXPECT_FALSE(has_fixed_root(walk));
+  KeypointClip fixed = on_the_spot(walk);
+  // Fully fixed, as video2bvh's output (the pelvis exactly in place).
+  const int pelvis = fixed.find("pelvis");
+  for (int f = 0; f < fixed.frame_count(); ++f) {
+    const Vec3 d = fixed.position(0, pelvis) - fixed.position(f, pelvis);
+    for (int p = 0; p < fixed.point_count(); ++p) fixed.positions[static_cast<size_t>(f * fixed.point_count() + p)] += d;
+  }
+  EXPECT_TRUE(has_fixed_root(fixed));
+  // MediaPipe world landmarks: the hips' midpoint at the origin.
+  KeypointClip mp = demo::synthesize_mediapipe_clip({.duration_s = 2.0});
+  EXPECT_FALSE(has_fixed_root(mp));  // the demo squats: its hips move
+  const int l = mp.find("left_hip"), r = mp.find("right_hip");
+  for (int f = 0; f < mp.frame_count(); ++f) {
+    const Vec3 c = 0.5 * (mp.position(f, l) + mp.position(f, r));
+    for (int p = 0; p < mp.point_count(); ++p) mp.positions[static_cast<size_t>(f * mp.point_count() + p)] -= c;
+  }
+  EXPECT_TRUE(has_fixed_root(mp));
+}
+
+// CMU 02_01 walked on the spot (the pelvis held in place across the floor): the feet put the walk
+// back. Compared with the true pelvis path: its length, and where the walk ends.
+TEST(RootFromFeet, PutsAWalkOnTheSpotBackOnItsPath) {
+  const KeypointClip walk = cmu_walk_h36m();
+  KeypointClip moved = on_the_spot(walk);
+  ASSERT_TRUE(add_root_from_feet(moved).ok());
+  const int pelvis = walk.find("pelvis");
+  double true_length = 0.0, length = 0.0, worst = 0.0;
+  for (int f = 1; f < walk.frame_count(); ++f) {
+    Vec3 a = walk.position(f, pelvis) - walk.position(f - 1, pelvis), b = moved.position(f, pelvis) - moved.position(f - 1, pelvis);
+    a.y() = b.y() = 0.0;
+    true_length += a.norm();
+    length += b.norm();
+    Vec3 e = (moved.position(f, pelvis) - moved.position(0, pelvis)) - (walk.position(f, pelvis) - walk.position(0, pelvis));
+    e.y() = 0.0;
+    worst = std::max(worst, e.norm());
+  }
+  std::printf("[root] CMU 02_01 on the spot: pelvis path %.2f m (true %.2f m), largest distance from the true path %.3f m\n",
+              length, true_length, worst);
+  // Ankle points only (Human3.6M-17): in late stance the ankle rolls forward over the foot, and the
+  // noise gate takes a little of each start, so the walk comes back 20 % short (heel and toe
+  // points, as MediaPipe has, would take over in late stance).
+  EXPECT_NEAR(length, true_length, 0.25 * true_length);
+  EXPECT_LT(worst, 0.25 * true_length);
+  // Without the foot points' speed term a swing foot coming down at 3-4 m/s counts as standing.
+  KeypointClip no_speed = on_the_spot(walk);
+  ASSERT_TRUE(add_root_from_feet(no_speed, {.speed_sigma_mps = 1e6}).ok());
+  const int last = walk.frame_count() - 1;
+  Vec3 end = no_speed.position(last, pelvis) - no_speed.position(0, pelvis), true_end = walk.position(last, pelvis) - walk.position(0, pelvis);
+  end.y() = true_end.y() = 0.0;
+  std::printf("[root]   without the speed term: the walk ends %.2f m from its start (true %.2f m)\n", end.norm(), true_end.norm());
+  EXPECT_LT(end.norm(), 0.8 * true_end.norm());
+}
+
+// A clip that moves its root itself is left alone (only_while_root_fixed), and Feet forces it.
+TEST(RootFromFeet, LeavesASourceWithRootMotionAlone) {
+  const KeypointClip walk = cmu_walk_h36m();
+  KeypointClip same = walk;
+  ASSERT_TRUE(add_root_from_feet(same).ok());
+  EXPECT_EQ(same.positions, walk.positions);
+  KeypointClip forced = walk;
+  ASSERT_TRUE(add_root_from_feet(forced, {}, /*always=*/true).ok());
+  EXPECT_NE(forced.positions, walk.positions);
+  FixedRootWatch watch(walk.names);
+  const size_t n = static_cast<size_t>(walk.point_count());
+  int fixed_frames = 0;
+  for (size_t f = 0; f < static_cast<size_t>(walk.frame_count()); ++f)
+    fixed_frames += watch.observe(std::span(walk.positions).subspan(f * n, n), std::span(walk.confidence).subspan(f * n, n));
+  EXPECT_LT(fixed_frames, 5);  // walking at 1.2 m/s, 120 fps: 1 cm in one frame
+  // Layouts without feet on both sides are left alone.
+  RootFromFeet no_feet({"pelvis", "left_ankle"});
+  EXPECT_FALSE(no_feet.usable());
+  EXPECT_FALSE(RootFromFeetParams{.speed_sigma_mps = 0.0}.validate().ok());
+  EXPECT_FALSE(RootFromFeetParams{.min_speed_mps = -1.0}.validate().ok());
+  EXPECT_FALSE(RootFromFeetParams{.smoothing_s = std::nan("")}.validate().ok());
+}
+
+}  // namespace
+}  // namespace keyrig::filter
