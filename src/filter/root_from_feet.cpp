@@ -116,8 +116,8 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     return confidence[i] >= params_.min_confidence && points[i].allFinite();
   };
   if (!move) velocity_.setZero(), slow_velocity_.setZero();
-  // Foot points relative to the body's centre (what the source holds in place): the depth repair
-  // and the levelling before this stage move whole frames, which is not a step.
+  // Foot points relative to the body's centre (what the source holds in place): a stage that moves
+  // whole frames (a smoothing of the centre, a shift) is not a step.
   Vec3 centre = Vec3::Zero();
   bool have_centre = !centre_.empty();
   for (int p : centre_) {
@@ -127,7 +127,7 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
   }
   centre = have_centre ? Vec3(centre / static_cast<double>(centre_.size())) : Vec3::Zero();
   if (have_centre != had_centre_) std::fill(seen_.begin(), seen_.end(), false);  // another reference
-  if (move && dt_s > 0.0 && std::isfinite(dt_s)) {
+  if (move && dt_s >= 1e-6 && std::isfinite(dt_s)) {
     double lower = std::numeric_limits<double>::infinity();
     for (size_t k = 0; k < feet_.size(); ++k)
       if (seen_[k] && seen_now(k)) lower = std::min(lower, points[static_cast<size_t>(feet_[k])].y());
@@ -150,7 +150,11 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
         feet_step += w * relative;
         weight += w;
       }
-      if (weight > 1e-300) {
+      // No foot point that could be standing (every one would move fast in the world: a left/right
+      // swap, a glitch) is no evidence: the body coasts as off the floor.
+      if (weight < 1e-3) {
+        velocity_ *= std::exp(-dt_s / params_.coast_time_s);
+      } else {
         // Smoothed over smoothing_s: a step's velocity is smooth, tracker noise is not.
         const double a = 1.0 - std::exp(-dt_s / params_.smoothing_s);
         velocity_ += a * (Vec3(-feet_step / weight) - velocity_);

@@ -360,6 +360,11 @@ Result<PosePlan> plan_pose(const skeleton::Skeleton& skel, const keypoints::Keyp
   return PosePlan{std::move(*choice), std::move(*plan), limits};
 }
 
+RootMotion resolve_root_motion(RootMotion requested, const std::string& layout) {
+  if (requested != RootMotion::Default) return requested;
+  return resolve_depth(DepthMode::Default, layout) == DepthMode::Auto ? RootMotion::Default : RootMotion::Keep;
+}
+
 DepthMode resolve_depth(DepthMode requested, const std::string& layout) {
   if (requested != DepthMode::Default) return requested;
   const bool monocular = layout == "mediapipe33" || layout == "h36m17" || layout == "coco17" || layout == "body25";
@@ -431,8 +436,9 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   keypoints::KeypointClip cleaned_clip = std::move(raw_clip);
   // Root motion from the feet (RootMotion::Default: while the source's own centre stays in place),
   // decided on the input as given: cleaning, depth repair and levelling move the centre.
+  const RootMotion root_motion = resolve_root_motion(options.root_motion, cleaned_clip.layout);
   std::vector<bool> source_root_fixed;
-  if (options.root_motion == RootMotion::Default) {
+  if (root_motion == RootMotion::Default) {
     filter::FixedRootWatch watch(cleaned_clip.names, 0.01, params.min_confidence);
     const size_t np = static_cast<size_t>(cleaned_clip.point_count());
     source_root_fixed.resize(static_cast<size_t>(cleaned_clip.frame_count()));
@@ -450,7 +456,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   // Before the depth stage: its repair amplifies depth noise near the camera plane, which the
   // feet would take for steps (the whole frame moved commutes with the repair).
   double root_travel_m = 0.0;
-  if (options.root_motion != RootMotion::Keep) {
+  if (root_motion != RootMotion::Keep) {
     filter::RootFromFeet root(cleaned_clip.names, {.min_confidence = params.min_confidence});
     const size_t np = static_cast<size_t>(cleaned_clip.point_count());
     for (size_t f = 0; f < static_cast<size_t>(cleaned_clip.frame_count()); ++f) {

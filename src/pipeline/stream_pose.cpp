@@ -318,8 +318,9 @@ Result<std::unique_ptr<StreamSession>> open_stream(const skeleton::Skeleton& ske
   }
   cfg.frame_time_s = frame_time_s;
   cfg.memory_s = options.stream_memory_s;
-  cfg.root_from_feet = options.root_motion != RootMotion::Keep;
-  cfg.root_always = options.root_motion == RootMotion::Feet;
+  const RootMotion root_motion = resolve_root_motion(options.root_motion, header.layout);
+  cfg.root_from_feet = root_motion != RootMotion::Keep;
+  cfg.root_always = root_motion == RootMotion::Feet;
   session->ground = cfg.place_feet.empty() ? GroundMode::Keep : GroundMode::Place;
   session->planned = std::move(*planned);
   session->poser.emplace(skel, session->planned.plan, params, std::move(cfg));

@@ -104,7 +104,7 @@ TEST(RootFromFeet, PutsAWalkOnTheSpotBackOnItsPath) {
   EXPECT_LT(end.norm(), 0.8 * true_end.norm());
 }
 
-// A clip that moves its root itself is left alone (only_while_root_fixed), and Feet forces it.
+// A clip that moves its root itself is left alone (FixedRootWatch), and `always` forces it.
 TEST(RootFromFeet, LeavesASourceWithRootMotionAlone) {
   const KeypointClip walk = cmu_walk_h36m();
   KeypointClip same = walk;

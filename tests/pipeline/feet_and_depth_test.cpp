@@ -270,6 +270,12 @@ TEST(FeetAndDepth, AWalkOnTheSpotWalksAgain) {
   auto walk = pipeline::pose_clip(rig.skeleton, clean, {}, {}, {}, {});
   ASSERT_TRUE(walk.ok());
   EXPECT_EQ(walk->root_travel_m, 0.0);
+  // The default is for the monocular layouts only: mocap markers and custom layouts (a walk loop
+  // kept in place is meant to stay there) keep their root.
+  EXPECT_EQ(pipeline::resolve_root_motion(pipeline::RootMotion::Default, "mediapipe33"), pipeline::RootMotion::Default);
+  EXPECT_EQ(pipeline::resolve_root_motion(pipeline::RootMotion::Default, "h36m17"), pipeline::RootMotion::Default);
+  EXPECT_EQ(pipeline::resolve_root_motion(pipeline::RootMotion::Default, ""), pipeline::RootMotion::Keep);
+  EXPECT_EQ(pipeline::resolve_root_motion(pipeline::RootMotion::Feet, ""), pipeline::RootMotion::Feet);
 }
 
 // A subject who stands (the built-in MediaPipe motion: it squats and waves, its feet stay put)

@@ -60,6 +60,8 @@ Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
   if (a.ground == "keep") o.ground = pipeline::GroundMode::Keep;
   if (a.root_motion == "feet") o.root_motion = pipeline::RootMotion::Feet;
   if (a.root_motion == "keep") o.root_motion = pipeline::RootMotion::Keep;
+  // Mocap clips keep their root (a walk loop kept in place stays there) unless asked.
+  if (a.root_motion.empty() && io::file_extension(a.keypoints) == ".bvh") o.root_motion = pipeline::RootMotion::Keep;
   return o;
 }
 
@@ -166,7 +168,7 @@ int run_pose(const PoseArgs& a) {
                                                                                              : "off");
   if (result->ground == pipeline::GroundMode::Place)
     std::printf("; placed on the ground (root %+.3f m)", result->ground_offset_m);
-  if (result->root_travel_m > 0.0)
+  if (result->root_travel_m >= 0.01)
     std::printf("; moved %.2f m by its feet (keypoints without root motion)", result->root_travel_m);
   std::printf("\n");
   if (result->camera) {

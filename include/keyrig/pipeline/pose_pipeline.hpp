@@ -73,12 +73,14 @@ enum class GroundMode {
 // the cleaning and before the depth stage (whose repair amplifies depth noise near the camera
 // plane), every point of a frame moved by the step that keeps the standing foot in place.
 enum class RootMotion {
-  Default,  // Feet while the clip's body centre stays in place across the floor (MediaPipe's
+  Default,  // for the monocular layouts (resolve_root_motion; else Keep): Feet while the clip's
+            // body centre stays in place across the floor (MediaPipe's
             // hip-centred world landmarks, root-relative lifters such as video2bvh): the subject
             // walks instead of walking on the spot; a clip that moves its root itself is left as
             // it is from the frame it does (within its first centimetre)
   Keep,     // the root as given
-  Feet,     // always moved by the feet, even a source with its own root motion
+  Feet,     // always moved by the feet; on a source with its own root motion the feet's motion
+            // is added on top of it
 };
 // Joint limits (filter/joint_limits.hpp), applied inside the solve joint by joint; they need a
 // recognised humanoid rig (body axes), else they are Off whatever was asked.
@@ -179,6 +181,11 @@ Result<PosePlan> plan_pose(const skeleton::Skeleton& skel, const keypoints::Keyp
 // DepthMode::Default resolved: Auto for monocular tracker layouts (MediaPipe-33, H36M-17, COCO-17,
 // BODY_25), None for every other source.
 DepthMode resolve_depth(DepthMode requested, const std::string& layout);
+// RootMotion::Default for the monocular layouts (as DepthMode::Default: trackers and lifters,
+// whose hips may be held in place), Keep otherwise (mocap markers, custom layouts: a walk loop
+// kept in place is meant to stay there); anything else as requested. The CLI also keeps the root
+// of .bvh keypoint files (mocap, read as Human3.6M-17 points) unless --root-motion is given.
+RootMotion resolve_root_motion(RootMotion requested, const std::string& layout);
 // FeetMode::Default resolved: Lock with the built-in humanoid maps; Free whenever the rig has no
 // humanoid legs.
 FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const MapChoice& map);
