@@ -3,28 +3,25 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 
 namespace keyrig::filter {
 
 using math::Vec3;
 
 Status RootFromFeetParams::validate() const {
-  if (!(stance_band_m > 0.0) || !std::isfinite(stance_band_m))
-    return make_error(ErrorCode::InvalidArgument, "stance_band_m must be > 0", "RootFromFeetParams");
-  if (!(flight_height_m > 0.0) || !std::isfinite(flight_height_m))
-    return make_error(ErrorCode::InvalidArgument, "flight_height_m must be > 0", "RootFromFeetParams");
-  if (!(speed_sigma_mps > 0.0) || !std::isfinite(speed_sigma_mps))
-    return make_error(ErrorCode::InvalidArgument, "speed_sigma_mps must be > 0", "RootFromFeetParams");
-  if (!(smoothing_s > 0.0) || !std::isfinite(smoothing_s))
-    return make_error(ErrorCode::InvalidArgument, "smoothing_s must be > 0", "RootFromFeetParams");
-  if (!(gate_time_s > 0.0) || !std::isfinite(gate_time_s))
-    return make_error(ErrorCode::InvalidArgument, "gate_time_s must be > 0", "RootFromFeetParams");
-  if (!(coast_time_s > 0.0) || !std::isfinite(coast_time_s))
-    return make_error(ErrorCode::InvalidArgument, "coast_time_s must be > 0", "RootFromFeetParams");
-  if (!(min_speed_mps >= 0.0) || !std::isfinite(min_speed_mps))
-    return make_error(ErrorCode::InvalidArgument, "min_speed_mps must be >= 0", "RootFromFeetParams");
-  if (!(min_confidence >= 0.0 && min_confidence <= 1.0))
-    return make_error(ErrorCode::InvalidArgument, "min_confidence must be in [0, 1]", "RootFromFeetParams");
+  auto invalid = [](const char* field, const char* what) {
+    return make_error(ErrorCode::InvalidArgument, std::string(field) + " must be " + what, "RootFromFeetParams");
+  };
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  const std::pair<const char*, double> positives[] = {{"stance_band_m", stance_band_m},   {"flight_height_m", flight_height_m},
+                                                      {"speed_sigma_mps", speed_sigma_mps}, {"smoothing_s", smoothing_s},
+                                                      {"gate_time_s", gate_time_s},       {"coast_time_s", coast_time_s}};
+  for (const auto& [field, v] : positives)
+    if (!positive(v)) return invalid(field, "> 0");
+  if (!(min_speed_mps >= 0.0) || !std::isfinite(min_speed_mps)) return invalid("min_speed_mps", ">= 0");
+  if (!(min_confidence >= 0.0 && min_confidence <= 1.0)) return invalid("min_confidence", "in [0, 1]");
   return Ok{};
 }
 
@@ -44,32 +41,6 @@ std::vector<int> centre_points(const std::vector<std::string>& names) {
 }
 
 }  // namespace
-
-bool has_fixed_root(const keypoints::KeypointClip& clip, double tolerance_m, double min_confidence) {
-  const std::vector<int> centre = centre_points(clip.names);
-  if (centre.empty()) return false;
-  bool have_first = false;
-  Vec3 first = Vec3::Zero();
-  int seen = 0;
-  for (int f = 0; f < clip.frame_count(); ++f) {
-    Vec3 c = Vec3::Zero();
-    bool ok = true;
-    for (int p : centre) {
-      ok = ok && clip.conf(f, p) >= min_confidence && clip.position(f, p).allFinite();
-      c += clip.position(f, p);
-    }
-    if (!ok) continue;
-    c /= static_cast<double>(centre.size());
-    if (!have_first) {
-      first = c;
-      have_first = true;
-    } else if ((c - first).norm() > tolerance_m) {
-      return false;
-    }
-    ++seen;
-  }
-  return seen >= 2;
-}
 
 RootFromFeet::RootFromFeet(const std::vector<std::string>& point_names, RootFromFeetParams params,
                            std::size_t memory_frames)

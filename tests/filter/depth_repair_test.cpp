@@ -131,13 +131,17 @@ TEST(DepthRepair, WholeClipCalibratesOnTheClipItself) {
   EXPECT_LT(err_fixed, 0.25 * err_raw);
 }
 
-TEST(DepthRepair, PreviousFrameOutvotesNoiseAroundZeroDepth) {
-  // A bone almost across the camera plane: measured depth +1 mm (noise), previous frame −5 cm.
-  const std::vector<int> parents = {-1, 0};
+// Point 1 on a bone of `length_m` from root point 0.
+DepthModel one_bone_model(double length_m) {
   BoneLengths b;
   b.bones = {{0, 1}};
-  b.length_m = {0.5};
-  const DepthModel m = make_depth_model(parents, b);
+  b.length_m = {length_m};
+  return make_depth_model({-1, 0}, b);
+}
+
+TEST(DepthRepair, PreviousFrameOutvotesNoiseAroundZeroDepth) {
+  // A bone almost across the camera plane: measured depth +1 mm (noise), previous frame −5 cm.
+  const DepthModel m = one_bone_model(0.5);
   const std::vector<float> conf(2, 1.0f);
   const std::vector<Vec3> previous = {Vec3::Zero(), Vec3(0.0, -0.4975, -0.05)};
   std::vector<Vec3> p = {Vec3::Zero(), Vec3(0.0, -0.497, 0.001)};
@@ -166,11 +170,7 @@ TEST(DepthRepair, PreviousFrameOutvotesNoiseAroundZeroDepth) {
 // from one side to the other in one frame; now the depth moves through the plane, and at both
 // ends (the vote, with the temporal term, beyond 0.4 of the full depth) has the whole length.
 TEST(DepthRepair, DepthPassesThroughTheCameraPlaneWithoutAJump) {
-  const std::vector<int> parents = {-1, 0};
-  BoneLengths b;
-  b.bones = {{0, 1}};
-  b.length_m = {0.5};
-  const DepthModel m = make_depth_model(parents, b);
+  const DepthModel m = one_bone_model(0.5);
   const std::vector<float> conf(2, 1.0f);
   auto sweep = [&](const DepthRepairParams& params, double& largest_step, std::vector<Vec3>& last) {
     largest_step = 0.0;

@@ -8,10 +8,7 @@
 #include <random>
 
 #include "keyrig/demo/synthetic_clip.hpp"
-#include "keyrig/io/bvh.hpp"
-#include "keyrig/keypoints/humanoid.hpp"
-#include "keyrig/pipeline/skeleton_source.hpp"
-#include "support/data_dir.hpp"
+#include "support/cmu_walk.hpp"
 
 namespace keyrig::filter {
 namespace {
@@ -19,11 +16,8 @@ namespace {
 using keypoints::KeypointClip;
 using math::Vec3;
 
-KeypointClip cmu_walk_h36m() {
-  auto bvh = io::read_bvh(test::require_data_file("bvh/cmu/02_01.bvh"), {.metres_per_unit = 0.056444});
-  EXPECT_TRUE(bvh.ok());
-  const auto match = keypoints::match_humanoid(bvh->skeleton);
-  KeypointClip c = pipeline::humanoid_as_h36m(bvh->skeleton, match, io::bvh_frame_poses(*bvh), bvh->frame_time_s);
+KeypointClip walk_on_its_floor() {
+  KeypointClip c = test::cmu_walk_h36m();
   // On its floor (y = 0), as after the pipeline's levelling: the ankles' 5th percentile.
   std::vector<double> ankle;
   for (int f = 0; f < c.frame_count(); ++f)
@@ -48,8 +42,18 @@ KeypointClip on_the_spot(const KeypointClip& clip) {
   return out;
 }
 
+// FixedRootWatch over the whole clip: whether the centre stayed in place throughout.
+bool has_fixed_root(const KeypointClip& clip) {
+  FixedRootWatch watch(clip.names);
+  const size_t n = static_cast<size_t>(clip.point_count());
+  bool fixed = true;
+  for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f)
+    fixed = watch.observe(std::span(clip.positions).subspan(f * n, n), std::span(clip.confidence).subspan(f * n, n));
+  return fixed;
+}
+
 TEST(RootFromFeet, FixedRootIsDetected) {
-  const KeypointClip walk = cmu_walk_h36m();
+  const KeypointClip walk = walk_on_its_floor();
   EXPECT_FALSE(has_fixed_root(walk));
   KeypointClip fixed = on_the_spot(walk);
   // Fully fixed, as video2bvh's output (the pelvis exactly in place).
@@ -73,7 +77,7 @@ TEST(RootFromFeet, FixedRootIsDetected) {
 // CMU 02_01 walked on the spot (the pelvis held in place across the floor): the feet put the walk
 // back. Compared with the true pelvis path: its length, and where the walk ends.
 TEST(RootFromFeet, PutsAWalkOnTheSpotBackOnItsPath) {
-  const KeypointClip walk = cmu_walk_h36m();
+  const KeypointClip walk = walk_on_its_floor();
   KeypointClip moved = on_the_spot(walk);
   ASSERT_TRUE(add_root_from_feet(moved).ok());
   const int pelvis = walk.find("pelvis");
@@ -106,7 +110,7 @@ TEST(RootFromFeet, PutsAWalkOnTheSpotBackOnItsPath) {
 
 // A clip that moves its root itself is left alone (FixedRootWatch), and `always` forces it.
 TEST(RootFromFeet, LeavesASourceWithRootMotionAlone) {
-  const KeypointClip walk = cmu_walk_h36m();
+  const KeypointClip walk = walk_on_its_floor();
   KeypointClip same = walk;
   ASSERT_TRUE(add_root_from_feet(same).ok());
   EXPECT_EQ(same.positions, walk.positions);

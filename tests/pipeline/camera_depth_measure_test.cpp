@@ -22,6 +22,7 @@
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/pipeline/skeleton_source.hpp"
 #include "keyrig/skeleton/fk.hpp"
+#include "support/cmu_walk.hpp"
 #include "support/data_dir.hpp"
 
 namespace keyrig {
@@ -31,14 +32,7 @@ using keypoints::KeypointClip;
 using math::Vec2;
 using math::Vec3;
 
-KeypointClip cmu_walk_h36m() {
-  auto bvh = io::read_bvh(test::require_data_file("bvh/cmu/02_01.bvh"), {.metres_per_unit = 0.056444});
-  EXPECT_TRUE(bvh.ok());
-  const auto match = keypoints::match_humanoid(bvh->skeleton);
-  KeypointClip c = pipeline::humanoid_as_h36m(bvh->skeleton, match, io::bvh_frame_poses(*bvh), bvh->frame_time_s);
-  c.source = "02_01.bvh";
-  return c;
-}
+using test::cmu_walk_h36m;
 
 const std::vector<int>& parents() {
   static const std::vector<int> p = keypoints::layout_point_parents(keypoints::Layout::H36M17);

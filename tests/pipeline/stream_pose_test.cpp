@@ -12,6 +12,7 @@
 #include "keyrig/pipeline/skeleton_source.hpp"
 #include "keyrig/pipeline/stream_pose.hpp"
 #include "keyrig/skeleton/pose.hpp"
+#include "support/cmu_walk.hpp"
 #include "support/data_dir.hpp"
 
 namespace keyrig {
@@ -22,11 +23,7 @@ using keypoints::KeypointClip;
 // The CMU walk as H36M keypoints with monocular-like corruption: depth (Z) squashed ×0.6 about
 // the pelvis and 1 cm of Gaussian noise. Seeded.
 KeypointClip noisy_walk() {
-  auto bvh = io::read_bvh(test::require_data_file("bvh/cmu/02_01.bvh"), {.metres_per_unit = 0.056444});
-  EXPECT_TRUE(bvh.ok());
-  const auto match = keypoints::match_humanoid(bvh->skeleton);
-  KeypointClip c = pipeline::humanoid_as_h36m(bvh->skeleton, match, io::bvh_frame_poses(*bvh), bvh->frame_time_s);
-  c.source = "02_01.bvh";
+  KeypointClip c = test::cmu_walk_h36m();
   std::mt19937 rng(5);
   std::normal_distribution<double> n(0.0, 0.01);
   const int pelvis = c.find("pelvis");

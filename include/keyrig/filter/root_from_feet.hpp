@@ -57,14 +57,10 @@ struct RootFromFeetParams {
   [[nodiscard]] Status validate() const;
 };
 
-// Whether a clip's body centre (its `pelvis` or `mid_hip` point, else the midpoint of `left_hip`
-// and `right_hip`) stays within `tolerance_m` of where it first is, over the frames where it is
-// confident (at least 2): the clip has no root motion of its own. False when the clip has no
-// such points.
-bool has_fixed_root(const keypoints::KeypointClip& clip, double tolerance_m = 1e-3, double min_confidence = 0.5);
-
-// The same, causally, frame by frame on the input as the source gives it (before cleaning, depth
-// repair and levelling, which move the centre): whether the centre has stayed within
+// Whether a source has no root motion of its own, causally, frame by frame on the input as the
+// source gives it (before cleaning, depth repair and levelling, which move the centre): whether
+// its body centre (its `pelvis` or `mid_hip` point, else the midpoint of `left_hip` and
+// `right_hip`) has stayed within
 // `tolerance_m` of where it was first seen, across the floor (x, z), up to and including this
 // frame. Once it has moved, it stays false. True while the centre has not been seen; false from
 // the start when the names have no centre.
