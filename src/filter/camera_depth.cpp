@@ -4,6 +4,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "keyrig/filter/depth_gain.hpp"
+#include "keyrig/filter/depth_noise.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
 
 namespace keyrig::filter {
@@ -21,7 +23,7 @@ CameraRepairCounts& CameraRepairCounts::operator+=(const CameraRepairCounts& o) 
 }
 
 CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const DepthRepairParams& params,
-                                             const PinholeCamera& camera, const Vec3* t, double depth_gain,
+                                             const PinholeCamera& camera, const Vec3* t, const TrackerDepth& tracker,
                                              std::span<const float> confidence, std::span<const Vec2> pixels,
                                              std::span<const float> pixel_confidence, std::span<Vec3> points,
                                              std::span<const Vec3> previous) {
@@ -29,6 +31,7 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
   assert(pixels.size() == points.size() && pixel_confidence.size() == points.size());
   assert(previous.empty() || previous.size() == points.size());
   CameraRepairCounts counts;
+  const double depth_gain = tracker.gain;
   if (t == nullptr) counts.frames_without_camera = 1;
   const Vec3 centre = t != nullptr ? camera.centre_keyrig(*t) : Vec3::Zero();
   const Vec3 optical = camera.axis_keyrig();
@@ -61,14 +64,15 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
     const bool have_prev = !previous.empty() && prev_offset.allFinite();
     if (!have_prev) prev_offset.setZero();
     if (!on_image) {
-      points[si] = parent + orthographic_depth_offset(offset, optical, length,
-                                                      (offset + params.temporal_weight * prev_offset).dot(optical),
-                                                      params.full_depth_evidence);
+      points[si] = parent + orthographic_depth_offset(
+                                offset, optical, length,
+                                (depth_gain * offset + params.temporal_weight * prev_offset).dot(optical),
+                                params.full_depth_evidence, tracker);
       ++counts.no_pixel;
       continue;
     }
     const Vec3 d = camera.ray_keyrig(pixels[si]);
-    const double vote = (offset + params.temporal_weight * prev_offset).dot(d);
+    const double vote = (depth_gain * offset + params.temporal_weight * prev_offset).dot(d);
     const Vec3 to_centre = centre - parent;
     const double b = d.dot(to_centre);
     const double disc = b * b - (to_centre.squaredNorm() - length * length);
@@ -97,7 +101,7 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
     const Vec3 nearest = centre - b * d - parent;
     const double dist = nearest.norm();
     points[si] = parent + (dist > 0.0 ? Vec3((length / dist) * nearest)
-                                       : orthographic_depth_offset(offset, d, length, vote, params.full_depth_evidence));
+                                       : orthographic_depth_offset(offset, d, length, vote, params.full_depth_evidence, tracker));
     ++counts.ray_missed;
   }
   return counts;
@@ -106,7 +110,7 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
 Status repair_depth_camera_in_place(keypoints::KeypointClip& clip, const std::vector<int>& parents,
                                     const keypoints::ImagePoints& image, const CameraFitParams& camera_params,
                                     const DepthRepairParams& params, const BoneLengthParams& length_params,
-                                    PinholeCamera* camera_out, CameraRepairCounts* counts_out) {
+                                    PinholeCamera* camera_out, CameraRepairCounts* counts_out, double noise_ratio) {
   KEYRIG_TRY_STATUS(params.validate());
   KEYRIG_TRY_STATUS(length_params.validate());
   KEYRIG_TRY_STATUS(camera_params.validate());
@@ -121,24 +125,10 @@ Status repair_depth_camera_in_place(keypoints::KeypointClip& clip, const std::ve
   const DepthModel model =
       make_depth_model(parents, calibrate_bone_lengths(clip, keypoints::point_tree_bones(parents), length_params));
   const size_t n = static_cast<size_t>(clip.point_count());
-  // The measured depth compression: measured |depth offset| along the optical axis against the
-  // depth offset the bone length asks for (orthographically), over bones that are not flat.
-  double measured = 0.0, needed = 0.0;
-  const Vec3 axis = camera->axis_keyrig();
-  for (int f = 0; f < clip.frame_count(); ++f)
-    for (int i : model.order) {
-      const int p = model.parents[static_cast<size_t>(i)];
-      const double l = model.length_m[static_cast<size_t>(i)];
-      if (p < 0 || !std::isfinite(l) || clip.conf(f, i) < params.min_confidence || clip.conf(f, p) < params.min_confidence)
-        continue;
-      const Vec3 o = clip.position(f, i) - clip.position(f, p);
-      const double across2 = (o - o.dot(axis) * axis).squaredNorm();
-      const double need2 = l * l - across2;
-      if (!(need2 > 0.09 * l * l)) continue;
-      measured += std::abs(o.dot(axis));
-      needed += std::sqrt(need2);
-    }
-  const double depth_gain = needed > 0.0 ? 1.0 / std::clamp(measured / needed, 0.2, 1.0) : 1.0;
+  const TrackerDepth tracker{
+      .gain = estimate_depth_gain(clip, model, camera->axis_keyrig(), params.min_confidence),
+      .noise_ratio = noise_ratio > 0.0 ? noise_ratio
+                                       : estimate_depth_noise_ratio(clip, parents, camera->axis_keyrig(), params.min_confidence)};
   CameraRepairCounts counts;
   for (int f = 0; f < clip.frame_count(); ++f) {
     const size_t base = static_cast<size_t>(f) * n;
@@ -150,10 +140,11 @@ Status repair_depth_camera_in_place(keypoints::KeypointClip& clip, const std::ve
         f > 0 ? std::span<const Vec3>(clip.positions).subspan(base - n, n) : std::span<const Vec3>{};
     Vec3 t;
     const bool fitted = fit_frame_translation(*camera, points, conf, pixels, pconf, params.min_confidence, t);
-    counts += repair_depth_camera_frame(model, params, *camera, fitted ? &t : nullptr, depth_gain, conf, pixels, pconf,
+    counts += repair_depth_camera_frame(model, params, *camera, fitted ? &t : nullptr, tracker, conf, pixels, pconf,
                                         points, previous);
   }
-  counts.depth_gain = depth_gain;
+  counts.depth_gain = tracker.gain;
+  counts.noise_ratio = tracker.noise_ratio;
   if (camera_out) *camera_out = *camera;
   if (counts_out) *counts_out = counts;
   return Ok{};

@@ -4,6 +4,9 @@
 #include <cassert>
 #include <cmath>
 
+#include "keyrig/filter/depth_gain.hpp"
+#include "keyrig/filter/depth_noise.hpp"
+
 #include "keyrig/keypoints/point_tree.hpp"
 
 namespace keyrig::filter {
@@ -54,16 +57,23 @@ double depth_from_vote(double vote, double full, double full_evidence) {
 }
 
 math::Vec3 orthographic_depth_offset(const math::Vec3& offset, const math::Vec3& axis, double length, double vote,
-                                     double full_depth_evidence) {
-  if (offset.squaredNorm() >= length * length) return offset;
+                                     double full_depth_evidence, const TrackerDepth& tracker) {
+  const double depth_gain = tracker.gain;
   const double measured = offset.dot(axis);
-  if (!std::isfinite(vote)) vote = measured;  // a previous frame with a point missing
+  if (!std::isfinite(vote)) vote = depth_gain * measured;  // a previous frame with a point missing
   const math::Vec3 across = offset - measured * axis;
-  const double full = std::sqrt(std::max(0.0, length * length - across.squaredNorm()));
-  return across + depth_from_vote(vote, full, full_depth_evidence) * axis;
+  const double across2 = across.squaredNorm();
+  // The depth the length asks for; a segment already longer than its bone asks for its own.
+  const double full = std::sqrt(std::max(0.0, std::max(length * length, offset.squaredNorm()) - across2));
+  // Inverse-variance weights: the length's depth moves by |across| / full per unit of across
+  // noise, the measurement by gain × noise_ratio per unit of it.
+  const double measured_noise = depth_gain * tracker.noise_ratio;
+  const double scaled_across2 = across2 / (measured_noise * measured_noise);
+  const double w = full > 0.0 ? full * full / (full * full + scaled_across2) : 0.0;
+  return across + (w * depth_from_vote(vote, full, full_depth_evidence) + (1.0 - w) * depth_gain * measured) * axis;
 }
 
-void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params,
+void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params, const TrackerDepth& tracker,
                         std::span<const float> confidence, std::span<math::Vec3> points,
                         std::span<const math::Vec3> previous) {
   assert(points.size() == model.parents.size() && confidence.size() == points.size());
@@ -80,10 +90,10 @@ void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params
     const bool confident = confidence[si] >= params.min_confidence &&
                            confidence[static_cast<size_t>(p)] >= params.min_confidence;
     if (confident && std::isfinite(length) && offset.allFinite()) {
-      double vote = offset.dot(axis);
+      double vote = tracker.gain * offset.dot(axis);
       if (!previous.empty())
         vote += params.temporal_weight * (previous[si] - previous[static_cast<size_t>(p)]).dot(axis);
-      offset = orthographic_depth_offset(offset, axis, length, vote, params.full_depth_evidence);
+      offset = orthographic_depth_offset(offset, axis, length, vote, params.full_depth_evidence, tracker);
     }
     offset += points[static_cast<size_t>(p)];
   }
@@ -111,22 +121,40 @@ Status check_tree(const keypoints::KeypointClip& clip, const std::vector<int>& p
 
 }  // namespace
 
-Status repair_depth_in_place(keypoints::KeypointClip& clip, const std::vector<int>& parents,
-                             const DepthRepairParams& params, const BoneLengthParams& length_params) {
-  KEYRIG_TRY_STATUS(params.validate());
+Result<DepthModel> calibrate_depth_model(const keypoints::KeypointClip& clip, const std::vector<int>& parents,
+                                         const BoneLengthParams& length_params) {
   KEYRIG_TRY_STATUS(length_params.validate());
   KEYRIG_TRY_STATUS(check_tree(clip, parents));
-  const DepthModel model =
-      make_depth_model(parents, calibrate_bone_lengths(clip, keypoints::point_tree_bones(parents), length_params));
+  return make_depth_model(parents, calibrate_bone_lengths(clip, keypoints::point_tree_bones(parents), length_params));
+}
+
+Status repair_depth_in_place(keypoints::KeypointClip& clip, const DepthModel& model, const TrackerDepth& tracker,
+                             const DepthRepairParams& params) {
+  KEYRIG_TRY_STATUS(params.validate());
+  KEYRIG_TRY_STATUS(check_tree(clip, model.parents));
+  for (const double v : {tracker.gain, tracker.noise_ratio})
+    if (!(v > 0.0) || !std::isfinite(v))
+      return make_error(ErrorCode::InvalidArgument, "depth gain and noise ratio must be positive numbers", clip.source);
   const size_t n = static_cast<size_t>(clip.point_count());
   for (int f = 0; f < clip.frame_count(); ++f) {
     const size_t base = static_cast<size_t>(f) * n;
     const std::span<const math::Vec3> previous =
         f > 0 ? std::span<const math::Vec3>(clip.positions).subspan(base - n, n) : std::span<const math::Vec3>{};
-    repair_depth_frame(model, params, std::span<const float>(clip.confidence).subspan(base, n),
+    repair_depth_frame(model, params, tracker, std::span<const float>(clip.confidence).subspan(base, n),
                        std::span<math::Vec3>(clip.positions).subspan(base, n), previous);
   }
   return Ok{};
+}
+
+Status repair_depth_in_place(keypoints::KeypointClip& clip, const std::vector<int>& parents,
+                             const DepthRepairParams& params, const BoneLengthParams& length_params) {
+  KEYRIG_TRY_STATUS(params.validate());
+  auto model = calibrate_depth_model(clip, parents, length_params);
+  if (!model) return model.error();
+  const TrackerDepth tracker{
+      .gain = estimate_depth_gain(clip, *model, params.depth_axis, params.min_confidence),
+      .noise_ratio = estimate_depth_noise_ratio(clip, parents, params.depth_axis, params.min_confidence)};
+  return repair_depth_in_place(clip, *model, tracker, params);
 }
 
 Result<keypoints::KeypointClip> repair_depth(const keypoints::KeypointClip& clip, const std::vector<int>& parents,

@@ -80,7 +80,8 @@ bool FixedRootWatch::observe(std::span<const Vec3> points, std::span<const float
   return fixed_;
 }
 
-void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const float> confidence, bool move) {
+void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const float> confidence, bool move,
+                        double depth_gain) {
   if (!usable()) return;
   auto seen_now = [&](size_t k) {
     const size_t i = static_cast<size_t>(feet_[k]);
@@ -115,6 +116,7 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
         const Vec3& p = points[static_cast<size_t>(feet_[k])];
         Vec3 relative = (p - centre - previous_[k]) / dt_s;
         relative.y() = 0.0;
+        relative.z() *= depth_gain;  // the tracker's depth compression undone
         const double world_speed = (relative + velocity_).norm() / params_.speed_sigma_mps;
         const double w = std::clamp(1.0 - (p.y() - lower) / params_.stance_band_m, 0.0, 1.0) *
                          std::exp(-0.5 * world_speed * world_speed);

@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "keyrig/core/parallel.hpp"
+#include "keyrig/filter/depth_gain.hpp"
+#include "keyrig/filter/depth_noise.hpp"
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/foot_lock.hpp"
@@ -105,8 +107,12 @@ namespace {
 // Depth handling before the solve (filter/depth_repair.hpp, filter/ground.hpp).
 // In place: `clip` is replaced only when a depth stage runs (no copy of a long clip otherwise).
 // With image points, Auto repairs with a fitted pinhole camera (filter/camera_depth.hpp).
+// `model`: the orthographic repair's (calibrated on the clip before the root motion, which does not
+// change it) when Auto applies without image points; `tracker` its gain and the raw clip's noise
+// ratio (the camera repair measures its own gain along the optical axis).
 Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale, double min_confidence,
-                     int threads, const PoseOptions& options, std::optional<filter::PinholeCamera>& camera_out,
+                     int threads, const PoseOptions& options, const std::optional<filter::DepthModel>& model,
+                     const filter::TrackerDepth& tracker, std::optional<filter::PinholeCamera>& camera_out,
                      filter::CameraRepairCounts& counts) {
   const auto layout = keypoints::layout_from_id(clip.layout);
   const std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
@@ -124,8 +130,10 @@ Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale
     filter::PinholeCamera fitted;
     KEYRIG_TRY_STATUS(filter::repair_depth_camera_in_place(clip, parents, *options.image_points, camera,
                                                            {.min_confidence = min_confidence}, lengths, &fitted,
-                                                           &counts));
+                                                           &counts, tracker.noise_ratio));
     camera_out = fitted;
+  } else if (model) {
+    KEYRIG_TRY_STATUS(filter::repair_depth_in_place(clip, *model, tracker, {.min_confidence = min_confidence}));
   } else {
     KEYRIG_TRY_STATUS(filter::repair_depth_in_place(clip, parents, {.min_confidence = min_confidence}, lengths));
   }
@@ -434,6 +442,14 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   params.threads = threads;
   // Cleaned in place: the caller's clip was copied (const& overload) or handed over.
   keypoints::KeypointClip cleaned_clip = std::move(raw_clip);
+  const DepthMode depth = resolve_depth(options.depth, cleaned_clip.layout);
+  const auto layout = keypoints::layout_from_id(cleaned_clip.layout);
+  const std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
+  const bool tree = !parents.empty() && parents.size() == static_cast<size_t>(cleaned_clip.point_count());
+  // The tracker's depth noise against its across noise, on its jitter before the cleaning smooths it.
+  filter::TrackerDepth tracker;
+  if (depth == DepthMode::Auto && tree)
+    tracker.noise_ratio = filter::estimate_depth_noise_ratio(cleaned_clip, parents, math::Vec3::UnitZ(), params.min_confidence);
   // Root motion from the feet (RootMotion::Default: while the source's own centre stays in place),
   // decided on the input as given: cleaning, depth repair and levelling move the centre.
   const RootMotion root_motion = resolve_root_motion(options.root_motion, cleaned_clip.layout);
@@ -453,6 +469,18 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   cleanup.zero_phase.threads = threads;
   auto cleaned = filter::cleanup_clip(cleaned_clip, options.filter, cleanup);
   if (!cleaned) return cleaned.error();
+  // The depth stage's model and gain, made before the root motion (which moves whole frames: the
+  // bones and their lengths do not change), so that the feet measure steps towards the camera with
+  // the depth the repair will give them.
+  std::optional<filter::DepthModel> depth_model;
+  if (depth == DepthMode::Scale) tracker.gain = options.depth_scale;
+  if (depth == DepthMode::Auto && tree) {
+    auto model = filter::calibrate_depth_model(
+        cleaned_clip, parents, {.min_confidence = params.min_confidence, .quantile = 0.6, .threads = threads});
+    if (!model) return model.error();
+    tracker.gain = filter::estimate_depth_gain(cleaned_clip, *model, math::Vec3::UnitZ(), params.min_confidence);
+    if (!options.image_points) depth_model = std::move(*model);
+  }
   // Before the depth stage: its repair amplifies depth noise near the camera plane, which the
   // feet would take for steps (the whole frame moved commutes with the repair).
   double root_travel_m = 0.0;
@@ -464,15 +492,14 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
       if (!move && root.offset() == math::Vec3::Zero()) break;  // a source that moves itself: nothing to add
       root.push(f > 0 ? cleaned_clip.times_s[f] - cleaned_clip.times_s[f - 1] : 0.0,
                 std::span(cleaned_clip.positions).subspan(f * np, np), std::span(cleaned_clip.confidence).subspan(f * np, np),
-                move);
+                move, tracker.gain);
     }
     root_travel_m = root.travelled_m();
   }
-  const DepthMode depth = resolve_depth(options.depth, cleaned_clip.layout);
   std::optional<filter::PinholeCamera> camera;
   filter::CameraRepairCounts camera_counts;
   KEYRIG_TRY_STATUS(prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence, threads, options,
-                                  camera, camera_counts));
+                                  depth_model, tracker, camera, camera_counts));
   const keypoints::KeypointClip& clip = cleaned_clip;
   auto planned = plan_pose(skel, clip, map_path, params.min_confidence, options);
   if (!planned) return planned.error();
@@ -493,6 +520,11 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.solved = std::move(*solved);
   result.depth = depth;
   result.root_travel_m = root_travel_m;
+  result.tracker_depth = tracker;
+  if (camera) {  // the camera repair measured its own along the optical axis
+    result.tracker_depth.gain = camera_counts.depth_gain;
+    result.tracker_depth.noise_ratio = camera_counts.noise_ratio;
+  }
   result.camera = camera;
   result.camera_counts = camera_counts;
   result.cleanup = std::move(*cleaned);

@@ -41,6 +41,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
     none.length_m.assign(bones_.size(), std::nan(""));
     depth_model_ = filter::make_depth_model(config_.point_parents, none);
     bone_quantiles_.assign(bones_.size(), filter::RunningQuantile(0.6, capacity));  // as offline (docs/feet-and-depth.md)
+    depth_noise_.emplace(config_.point_parents, math::Vec3::UnitZ(), params_.min_confidence);
     provisional_floor_ = filter::RunningQuantile(0.5, capacity);
     previous_points_.assign(n, math::Vec3::Zero());
     keypoints::KeypointClip names_only;
@@ -126,7 +127,8 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
     bone_quantiles_[b].add((points[ub] - points[ua]).norm());
     depth_model_.length_m[ub] = bone_quantiles_[b].value();
   }
-  filter::repair_depth_frame(depth_model_, {.min_confidence = params_.min_confidence}, confidence, points,
+  depth_gain_.add_frame(depth_model_, math::Vec3::UnitZ(), params_.min_confidence, points, confidence);
+  filter::repair_depth_frame(depth_model_, {.min_confidence = params_.min_confidence}, tracker_depth(), confidence, points,
                              have_previous_ ? std::span<const math::Vec3>(previous_points_) : std::span<const math::Vec3>{});
   std::copy(points.begin(), points.end(), previous_points_.begin());
   have_previous_ = true;
@@ -212,6 +214,17 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   for (math::Vec3& p : points) p = rotation * p + applied.translation;
 }
 
+filter::TrackerDepth StreamPoser::tracker_depth() const {
+  if (config_.depth != DepthMode::Auto || !depth_noise_) return {};
+  return {.gain = depth_gain_.gain(), .noise_ratio = depth_noise_->ratio()};
+}
+
+double StreamPoser::root_depth_gain() const {
+  // The gain over the frames before this one (the depth stage adds this frame's after the root).
+  if (config_.depth == DepthMode::Auto) return depth_gain_.gain();
+  return config_.depth == DepthMode::Scale ? config_.depth_scale : 1.0;
+}
+
 double StreamPoser::update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence) {
   if (params_.root_scale > 0.0) return params_.root_scale;
   // As solve::estimate_root_scale, with running medians over the frames so far.
@@ -227,9 +240,11 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
                        skeleton::Pose& out_pose) {
   assert(points.size() == config_.point_names.size() && confidence.size() == points.size());
   const bool move_root = root_from_feet_ && (!root_watch_ || root_watch_->observe(points, confidence));
+  if (depth_noise_) depth_noise_->add_frame(points, confidence);  // the tracker's jitter, before the cleaning
   if (config_.clean) cleanup_.process(t_s, points, confidence);
   if (root_from_feet_)
-    root_from_feet_->push(std::isnan(previous_t_s_) ? 0.0 : t_s - previous_t_s_, points, confidence, move_root);
+    root_from_feet_->push(std::isnan(previous_t_s_) ? 0.0 : t_s - previous_t_s_, points, confidence, move_root,
+                          root_depth_gain());
   previous_t_s_ = t_s;
   prepare_depth(t_s, points, confidence);
   root_scale_ = update_root_scale(points, confidence);
@@ -395,6 +410,7 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   result.ground = session.ground;
   result.ground_offset_m = poser.ground_offset();
   result.root_travel_m = poser.root_travel();
+  result.tracker_depth = poser.tracker_depth();
   if (feet == FeetMode::Lock) result.contact = std::move(contact);
   result.prepared = std::move(prepared);
   result.plan = std::move(session.planned.plan);  // last: the poser points at it

@@ -20,7 +20,8 @@ TEST(CliFeetDepth, DefaultsFollowTheInputAndFlagsOverrideThem) {
   };
   const test::CliResult d = with({}, "default.glb");
   ASSERT_EQ(d.exit_code, 0) << d.output;
-  EXPECT_NE(d.output.find("depth auto; feet locked ("), std::string::npos) << d.output;
+  EXPECT_NE(d.output.find("depth auto (the tracker's depth: gain "), std::string::npos) << d.output;
+  EXPECT_NE(d.output.find("x its noise across); feet locked ("), std::string::npos) << d.output;
   EXPECT_NE(d.output.find("joint limits hinges"), std::string::npos) << d.output;  // knees and elbows by default
   const test::CliResult l = with({"--joint-limits", "all"}, "limits.glb");
   ASSERT_EQ(l.exit_code, 0) << l.output;

@@ -123,11 +123,11 @@ TEST(CameraDepth, RestoresPointsExactlyFromRaysWhereTheOrthographicRuleCannot) {
     }
     std::vector<Vec3> ortho = p;
     const std::span<const float> conf(s.clip.confidence.data(), 8);
-    const auto counts = repair_depth_camera_frame(model_for(truth), {}, cam, &t, 2.5, conf,
+    const auto counts = repair_depth_camera_frame(model_for(truth), {}, cam, &t, {.gain = 2.5}, conf,
                                                   std::span(s.image.pixels).subspan(8 * static_cast<size_t>(f), 8),
                                                   std::span(s.image.confidence).subspan(0, 8), p);
     EXPECT_GE(counts.on_ray, 6);
-    repair_depth_frame(model_for(truth), {.depth_axis = axis}, conf, ortho);
+    repair_depth_frame(model_for(truth), {.depth_axis = axis}, {.gain = 2.5}, conf, ortho);
     // The root keeps its measured distance: compare root-relative.
     for (size_t i = 1; i < 8; ++i) {
       cam_err += ((p[i] - p[0]) - (truth[i] - truth[0])).norm();
@@ -149,7 +149,7 @@ TEST(CameraDepth, ExactWithExactInputsAndRootOnItsRay) {
   const std::vector<Vec3> truth(s.clip.positions.begin() + 40, s.clip.positions.begin() + 48);
   std::vector<Vec3> p = truth;
   for (Vec3& q : p) q -= 0.6 * (q - truth[0]).dot(cam.axis_keyrig()) * cam.axis_keyrig();
-  repair_depth_camera_frame(model_for(truth), {}, cam, &t, 2.5, std::span(s.clip.confidence).subspan(0, 8),
+  repair_depth_camera_frame(model_for(truth), {}, cam, &t, {.gain = 2.5}, std::span(s.clip.confidence).subspan(0, 8),
                             std::span(s.image.pixels).subspan(40, 8), std::span(s.image.confidence).subspan(0, 8), p);
   for (size_t i = 0; i < 8; ++i) EXPECT_LT((p[i] - truth[i]).norm(), 1e-9) << "point " << i;
 }
@@ -180,7 +180,7 @@ TEST(CameraDepth, ChildMovesAlongItsRayBetweenTheRootsWithoutAJump) {
     for (int f = 0; f <= 160; ++f) {
       const double u = -0.08 + 0.16 * f / 160.0;
       std::vector<Vec3> p = {parent, mid + u * d};
-      const auto counts = repair_depth_camera_frame(model, params, cam, &t, 1.0, conf, pixels, conf, p, previous);
+      const auto counts = repair_depth_camera_frame(model, params, cam, &t, {}, conf, pixels, conf, p, previous);
       EXPECT_EQ(counts.on_ray, 1) << f;
       off_ray = std::max(off_ray, ((p[1] - c) - (p[1] - c).dot(d) * d).norm());
       if (f > 10) largest_step = std::max(largest_step, (p[1] - previous[1]).norm());  // after the start
@@ -198,7 +198,7 @@ TEST(CameraDepth, ChildMovesAlongItsRayBetweenTheRootsWithoutAJump) {
   // A point missing in the previous frame (not finite) gives no temporal prior: still on the ray.
   std::vector<Vec3> p = {parent, mid + 0.05 * d};
   const std::vector<Vec3> previous = {parent, Vec3::Constant(std::nan(""))};
-  const auto counts = repair_depth_camera_frame(model, {}, cam, &t, 1.0, conf, pixels, conf, p, previous);
+  const auto counts = repair_depth_camera_frame(model, {}, cam, &t, {}, conf, pixels, conf, p, previous);
   EXPECT_EQ(counts.on_ray, 1);
   EXPECT_LT(((p[1] - c) - (p[1] - c).dot(d) * d).norm(), 1e-9);
   EXPECT_NEAR((p[1] - mid).dot(d), 0.05 / 0.8, 1e-9);  // the vote alone, proportional
@@ -214,7 +214,7 @@ TEST(CameraDepth, MissedRaysAndMissingPixelsFallBack) {
   std::vector<float> pconf(8, 1.0f);
   pconf[4] = 0.0f;  // point 4's 2D point is missing
   std::vector<Vec3> p = truth;
-  const auto counts = repair_depth_camera_frame(model, {}, cam, &t, 1.0, std::span(s.clip.confidence).subspan(0, 8),
+  const auto counts = repair_depth_camera_frame(model, {}, cam, &t, {}, std::span(s.clip.confidence).subspan(0, 8),
                                                 std::span(s.image.pixels).subspan(0, 8), pconf, p);
   EXPECT_EQ(counts.ray_missed, 1);
   EXPECT_EQ(counts.no_pixel, 1);
@@ -227,7 +227,7 @@ TEST(CameraDepth, MissedRaysAndMissingPixelsFallBack) {
   EXPECT_LT((p[4] - truth[4]).norm(), 1e-9);
   // No translation: every point gets the orthographic rule along the optical axis.
   std::vector<Vec3> q = truth;
-  const auto none = repair_depth_camera_frame(model_for(truth), {}, cam, nullptr, 1.0,
+  const auto none = repair_depth_camera_frame(model_for(truth), {}, cam, nullptr, {},
                                               std::span(s.clip.confidence).subspan(0, 8),
                                               std::span(s.image.pixels).subspan(0, 8), pconf, q);
   EXPECT_EQ(none.frames_without_camera, 1);

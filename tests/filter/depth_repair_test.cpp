@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 namespace keyrig::filter {
 namespace {
@@ -45,13 +46,14 @@ DepthModel model_for(const std::vector<Vec3>& p) {
 }
 
 TEST(DepthRepair, RestoresCompressedDepthExactlyWithTrueLengths) {
+  // With the true gain both estimates are the truth.
   const std::vector<float> conf(4, 1.0f);
   for (double t : {0.0, 0.4, 1.3, 2.9}) {
     const std::vector<Vec3> truth = true_frame(t);
     std::vector<Vec3> p = truth;
     scale_depth_frame(0, 0.4, Vec3::UnitZ(), p);
     EXPECT_GT((p[2] - truth[2]).norm(), 0.02);  // the corruption is real
-    repair_depth_frame(model_for(truth), {}, conf, p);
+    repair_depth_frame(model_for(truth), {}, {.gain = 2.5}, conf, p);
     for (size_t i = 0; i < p.size(); ++i) EXPECT_LT((p[i] - truth[i]).norm(), 1e-9) << "point " << i << " t " << t;
   }
 }
@@ -63,8 +65,8 @@ TEST(DepthRepair, DepthAxisIsAParameter) {
   std::vector<Vec3> p = truth;
   scale_depth_frame(0, 0.5, Vec3::UnitX(), p);
   std::vector<Vec3> wrong_axis = p;
-  repair_depth_frame(model_for(truth), {.depth_axis = Vec3::UnitX()}, conf, p);
-  repair_depth_frame(model_for(truth), {.depth_axis = Vec3::UnitZ()}, conf, wrong_axis);
+  repair_depth_frame(model_for(truth), {.depth_axis = Vec3::UnitX()}, {.gain = 2.0}, conf, p);
+  repair_depth_frame(model_for(truth), {.depth_axis = Vec3::UnitZ()}, {.gain = 2.0}, conf, wrong_axis);
   EXPECT_LT((p[2] - truth[2]).norm(), 1e-9);
   EXPECT_GT((wrong_axis[2] - truth[2]).norm(), 1e-3);
 }
@@ -75,7 +77,7 @@ TEST(DepthRepair, KeepsSegmentsLongerThanTheBoneAndUnconfidentPoints) {
   short_bones.bones = {{0, 1}, {1, 2}, {0, 3}};
   short_bones.length_m = {0.1, 0.1, 0.1};  // all shorter than measured: nothing changes
   std::vector<Vec3> p = truth;
-  repair_depth_frame(make_depth_model(kParents, short_bones), {}, std::vector<float>(4, 1.0f), p);
+  repair_depth_frame(make_depth_model(kParents, short_bones), {}, {}, std::vector<float>(4, 1.0f), p);
   for (size_t i = 0; i < p.size(); ++i) EXPECT_LT((p[i] - truth[i]).norm(), 1e-12);
 
   std::vector<Vec3> q = truth;
@@ -83,7 +85,7 @@ TEST(DepthRepair, KeepsSegmentsLongerThanTheBoneAndUnconfidentPoints) {
   const std::vector<Vec3> squashed = q;
   std::vector<float> conf(4, 1.0f);
   conf[1] = 0.0f;  // point 1 unknown: it and the offset of its child stay as measured
-  repair_depth_frame(model_for(truth), {}, conf, q);
+  repair_depth_frame(model_for(truth), {}, {.gain = 2.5}, conf, q);
   EXPECT_LT((q[1] - squashed[1]).norm(), 1e-12);
   EXPECT_LT((q[2] - squashed[2]).norm(), 1e-12);
   EXPECT_LT((q[3] - truth[3]).norm(), 1e-9);  // the other branch is repaired
@@ -140,35 +142,67 @@ DepthModel one_bone_model(double length_m) {
 }
 
 TEST(DepthRepair, PreviousFrameOutvotesNoiseAroundZeroDepth) {
-  // A bone almost across the camera plane: measured depth +1 mm (noise), previous frame −5 cm.
+  // A bone 37° out of the camera plane by its length (0.4 across, 0.5 long: ±0.3 deep) measured at
+  // +1 cm depth (noise), the previous frame at −0.3 m. Its length's estimate weighs
+  // 0.3² : 0.4² against the measurement.
   const DepthModel m = one_bone_model(0.5);
   const std::vector<float> conf(2, 1.0f);
-  const std::vector<Vec3> previous = {Vec3::Zero(), Vec3(0.0, -0.4975, -0.05)};
-  std::vector<Vec3> p = {Vec3::Zero(), Vec3(0.0, -0.497, 0.001)};
+  const std::vector<Vec3> previous = {Vec3::Zero(), Vec3(0.0, -0.4, -0.3)};
+  std::vector<Vec3> p = {Vec3::Zero(), Vec3(0.0, -0.4, 0.01)};
   std::vector<Vec3> alone = p;
-  repair_depth_frame(m, {}, conf, p, previous);
-  repair_depth_frame(m, {}, conf, alone);
+  repair_depth_frame(m, {}, {}, conf, p, previous);
+  repair_depth_frame(m, {}, {}, conf, alone);
   EXPECT_LT(p[1].z(), 0.0);      // follows the previous frame
   EXPECT_GT(alone[1].z(), 0.0);  // without it: the measured side
-  // Neither vote (1 mm − 12.5 mm; 1 mm) reaches full_depth_evidence (0.4) of the 5.5 cm the
-  // length asks for: the proportional part, vote / 0.4.
-  const double full = std::sqrt(0.25 - 0.497 * 0.497);
-  EXPECT_NEAR(p[1].z(), (0.001 - 0.25 * 0.05) / 0.4, 1e-12);
-  EXPECT_NEAR(alone[1].z(), 0.001 / 0.4, 1e-12);
-  EXPECT_LT(-p[1].z(), full);
-  // A clear measurement wins over the previous frame and gets the whole length.
-  std::vector<Vec3> clear = {Vec3::Zero(), Vec3(0.0, -0.45, 0.12)};
-  repair_depth_frame(m, {}, conf, clear, previous);
-  EXPECT_GT(clear[1].z(), 0.0);
-  EXPECT_NEAR(clear[1].norm(), 0.5, 1e-12);
+  // Neither vote (1 cm − 7.5 cm; 1 cm) reaches full_depth_evidence (0.8) of the 0.3 m the length
+  // asks for: the length's estimate is the proportional part, vote / 0.8.
+  const double w = 0.09 / (0.09 + 0.16);
+  EXPECT_NEAR(p[1].z(), w * (0.01 - 0.25 * 0.3) / 0.8 + (1.0 - w) * 0.01, 1e-12);
+  EXPECT_NEAR(alone[1].z(), w * 0.01 / 0.8 + (1.0 - w) * 0.01, 1e-12);
+  EXPECT_DOUBLE_EQ(p[1].x(), 0.0);
+  EXPECT_DOUBLE_EQ(p[1].y(), -0.4);  // across the camera plane: as measured
+  // A clear measurement wins over the previous frame.
+  std::vector<Vec3> clear = {Vec3::Zero(), Vec3(0.0, -0.4, 0.2)};
+  repair_depth_frame(m, {}, {}, conf, clear, previous);
+  EXPECT_GT(clear[1].z(), 0.15);
+  EXPECT_LT(clear[1].z(), 0.3);
 }
 
-// A bone that measures shorter than its calibration (a flexing torso, a length calibrated a little
-// long) while its depth passes through the camera plane: 0.48 m measured against 0.5, the
-// measured depth sweeping from −8 to +8 cm over 160 frames. The length asks for ±14 cm or more
-// throughout, so the old rule (full_depth_evidence 0: the whole depth on the vote's side) jumped
-// from one side to the other in one frame; now the depth moves through the plane, and at both
-// ends (the vote, with the temporal term, beyond 0.4 of the full depth) has the whole length.
+// An exact-depth tracker's noise is not amplified: a bone lying across the camera plane, measured
+// with 1 cm noise on every coordinate, keeps its measured depth give or take the noise (the rule
+// until 2026-12-21 gave any bone shorter than its calibration the whole depth its length asks for,
+// sqrt(L² − |across|²), which 1 cm of noise along a 0.45 m bone makes ±9 cm).
+TEST(DepthRepair, NoiseOnABoneAcrossTheCameraPlaneIsNotAmplified) {
+  const DepthModel m = one_bone_model(0.45);
+  const std::vector<float> conf(2, 1.0f);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  double measured_error = 0.0, repaired_error = 0.0, length_error = 0.0;
+  std::vector<Vec3> previous;
+  const int n = 2000;
+  for (int f = 0; f < n; ++f) {
+    const Vec3 truth(0.0, -0.45, 0.0);
+    std::vector<Vec3> p = {Vec3::Zero(), truth + Vec3(noise(rng), noise(rng), noise(rng))};
+    measured_error += std::abs(p[1].z());
+    // The depth the length asks for (the rule before 2026-12-21 gave all of it), for scale.
+    const double across2 = p[1].x() * p[1].x() + p[1].y() * p[1].y();
+    length_error += std::sqrt(std::max(0.45 * 0.45, p[1].squaredNorm()) - across2);
+    repair_depth_frame(m, {}, {}, conf, p, previous);
+    repaired_error += std::abs(p[1].z());
+    previous = p;
+  }
+  std::printf("[depth] 0.45 m bone across the camera plane, 1 cm noise: mean |depth error| measured %.1f mm, "
+              "repaired %.1f mm (the depth its length asks for: %.1f mm)\n",
+              1000 * measured_error / n, 1000 * repaired_error / n, 1000 * length_error / n);
+  EXPECT_LT(repaired_error, 1.1 * measured_error);
+  EXPECT_GT(length_error, 4.0 * measured_error);
+}
+
+// A bone that measures much shorter than its calibration (a flexing torso) while its depth passes
+// through the camera plane: 0.4 m measured against 0.5, the measured depth sweeping from −15 to
+// +15 cm over 160 frames. The length asks for ±0.3 m or more throughout and weighs about a third
+// there, so the side alone (full_depth_evidence 0) jumps from one side to the other in one frame;
+// the proportional part moves the depth through the plane.
 TEST(DepthRepair, DepthPassesThroughTheCameraPlaneWithoutAJump) {
   const DepthModel m = one_bone_model(0.5);
   const std::vector<float> conf(2, 1.0f);
@@ -176,13 +210,11 @@ TEST(DepthRepair, DepthPassesThroughTheCameraPlaneWithoutAJump) {
     largest_step = 0.0;
     std::vector<Vec3> previous;
     for (int f = 0; f <= 160; ++f) {
-      const double d = -0.08 + 0.16 * f / 160.0;
-      std::vector<Vec3> p = {Vec3::Zero(), Vec3(0.0, -std::sqrt(0.48 * 0.48 - d * d), d)};
-      repair_depth_frame(m, params, conf, p, previous);
-      if (!previous.empty()) largest_step = std::max(largest_step, std::abs(p[1].z() - previous[1].z()));
-      if (f == 0) {
-        EXPECT_NEAR(p[1].norm(), 0.5, 1e-12) << "the first frame, 8 cm behind, has the whole length";
-      }
+      const double d = -0.15 + 0.3 * f / 160.0;
+      std::vector<Vec3> p = {Vec3::Zero(), Vec3(0.0, -std::sqrt(0.4 * 0.4 - d * d), d)};
+      repair_depth_frame(m, params, {}, conf, p, previous);
+      // From the third frame: the second is the first with a temporal term (a start, not a jump).
+      if (f >= 2) largest_step = std::max(largest_step, std::abs(p[1].z() - previous[1].z()));
       previous = p;
     }
     last = previous;
@@ -191,12 +223,13 @@ TEST(DepthRepair, DepthPassesThroughTheCameraPlaneWithoutAJump) {
   std::vector<Vec3> last, last_old;
   sweep({}, step, last);
   sweep({.full_depth_evidence = 0.0}, step_old, last_old);
-  std::printf("[depth] 0.48 m bone calibrated 0.5 m, depth -8 -> +8 cm over 160 frames: largest repaired depth "
+  std::printf("[depth] 0.4 m bone calibrated 0.5 m, depth -15 -> +15 cm over 160 frames: largest repaired depth "
               "step %.1f mm (full_depth_evidence 0: %.1f mm)\n", 1000 * step, 1000 * step_old);
   EXPECT_LT(step, 0.01);
-  EXPECT_GT(step_old, 0.25);  // the jump from -D to +D
-  EXPECT_NEAR(last[1].norm(), 0.5, 1e-12);
-  EXPECT_GT(last[1].z(), 0.1);
+  EXPECT_GT(step_old, 0.15);  // the jump of the length's part from -D to +D
+  // At the end, deeper than measured (the length pulls) but not as deep as the length asks for.
+  EXPECT_GT(last[1].z(), 0.16);
+  EXPECT_LT(last[1].z(), std::sqrt(0.25 - last[1].y() * last[1].y()));
 }
 
 TEST(DepthRepair, DepthFromVoteIsContinuousAndSaturates) {
@@ -220,7 +253,7 @@ TEST(DepthRepair, ValidateRejectsABadAxis) {
   EXPECT_EQ(DepthRepairParams{.full_depth_evidence = -0.1}.validate().error().code, ErrorCode::InvalidArgument);
   EXPECT_EQ(DepthRepairParams{.full_ray_evidence = std::nan("")}.validate().error().code, ErrorCode::InvalidArgument);
   // A temporal weight at or above the evidence needed would latch a depth on its side.
-  EXPECT_EQ(DepthRepairParams{.temporal_weight = 0.4}.validate().error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(DepthRepairParams{.temporal_weight = 0.8}.validate().error().code, ErrorCode::InvalidArgument);
   const DepthRepairParams ray_latches{.temporal_weight = 0.3, .full_depth_evidence = 0.0, .full_ray_evidence = 0.3};
   EXPECT_EQ(ray_latches.validate().error().code, ErrorCode::InvalidArgument);
   const DepthRepairParams hard_rules{.temporal_weight = 0.5, .full_depth_evidence = 0.0, .full_ray_evidence = 0.0};

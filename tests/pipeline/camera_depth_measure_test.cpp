@@ -159,7 +159,7 @@ TEST(CameraDepthMeasure, ProjectedWalkCameraAgainstOrthographicRepair) {
     const auto previous = f > 0 ? std::span<const Vec3>(known.positions).subspan(base - n, n) : std::span<const Vec3>{};
     Vec3 t;
     const bool ok = filter::fit_frame_translation(s.camera, points, conf, pixels, pconf, 0.5, t);
-    known_counts += filter::repair_depth_camera_frame(model, {}, s.camera, ok ? &t : nullptr, counts.depth_gain, conf,
+    known_counts += filter::repair_depth_camera_frame(model, {}, s.camera, ok ? &t : nullptr, {.gain = counts.depth_gain, .noise_ratio = counts.noise_ratio}, conf,
                                                       pixels, pconf, points, previous);
   }
   const double e_known = mpjpe(known, s.clean);

@@ -32,8 +32,6 @@ using keypoints::HumanBone;
 using keypoints::KeypointClip;
 using math::Vec3;
 
-constexpr double kCmuMetresPerUnit = 0.056444;
-
 using test::cmu_walk_h36m;
 
 const std::vector<int>& h36m_parents() {
@@ -150,10 +148,10 @@ TEST(FeetAndDepth, DepthRepairBeatsRawOnDepthCorruptedWalk) {
               "bone-length drift raw %.3f, repaired %.3f (clean %.3f)\n",
               1000 * mpjpe_raw, 1000 * mpjpe_fixed, drift_raw, drift_fixed, drift_clean);
   EXPECT_LT(mpjpe_fixed, 0.8 * mpjpe_raw);  // the root keeps its noisy depth: ~16 mm of the rest
-  // Bones whose depth the repair cannot tell (votes below full_depth_evidence of the full depth)
-  // keep part of it and stay short, so the lengths spread more than with the hard sign rule
-  // (0.048) while the points come closer (33.3 mm then).
-  EXPECT_LT(drift_fixed, 0.55 * drift_raw);  // 0.53 measured
+  // Bones near the camera plane keep most of their measured depth (their length's depth is
+  // mostly noise there, filter/depth_repair.hpp) and stay short, so the lengths spread more than
+  // when every bone got its length's depth (0.061, 0.048 with the hard sign rule before that).
+  EXPECT_LT(drift_fixed, 0.8 * drift_raw);  // 0.76 measured
 }
 
 // Through the whole pipeline: the rig's joints (relative to its root joint) posed from the
@@ -218,8 +216,24 @@ TEST(FeetAndDepth, DepthAutoLeansTheTorsoWithoutAJump) {
     std::printf("[depth] built-in MediaPipe motion, %.0f s, --depth auto: torso lean up to %.1f deg, largest "
                 "per-frame change input %.2f deg, repaired %.2f deg\n", duration, largest_lean, input_step, repaired_step);
     EXPECT_GT(largest_lean, 10.0);  // it does lean
-    EXPECT_LT(repaired_step, 2.5 * input_step + 0.2);
+    EXPECT_LT(repaired_step, 1.5 * input_step + 0.1);  // 2.2° against 1.0° before the blend, 4.4° before that
   }
+}
+
+// `walk` with its pelvis held where it starts across the floor (a root-relative tracker's view);
+// `path`: the distance the pelvis travelled across the floor.
+KeypointClip on_the_spot(const KeypointClip& walk, double& path) {
+  KeypointClip spot = walk;
+  const int pelvis = walk.find("pelvis");
+  path = 0.0;
+  for (int f = 0; f < walk.frame_count(); ++f) {
+    Vec3 shift = walk.position(0, pelvis) - walk.position(f, pelvis);
+    shift.y() = 0.0;
+    for (int p = 0; p < walk.point_count(); ++p) spot.positions[static_cast<size_t>(f * walk.point_count() + p)] += shift;
+    if (f > 0) path += std::hypot(walk.position(f, pelvis).x() - walk.position(f - 1, pelvis).x(),
+                                  walk.position(f, pelvis).z() - walk.position(f - 1, pelvis).z());
+  }
+  return spot;
 }
 
 // MediaPipe's world landmarks and root-relative lifters keep the hips in place: CMU 02_01 with its
@@ -229,16 +243,8 @@ TEST(FeetAndDepth, DepthAutoLeansTheTorsoWithoutAJump) {
 // (feet free: the solve itself; locked: as delivered), offline and streamed.
 TEST(FeetAndDepth, AWalkOnTheSpotWalksAgain) {
   const KeypointClip clean = cmu_walk_h36m();
-  KeypointClip spot = clean;
-  const int pelvis = clean.find("pelvis");
   double path = 0.0;
-  for (int f = 0; f < clean.frame_count(); ++f) {
-    Vec3 shift = clean.position(0, pelvis) - clean.position(f, pelvis);
-    shift.y() = 0.0;
-    for (int p = 0; p < clean.point_count(); ++p) spot.positions[static_cast<size_t>(f * clean.point_count() + p)] += shift;
-    if (f > 0) path += std::hypot(clean.position(f, pelvis).x() - clean.position(f - 1, pelvis).x(),
-                                  clean.position(f, pelvis).z() - clean.position(f - 1, pelvis).z());
-  }
+  const KeypointClip spot = on_the_spot(clean, path);
   const io::GltfModel rig = cesium();
   for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream})
     for (const pipeline::FeetMode feet : {pipeline::FeetMode::Free, pipeline::FeetMode::Lock}) {
@@ -272,6 +278,36 @@ TEST(FeetAndDepth, AWalkOnTheSpotWalksAgain) {
   EXPECT_EQ(pipeline::resolve_root_motion(pipeline::RootMotion::Feet, ""), pipeline::RootMotion::Feet);
 }
 
+// The walk turned to come straight at the camera (along keyrig Z, the depth axis), held in place,
+// its depth compressed to 0.4 about the pelvis as a monocular tracker gives it: the feet's steps
+// are then mostly depth. They are measured before the depth repair, so the clip's depth gain
+// (filter/depth_gain.hpp) undoes the compression in them. Without it the walk came back a third
+// of the way: 1.00 / 1.02 m (offline / stream) of the 2.88 / 2.92 m the uncompressed walk gets;
+// with it 2.79 / 2.54 m (the stream's gain is measured as it goes).
+TEST(FeetAndDepth, AWalkTowardsTheCameraComesBackWhole) {
+  KeypointClip walk = cmu_walk_h36m();
+  const int pelvis = walk.find("pelvis");
+  const Vec3 along = walk.position(walk.frame_count() - 1, pelvis) - walk.position(0, pelvis);
+  const math::Quat turn(Eigen::AngleAxisd(std::atan2(along.x(), along.z()), Vec3::UnitY()));
+  const Vec3 start = walk.position(0, pelvis);
+  for (Vec3& p : walk.positions) p = start + turn.inverse() * (p - start);  // towards +Z now
+  double path = 0.0;
+  const KeypointClip spot = on_the_spot(walk, path);
+  const KeypointClip compressed = *filter::scale_depth(spot, h36m_parents(), 0.4);
+  const io::GltfModel rig = cesium();
+  for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
+    auto exact = pipeline::pose_clip(rig.skeleton, spot, {}, {}, {}, {.filter = mode});
+    auto seen = pipeline::pose_clip(rig.skeleton, compressed, {}, {}, {}, {.filter = mode});
+    ASSERT_TRUE(exact.ok() && seen.ok());
+    std::printf("[root] CMU 02_01 towards the camera, on the spot, %s: moved %.2f m by its feet (pelvis path %.2f m), "
+                "depth x0.4: %.2f m\n", mode == filter::FilterMode::Stream ? "stream" : "offline", exact->root_travel_m,
+                path, seen->root_travel_m);
+    EXPECT_GT(exact->root_travel_m, 0.7 * path);
+    EXPECT_GT(seen->root_travel_m, 0.8 * exact->root_travel_m);
+    EXPECT_LT(seen->root_travel_m, 1.2 * exact->root_travel_m);
+  }
+}
+
 // A subject who stands (the built-in MediaPipe motion: it squats and waves, its feet stay put)
 // seen as MediaPipe gives it, hips at the origin, with 1 cm of tracker noise on every point: the
 // root motion from the feet must not make it wander (noise is not a step). Measured: 5 mm moved
@@ -300,6 +336,54 @@ TEST(FeetAndDepth, AStandingSubjectWithoutRootMotionDoesNotWander) {
                 "root %.3f m from where it started\n", mode == filter::FilterMode::Stream ? "stream" : "offline",
                 res->root_travel_m, std::hypot(b.x() - a.x(), b.z() - a.z()));
     EXPECT_LT(res->root_travel_m, 0.05);
+  }
+}
+
+// A tracker whose depth is right (the built-in MediaPipe motion: exact world landmarks) with 1 cm
+// noise on every coordinate: --depth auto must not make it noisier or less accurate. Until
+// 2026-12-21 every bone shorter than its calibration got the whole depth its length asks for, and
+// 1 cm of noise along a bone lying across the camera plane makes that ±9 cm: the ankles jittered
+// in depth 5.6× (offline) and 5.8× (stream) as much as with --depth none (12.3 / 24.8 against
+// 2.2 / 4.3 mm per frame), and the points were 30.6 / 38.3 mm off, worse than the noisy input
+// itself (19.0; none 9.3 / 13.3). Now: 2.4 / 5.2 mm per frame, 12.9 / 18.2 mm.
+TEST(FeetAndDepth, AnExactDepthTrackerIsNotMadeNoisier) {
+  const KeypointClip clean = demo::synthesize_mediapipe_clip({.duration_s = 60.0, .fps = 30.0});
+  KeypointClip noisy = clean;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (Vec3& x : noisy.positions) x += Vec3(noise(rng), noise(rng), noise(rng));
+  const int l = clean.find("left_hip"), r = clean.find("right_hip"), ankle = clean.find("left_ankle");
+  // Mean per-frame change of the ankle's depth (keyrig Z), mm.
+  auto depth_jitter = [&](const KeypointClip& c) {
+    double sum = 0.0;
+    for (int f = 1; f < c.frame_count(); ++f) sum += std::abs(c.position(f, ankle).z() - c.position(f - 1, ankle).z());
+    return 1000.0 * sum / (c.frame_count() - 1);
+  };
+  // Error of the points relative to the hips' centre against the clean clip, mm (the prepared
+  // points are levelled and moved by the feet; relative to the hips that cancels).
+  auto error = [&](const KeypointClip& c) {
+    double sum = 0.0;
+    for (int f = 0; f < c.frame_count(); ++f) {
+      const Vec3 oc = 0.5 * (c.position(f, l) + c.position(f, r));
+      const Vec3 ot = 0.5 * (clean.position(f, l) + clean.position(f, r));
+      for (int p = 0; p < c.point_count(); ++p) sum += ((c.position(f, p) - oc) - (clean.position(f, p) - ot)).norm();
+    }
+    return 1000.0 * sum / (c.frame_count() * c.point_count());
+  };
+  const io::GltfModel rig = cesium();
+  const double input_error = error(noisy);
+  for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
+    auto none = pipeline::pose_clip(rig.skeleton, noisy, {}, {}, {}, {.filter = mode, .depth = pipeline::DepthMode::None});
+    auto aut = pipeline::pose_clip(rig.skeleton, noisy, {}, {}, {}, {.filter = mode, .depth = pipeline::DepthMode::Auto});
+    ASSERT_TRUE(none.ok() && aut.ok());
+    const char* name = mode == filter::FilterMode::Stream ? "stream" : "offline";
+    std::printf("[depth] built-in MediaPipe motion (exact depth) + 1 cm noise, 60 s, %s: ankle depth jitter input %.1f, "
+                "--depth none %.1f, auto %.1f mm/frame; point error input %.1f, none %.1f, auto %.1f mm\n",
+                name, depth_jitter(noisy), depth_jitter(none->prepared), depth_jitter(aut->prepared), input_error,
+                error(none->prepared), error(aut->prepared));
+    EXPECT_LT(depth_jitter(aut->prepared), 1.3 * depth_jitter(none->prepared)) << name;
+    EXPECT_LT(error(aut->prepared), 1.6 * error(none->prepared)) << name;
+    EXPECT_LT(error(aut->prepared), input_error) << name;
   }
 }
 

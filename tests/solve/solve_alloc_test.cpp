@@ -225,7 +225,7 @@ TEST(DepthAllocation, CameraDepthRepairDoesNotAllocatePerFrame) {
     math::Vec3 tf;
     const bool ok = with_camera && filter::fit_frame_translation(cam, points, conf, pixels, pconf, 0.5, tf);
     const filter::CameraRepairCounts c =
-        filter::repair_depth_camera_frame(model, {}, cam, ok ? &tf : nullptr, 2.5, conf, pixels, pconf, points, previous);
+        filter::repair_depth_camera_frame(model, {}, cam, ok ? &tf : nullptr, {.gain = 2.5}, conf, pixels, pconf, points, previous);
     previous = points;  // same size: a copy without allocation
     return c;
   };

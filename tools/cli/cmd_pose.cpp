@@ -159,8 +159,11 @@ int run_pose(const PoseArgs& a) {
   long contact_frames = 0;
   for (const auto& leg : result->contact)
     for (bool c : leg) contact_frames += c ? 1 : 0;
-  std::printf("keyrig: depth %s; feet %s", depth_name(result->depth),
-              result->feet == pipeline::FeetMode::Lock ? "locked" : "free");
+  std::printf("keyrig: depth %s", depth_name(result->depth));
+  if (result->depth == pipeline::DepthMode::Auto)
+    std::printf(" (the tracker's depth: gain %.2f, noise %.2f x its noise across)", result->tracker_depth.gain,
+                result->tracker_depth.noise_ratio);
+  std::printf("; feet %s", result->feet == pipeline::FeetMode::Lock ? "locked" : "free");
   if (result->feet == pipeline::FeetMode::Lock)
     std::printf(" (%ld foot-frames in contact)", contact_frames);
   std::printf("; joint limits %s", result->joint_limits == pipeline::JointLimitMode::All     ? "all"

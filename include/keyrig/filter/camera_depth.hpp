@@ -16,15 +16,14 @@
 //   |u| ≥ full_ray_evidence · h, else to u / full_ray_evidence (between the roots, on the ray:
 //   continuous where the two are hard to tell apart; depth_from_vote). depth_gain undoes the
 //   tracker's depth compression: the
-//   whole-clip repair estimates it (mean measured |depth offset| over the offset the bone lengths
-//   ask for, over bones not lying across the camera plane; the gain is its inverse, 1 to 5);
+//   whole-clip repair estimates it along the optical axis (filter/depth_gain.hpp, 1 to 5);
 // * when the ray misses the sphere (the pixel is further from the parent's image than the bone
 //   can reach) or meets it behind the camera, the child goes to the point of the sphere nearest
 //   to the ray (the bone keeps its length and points at the 2D point as closely as it can; the
 //   orthographic rule, measured offset kept, was worse on the projected CMU walk: 60.0 against
 //   57.7 mm with the fitted camera, docs/feet-and-depth.md);
 // * when the child's 2D point is unconfident, it gets the orthographic rule of
-//   filter/depth_repair.hpp along the optical axis; points unconfident in 3D (or with an
+//   filter/depth_repair.hpp along the optical axis, with the same gain; points unconfident in 3D (or with an
 //   unconfident parent), and bones without a length, keep their measured offset.
 // A frame whose translation cannot be fitted (fewer than 2 points confident in 3D and 2D) gets the
 // orthographic rule along the optical axis for every point.
@@ -50,17 +49,19 @@ struct CameraRepairCounts {
   long kept = 0;         // unconfident in 3D or no bone length: measured offset kept
   int frames_without_camera = 0;  // frames whose translation could not be fitted
   double depth_gain = 1.0;        // whole-clip repair: the estimated inverse depth compression
+  double noise_ratio = 1.0;       // ... and depth noise / across noise along the optical axis
   CameraRepairCounts& operator+=(const CameraRepairCounts& o);
 };
 
 // One frame: `points`, `confidence`, `pixels` and `pixel_confidence` have one entry per tree point
 // (asserted); `points` is rewritten in place. `t`: the frame's camera translation
 // (fit_frame_translation on the measured points), or nullptr when it could not be fitted.
-// `depth_gain` (≥ 1): measured depth offsets are multiplied by it before the root choice.
+// `tracker.gain` (≥ 1): measured depth offsets are multiplied by it before the root choice; the
+// orthographic fallback takes `tracker` as filter/depth_repair.hpp does.
 // `previous`: the previous repaired frame, or empty. params.depth_axis is not used (the rays and
 // the optical axis are). Does not allocate.
 CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const DepthRepairParams& params,
-                                             const PinholeCamera& camera, const math::Vec3* t, double depth_gain,
+                                             const PinholeCamera& camera, const math::Vec3* t, const TrackerDepth& tracker,
                                              std::span<const float> confidence, std::span<const math::Vec2> pixels,
                                              std::span<const float> pixel_confidence, std::span<math::Vec3> points,
                                              std::span<const math::Vec3> previous = {});
@@ -69,11 +70,13 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
 // (fit_camera), then every frame's translation fitted on its measured points and the frame
 // repaired. Errors: those of the params' validate(), check_image_points and fit_camera;
 // InvalidArgument when the tree does not match the clip. `camera_out`/`counts_out`: what was
-// fitted and done, when not null.
+// fitted and done, when not null. `noise_ratio` (filter/depth_noise.hpp, along the optical axis):
+// 0 measures it on `clip`, which should then not be smoothed.
 Status repair_depth_camera_in_place(keypoints::KeypointClip& clip, const std::vector<int>& parents,
                                     const keypoints::ImagePoints& image, const CameraFitParams& camera_params = {},
                                     const DepthRepairParams& params = {},
                                     const BoneLengthParams& length_params = {.quantile = 0.6},
-                                    PinholeCamera* camera_out = nullptr, CameraRepairCounts* counts_out = nullptr);
+                                    PinholeCamera* camera_out = nullptr, CameraRepairCounts* counts_out = nullptr,
+                                    double noise_ratio = 0.0);
 
 }  // namespace keyrig::filter

@@ -11,17 +11,26 @@
 //   root of the tree, e.g. the pelvis), by `scale`; the root itself does not move. This undoes a
 //   known, hand-tuned depth factor (scale 2.5 undoes a tracker's 0.4).
 // * Auto mode walks the point tree parents first (keypoints/point_tree.hpp). Each child keeps its
-//   offset from its parent across the camera plane (orthographic model) and gets the depth offset
-//   D that makes the segment its calibrated length, on the side of the vote: the measured depth
-//   offset, plus temporal_weight · the previous repaired frame's, so that noise around zero depth
-//   does not flip a limb back and forth. A vote of at least full_depth_evidence · D gets all of D;
-//   a smaller one the proportional part (orthographic_depth_offset). So a bone whose depth passes
-//   through the camera plane while it measures shorter than its calibration (a flexing torso, a
-//   length calibrated a little long, noise) moves through the plane instead of jumping from −D
-//   to +D in one frame. A segment already as long as its bone, or a bone without a length, keeps
-//   its measured offset. Roots keep their measured position; children follow their parent's
-//   repaired position. Points below `min_confidence` are left as they are, and so are their
-//   descendants' offsets.
+//   offset from its parent across the camera plane (orthographic model); its depth offset is a
+//   blend of two estimates (orthographic_depth_offset):
+//   - the measurement, undone by the clip's depth gain (filter/depth_gain.hpp: 1 for a tracker
+//     whose depth is right, 2.5 for one that compresses it to 0.4);
+//   - the length's: D = sqrt(L² − |across|²) that makes the segment its calibrated length, on the
+//     side of the vote (the measured depth offset × the gain, plus temporal_weight × the previous
+//     repaired frame's, so that noise around zero depth does not flip a limb back and forth); a
+//     vote of at least full_depth_evidence · D gets all of D, a smaller one the proportional part,
+//     so that a bone passing through the camera plane moves through it instead of jumping from −D
+//     to +D.
+//   The weights are the estimates' inverse variances with as much depth noise as across noise in
+//   the tracker's own units: the length's estimate moves by |across| / D per unit of across noise,
+//   the measurement by the gain. A bone pointing along the depth axis therefore keeps its
+//   length; one lying across the camera plane, where D is mostly noise in |across|, keeps its
+//   measured depth: a tracker with good depth is not made worse (until 2026-12-21 every short bone
+//   got the length's depth, which amplified depth noise 4–5× and doubled the keypoint error of an
+//   exact-depth tracker, docs/feet-and-depth.md). A segment longer than its bone asks for its own
+//   length. Roots keep their measured position; children follow their parent's repaired
+//   position. Points below `min_confidence` are left as they are, and so are their descendants'
+//   offsets. Bones without a length keep their measured offset.
 // Metres, keyrig frame; per frame, so usable on a stream.
 #pragma once
 
@@ -44,16 +53,12 @@ struct DepthRepairParams {
   // Kept below the depth compression it has to overcome (a wrong sign is given up once the
   // measured offset exceeds temporal_weight × the full one).
   double temporal_weight = 0.25;
-  // How much of the depth offset the bone's length asks for the vote must show before all of it
-  // is given (a fraction, ≥ 0; default 0.4). Below it the depth offset is the proportional part,
-  // continuous through the camera plane. With the temporal vote a steady measurement reaches the
-  // full depth from (full_depth_evidence − temporal_weight) of it, 0.15 by default: a tracker's
-  // depth compressed to 0.4 (the factor people undo by hand) is restored in full. 0: the full
-  // depth on the vote's side always (the rule until 2026-12-21, but for a vote of −0, which it put
-  // on the + side; it jumped by 2D at a sign change). Must exceed temporal_weight when > 0 (else
-  // a depth in the proportional zone feeds itself and latches). In that zone depth noise is
-  // amplified: 1 / (full_depth_evidence − temporal_weight) in steady state.
-  double full_depth_evidence = 0.4;
+  // How much of the depth offset the bone's length asks for the vote (in depth-gain-corrected
+  // units) must show before all of it is given (a fraction, ≥ 0; default 0.8). Below it the
+  // length's estimate is the proportional part, continuous through the camera plane. 0: the full
+  // depth on the vote's side always (it jumps by 2D at a sign change). Must exceed
+  // temporal_weight when > 0 (else a depth in the proportional zone feeds itself and latches).
+  double full_depth_evidence = 0.8;
   // The camera repair's counterpart (filter/camera_depth.hpp), along the child's ray: the two
   // points at the bone's length lie at ±h from the ray's point nearest to the parent, and the
   // vote there is the measured depth offset × the clip's depth gain (compression undone) plus the
@@ -63,6 +68,12 @@ struct DepthRepairParams {
   // negative temporal_weight, full_depth_evidence or full_ray_evidence, temporal_weight not below
   // a non-zero full_depth_evidence or full_ray_evidence.
   [[nodiscard]] Status validate() const;
+};
+
+// What the repair knows of the tracker's depth, measured on its keypoints.
+struct TrackerDepth {
+  double gain = 1.0;         // measured depth offsets × gain: the compression undone (filter/depth_gain.hpp)
+  double noise_ratio = 1.0;  // depth noise / across noise, in the tracker's units (filter/depth_noise.hpp)
 };
 
 // Per-point parent and calibrated length of the bone ending at it, ready for per-frame use.
@@ -86,17 +97,18 @@ DepthModel make_depth_model(const std::vector<int>& parents, const BoneLengths& 
 double depth_from_vote(double vote, double full, double full_evidence);
 
 // The orthographic rule for one bone: `offset` (child − parent, metres) keeps its part across the
-// unit `axis`; its depth along the axis becomes D = sqrt(length² − |across|²) on the side of `vote`
-// (a depth offset along the axis), all of D when |vote| ≥ full_depth_evidence · D, else
-// vote / full_depth_evidence; a vote that is not finite counts as the measured depth offset. An
-// offset at least `length` long is returned as it is.
+// unit `axis`; its depth along the axis becomes the blend of gain × the measured depth and the
+// length's depth (D = sqrt(max(length², |offset|²) − |across|²) on the side of `vote`, all of D
+// when |vote| ≥ full_depth_evidence · D, else vote / full_depth_evidence), weighted
+// D² : |across|² / (gain · noise_ratio)² (see the file comment). A vote that is not finite counts
+// as gain × the measured depth offset.
 math::Vec3 orthographic_depth_offset(const math::Vec3& offset, const math::Vec3& axis, double length, double vote,
-                                     double full_depth_evidence);
+                                     double full_depth_evidence, const TrackerDepth& tracker = {});
 
 // Auto mode on one frame: `points` and `confidence` have one entry per tree point (asserted);
-// `points` is rewritten in place. `previous`: the previous frame's repaired points (same size),
+// `points` is rewritten in place. `tracker`: the clip's depth gain and noise ratio. `previous`: the previous frame's repaired points (same size),
 // or empty for the first frame. Does not allocate.
-void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params,
+void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params, const TrackerDepth& tracker,
                         std::span<const float> confidence, std::span<math::Vec3> points,
                         std::span<const math::Vec3> previous = {});
 
@@ -105,7 +117,8 @@ void scale_depth_frame(int root, double scale, const math::Vec3& depth_axis, std
 
 // Whole-clip conveniences (copy the clip). scale_depth takes the tree's first root as the
 // reference point (point 0 when `parents` is empty). repair_depth calibrates lengths on the clip
-// itself with `length_params`: a quantile a little above the median, because compressed depth
+// itself with `length_params` and estimates its depth gain with them and its depth noise ratio (a
+// smoothed clip gives its motion's ratio: filter/depth_noise.hpp): a quantile a little above the median, because compressed depth
 // only shortens segments, but not much above it, because an overestimated length gives a bone
 // that lies across the camera plane a phantom depth (0.6 measured best on CMU 02_01, see
 // docs/feet-and-depth.md).
@@ -119,5 +132,14 @@ Result<keypoints::KeypointClip> scale_depth(const keypoints::KeypointClip& clip,
 Status repair_depth_in_place(keypoints::KeypointClip& clip, const std::vector<int>& parents,
                              const DepthRepairParams& params = {},
                              const BoneLengthParams& length_params = {.quantile = 0.6});
+// Its two halves, for a caller that needs the gain before the repair (filter/root_from_feet.hpp):
+// the model with lengths calibrated on the clip (errors: length_params.validate(); InvalidArgument
+// when the tree does not match the clip), and the repair with a model and tracker depth measured
+// already (errors: params.validate(); InvalidArgument when the model does not match the clip or
+// the gain or noise ratio is not a positive number).
+Result<DepthModel> calibrate_depth_model(const keypoints::KeypointClip& clip, const std::vector<int>& parents,
+                                         const BoneLengthParams& length_params = {.quantile = 0.6});
+Status repair_depth_in_place(keypoints::KeypointClip& clip, const DepthModel& model, const TrackerDepth& tracker,
+                             const DepthRepairParams& params = {});
 
 }  // namespace keyrig::filter

@@ -89,8 +89,12 @@ class RootFromFeet {
   // One frame, `dt_s` after the previous one (> 0; the first frame's is unused): adds the motion
   // so far to every finite point, in place. `points` and `confidence` have one entry per point name.
   // `move` false (a source that moves its root itself: FixedRootWatch): the offset so far is
-  // added, no new motion.
-  void push(double dt_s, std::span<math::Vec3> points, std::span<const float> confidence, bool move = true);
+  // added, no new motion. `depth_gain` (≥ 1): the foot points' motion along keyrig Z (a monocular
+  // tracker's camera depth, filter/depth_repair.hpp) is multiplied by it, so that a walk towards
+  // the camera is measured with the depth the repair will give it (filter/depth_gain.hpp; the
+  // depth scale in Scale mode), not with the tracker's compressed one.
+  void push(double dt_s, std::span<math::Vec3> points, std::span<const float> confidence, bool move = true,
+            double depth_gain = 1.0);
   // The horizontal offset added to the last frame pushed (metres; y = 0).
   const math::Vec3& offset() const { return offset_; }
   // The distance the body was moved so far (metres, summed per frame).

@@ -10,6 +10,7 @@
 
 #include "keyrig/core/result.hpp"
 #include "keyrig/filter/camera_depth.hpp"
+#include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/cleanup.hpp"
 #include "keyrig/filter/foot_lock.hpp"
 #include "keyrig/filter/rotation_filter.hpp"
@@ -141,6 +142,7 @@ struct PoseResult {
   GroundMode ground = GroundMode::Keep;
   double ground_offset_m = 0.0;             // Place: the root's world height change (metres, +Y; a stream: on its last frame)
   double root_travel_m = 0.0;               // how far the feet moved the subject (RootMotion; metres, keypoint scale)
+  filter::TrackerDepth tracker_depth;       // Auto: the depth gain and noise ratio measured (a stream: so far)
   JointLimitMode joint_limits = JointLimitMode::Off;
   keypoints::KeypointClip prepared;         // the clip the solver saw (after cleaning and depth)
   std::optional<filter::PinholeCamera> camera;  // Auto with image points: the fitted camera

@@ -23,6 +23,8 @@
 #include <vector>
 
 #include "keyrig/filter/cleanup.hpp"
+#include "keyrig/filter/depth_gain.hpp"
+#include "keyrig/filter/depth_noise.hpp"
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/foot_lock.hpp"
@@ -99,6 +101,8 @@ class StreamPoser {
   // Per leg: in contact on the last frame pushed.
   const std::vector<bool>& contact() const { return contact_; }
   double root_scale() const { return root_scale_; }
+  // Depth Auto: the tracker's depth gain and noise ratio over the frames so far (else 1, 1).
+  filter::TrackerDepth tracker_depth() const;
   // As constructed, with what the poser resolved (depth Auto without a point tree: None).
   const StreamPoseConfig& config() const { return config_; }
   const solve::FrameReport& totals() const { return totals_; }
@@ -110,6 +114,7 @@ class StreamPoser {
 
  private:
   void prepare_depth(double t_s, std::span<math::Vec3> points, std::span<const float> confidence);
+  double root_depth_gain() const;  // the feet's steps along the depth axis × this (RootFromFeet::push)
   // The ground placement of one frame; world_ holds `pose` before it.
   void place(std::span<const float> confidence, skeleton::Pose& pose);
   double update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence);
@@ -121,6 +126,8 @@ class StreamPoser {
   filter::StreamCleanup cleanup_;
   // Depth Auto.
   filter::DepthModel depth_model_;
+  filter::DepthGainEstimate depth_gain_;  // the tracker's depth compression, undone (over the frames so far)
+  std::optional<filter::DepthNoiseEstimate> depth_noise_;  // its depth noise / across noise (depth Auto)
   std::vector<std::pair<int, int>> bones_;
   std::vector<filter::RunningQuantile> bone_quantiles_;
   std::vector<math::Vec3> previous_points_;
