@@ -13,7 +13,7 @@ void DepthGainEstimate::add_frame(const DepthModel& model, const math::Vec3& axi
   for (size_t i = 0; i < points.size(); ++i) {
     const int p = model.parents[i];
     const double l = model.length_m[i];
-    if (p < 0 || !std::isfinite(l) || confidence[i] < min_conf || confidence[static_cast<size_t>(p)] < min_conf)
+    if (p < 0 || !std::isfinite(l) || !(confidence[i] >= min_conf) || !(confidence[static_cast<size_t>(p)] >= min_conf))
       continue;
     const math::Vec3 o = points[i] - points[static_cast<size_t>(p)];
     if (!o.allFinite()) continue;

@@ -20,8 +20,8 @@ DepthNoiseEstimate::DepthNoiseEstimate(std::vector<int> parents, const Vec3& axi
 void DepthNoiseEstimate::add_frame(std::span<const Vec3> points, std::span<const float> confidence) {
   assert(points.size() == parents_.size() && confidence.size() == points.size());
   const auto min_conf = static_cast<float>(min_confidence_);
-  std::vector<Vec3>& older = offsets_[frames_ % 2];  // two frames ago, overwritten with this one
-  const std::vector<Vec3>& last = offsets_[(frames_ + 1) % 2];
+  std::vector<Vec3>& older = offsets_[parity_ ? 1 : 0];  // two frames ago, overwritten with this one
+  const std::vector<Vec3>& last = offsets_[parity_ ? 0 : 1];
   for (size_t i = 0; i < points.size(); ++i) {
     const int p = parents_[i];
     Vec3 o = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -34,7 +34,8 @@ void DepthNoiseEstimate::add_frame(std::span<const Vec3> points, std::span<const
     }
     older[i] = o;
   }
-  ++frames_;
+  frames_ = std::min(frames_ + 1, 2);
+  parity_ = !parity_;
 }
 
 double DepthNoiseEstimate::ratio() const {

@@ -63,14 +63,18 @@ math::Vec3 orthographic_depth_offset(const math::Vec3& offset, const math::Vec3&
   if (!std::isfinite(vote)) vote = depth_gain * measured;  // a previous frame with a point missing
   const math::Vec3 across = offset - measured * axis;
   const double across2 = across.squaredNorm();
-  // The depth the length asks for; a segment already longer than its bone asks for its own.
+  assert(tracker.gain > 0.0 && tracker.noise_ratio > 0.0);
+  // The depth the length asks for; a segment already longer than its bone as measured asks for
+  // its measured one (so its blend lies between that and gain × measured: giving it the whole
+  // gain, or pulling it back to the bone's length, were both worse on every clip measured).
+  const double undone = depth_gain * measured;
   const double full = std::sqrt(std::max(0.0, std::max(length * length, offset.squaredNorm()) - across2));
   // Inverse-variance weights: the length's depth moves by |across| / full per unit of across
   // noise, the measurement by gain × noise_ratio per unit of it.
   const double measured_noise = depth_gain * tracker.noise_ratio;
   const double scaled_across2 = across2 / (measured_noise * measured_noise);
   const double w = full > 0.0 ? full * full / (full * full + scaled_across2) : 0.0;
-  return across + (w * depth_from_vote(vote, full, full_depth_evidence) + (1.0 - w) * depth_gain * measured) * axis;
+  return across + (w * depth_from_vote(vote, full, full_depth_evidence) + (1.0 - w) * undone) * axis;
 }
 
 void repair_depth_frame(const DepthModel& model, const DepthRepairParams& params, const TrackerDepth& tracker,

@@ -158,7 +158,8 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     if (p.allFinite()) p += offset_;
 }
 
-Status add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params, bool always) {
+Status add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params, bool always,
+                          double depth_gain) {
   KEYRIG_TRY_STATUS(params.validate());
   RootFromFeet root(clip.names, params, 0);
   FixedRootWatch watch(clip.names, 0.01, params.min_confidence);
@@ -169,7 +170,7 @@ Status add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParam
     const auto conf = std::span<const float>(clip.confidence).subspan(base, n);
     const bool move = watch.observe(points, conf) || always;
     const double dt = f > 0 ? clip.times_s[static_cast<size_t>(f)] - clip.times_s[static_cast<size_t>(f) - 1] : 0.0;
-    root.push(dt, points, conf, move);
+    root.push(dt, points, conf, move, depth_gain);
   }
   return Ok{};
 }

@@ -134,8 +134,6 @@ Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale
     camera_out = fitted;
   } else if (model) {
     KEYRIG_TRY_STATUS(filter::repair_depth_in_place(clip, *model, tracker, {.min_confidence = min_confidence}));
-  } else {
-    KEYRIG_TRY_STATUS(filter::repair_depth_in_place(clip, parents, {.min_confidence = min_confidence}, lengths));
   }
   const filter::Ground ground =
       filter::estimate_ground(clip, filter::layout_foot_points(clip), {.min_confidence = min_confidence});
@@ -481,8 +479,10 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
     tracker.gain = filter::estimate_depth_gain(cleaned_clip, *model, math::Vec3::UnitZ(), params.min_confidence);
     if (!options.image_points) depth_model = std::move(*model);
   }
-  // Before the depth stage: its repair amplifies depth noise near the camera plane, which the
-  // feet would take for steps (the whole frame moved commutes with the repair).
+  // Before the depth stage, on the depth the tracker gives (steps along it × the gain): the repair
+  // used to amplify depth noise near the camera plane, which the feet took for steps, and the
+  // levelling after it needs the subject moved already (the whole frame moved commutes with the
+  // repair).
   double root_travel_m = 0.0;
   if (root_motion != RootMotion::Keep) {
     filter::RootFromFeet root(cleaned_clip.names, {.min_confidence = params.min_confidence});

@@ -215,14 +215,14 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
 }
 
 filter::TrackerDepth StreamPoser::tracker_depth() const {
+  if (config_.depth == DepthMode::Scale) return {.gain = config_.depth_scale};  // as offline
   if (config_.depth != DepthMode::Auto || !depth_noise_) return {};
   return {.gain = depth_gain_.gain(), .noise_ratio = depth_noise_->ratio()};
 }
 
 double StreamPoser::root_depth_gain() const {
   // The gain over the frames before this one (the depth stage adds this frame's after the root).
-  if (config_.depth == DepthMode::Auto) return depth_gain_.gain();
-  return config_.depth == DepthMode::Scale ? config_.depth_scale : 1.0;
+  return tracker_depth().gain;
 }
 
 double StreamPoser::update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence) {

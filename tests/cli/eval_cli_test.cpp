@@ -213,7 +213,7 @@ TEST(CliEval, Video2bvhDanceKeyrigAgainstVideo2bvhsOwnSolve) {
                      "--model-up", "+z", "--json", theirs_json});
   ASSERT_EQ(a.exit_code, 0) << a.output;
   const test::CliResult b =
-      test::run_cli({"eval", ours, ours, npy, "--units", "mm", "--up", "+z", "--json", ours_json});
+      test::run_cli({"eval", ours, ours, npy, "--units", "mm", "--up", "+z", "--depth", "none", "--json", ours_json});
   ASSERT_EQ(b.exit_code, 0) << b.output;
   const nlohmann::json theirs = nlohmann::json::parse(slurp(theirs_json)),
                        mine = nlohmann::json::parse(slurp(ours_json));

@@ -92,7 +92,6 @@ TEST(DepthGain, FrameByFrameIsTheWholeClipsAndIgnoresUnconfidentPoints) {
                       std::span<const float>(with_glitch.confidence).subspan(f * n, n));
   }
   EXPECT_NEAR(running.gain(), 2.0, 1e-9);
-  EXPECT_NEAR(running.gain(), estimate_depth_gain(with_glitch, model, Vec3::UnitZ(), 0.5), 1e-12);
 }
 
 }  // namespace

@@ -168,6 +168,22 @@ TEST(DepthRepair, PreviousFrameOutvotesNoiseAroundZeroDepth) {
   EXPECT_LT(clear[1].z(), 0.3);
 }
 
+// The weights with a gain and a noise ratio: D² : |across|² / (gain · ratio)², the measurement
+// times the gain. A bone 0.4 across, 0.5 long (D = 0.3), measured 5 cm deep.
+TEST(DepthRepair, GainAndNoiseRatioSetTheWeights) {
+  const DepthModel m = one_bone_model(0.5);
+  const std::vector<float> conf(2, 1.0f);
+  for (const TrackerDepth t : {TrackerDepth{}, TrackerDepth{.gain = 2.0}, TrackerDepth{.gain = 2.0, .noise_ratio = 1.5},
+                               TrackerDepth{.gain = 1.0, .noise_ratio = 0.5}}) {
+    std::vector<Vec3> p = {Vec3::Zero(), Vec3(0.0, -0.4, 0.05)};
+    repair_depth_frame(m, {}, t, conf, p);
+    const double s = t.gain * t.noise_ratio;
+    const double w = 0.09 / (0.09 + 0.16 / (s * s));
+    const double vote = t.gain * 0.05;  // below 0.8 × 0.3: the proportional part
+    EXPECT_NEAR(p[1].z(), w * vote / 0.8 + (1.0 - w) * t.gain * 0.05, 1e-12) << t.gain << " " << t.noise_ratio;
+  }
+}
+
 // An exact-depth tracker's noise is not amplified: a bone lying across the camera plane, measured
 // with 1 cm noise on every coordinate, keeps its measured depth give or take the noise (the rule
 // until 2026-12-21 gave any bone shorter than its calibration the whole depth its length asks for,

@@ -191,8 +191,10 @@ TEST(FeetAndDepth, DepthAutoBringsTheRigCloserToTheCleanSolve) {
 // depth passes through the camera plane. The hard sign rule (full_depth_evidence 0) gave them the
 // whole phantom depth on one side and then, in one frame, on the other: the torso of the repaired
 // points jumped by 4.4 deg in one frame (4 s demo; 4.1 deg on a 120 s one, whose input changes by
-// 0.03 deg per frame). Now the depth moves through the plane at up to 1 / (0.4 − 0.25) = 6.7 × the
-// measured depth's own rate, so the torso takes a few frames: 2.2 and 0.13 deg per frame.
+// 0.03 deg per frame). The proportional zone (vote / 0.4) then moved the depth through the plane
+// at up to 6.7 × the measured depth's rate: 2.2 and 0.13 deg per frame. Since the blend of
+// 2026-12-21 these bones, across the camera plane, keep their measured depth: 1.00 and 0.03, as
+// the input.
 TEST(FeetAndDepth, DepthAutoLeansTheTorsoWithoutAJump) {
   auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
   ASSERT_TRUE(skel);
@@ -310,32 +312,40 @@ TEST(FeetAndDepth, AWalkTowardsTheCameraComesBackWhole) {
 
 // A subject who stands (the built-in MediaPipe motion: it squats and waves, its feet stay put)
 // seen as MediaPipe gives it, hips at the origin, with 1 cm of tracker noise on every point: the
-// root motion from the feet must not make it wander (noise is not a step). Measured: 5 mm moved
-// offline, 11 mm streamed. With the stage after the depth repair, whose proportional depth
-// amplifies noise near the camera plane (filter/depth_repair.hpp), it was 0.49 m and 4.1 m, the
-// streamed root ending 0.92 m from where it started: the stage runs before it.
+// root motion from the feet must not make it wander (noise is not a step). Measured: 6 mm moved
+// offline, 14 mm streamed (9 / 25 mm with the depth compressed to 0.4). With the stage after the
+// depth repair of the time, whose proportional depth amplified noise near the camera plane, it
+// was 0.49 m and 4.1 m, the streamed root ending 0.92 m from where it started: the stage runs
+// before it.
 TEST(FeetAndDepth, AStandingSubjectWithoutRootMotionDoesNotWander) {
-  KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = 60.0, .fps = 30.0});
-  const int l = clip.find("left_hip"), r = clip.find("right_hip");
-  std::mt19937 rng(11);
-  std::normal_distribution<double> noise(0.0, 0.01);
-  for (int f = 0; f < clip.frame_count(); ++f) {
-    const Vec3 c = 0.5 * (clip.position(f, l) + clip.position(f, r));
-    for (int p = 0; p < clip.point_count(); ++p) {
-      Vec3& x = clip.positions[static_cast<size_t>(f * clip.point_count() + p)];
-      x -= Vec3(c.x(), 0.0, c.z());
-      if (p != l && p != r) x += Vec3(noise(rng), noise(rng), noise(rng));
-    }
-  }
   const io::GltfModel rig = cesium();
-  for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
-    auto res = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, {.filter = mode});
-    ASSERT_TRUE(res.ok()) << res.error().to_string();
-    const Vec3 a = res->solved.root_translations.front(), b = res->solved.root_translations.back();
-    std::printf("[root] built-in MediaPipe motion, hips at the origin, 1 cm noise, 60 s, %s: moved %.3f m by its feet, "
-                "root %.3f m from where it started\n", mode == filter::FilterMode::Stream ? "stream" : "offline",
-                res->root_travel_m, std::hypot(b.x() - a.x(), b.z() - a.z()));
-    EXPECT_LT(res->root_travel_m, 0.05);
+  const auto parents = keypoints::layout_point_parents(keypoints::Layout::MediaPipe33);
+  // Also with its depth compressed to 0.4 (before the noise): the depth gain (2.5) then scales the
+  // depth noise in the feet's steps too.
+  for (const double compression : {1.0, 0.4}) {
+    KeypointClip clip = demo::synthesize_mediapipe_clip({.duration_s = 60.0, .fps = 30.0});
+    if (compression != 1.0) clip = *filter::scale_depth(clip, parents, compression);
+    const int l = clip.find("left_hip"), r = clip.find("right_hip");
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.01);
+    for (int f = 0; f < clip.frame_count(); ++f) {
+      const Vec3 c = 0.5 * (clip.position(f, l) + clip.position(f, r));
+      for (int p = 0; p < clip.point_count(); ++p) {
+        Vec3& x = clip.positions[static_cast<size_t>(f * clip.point_count() + p)];
+        x -= Vec3(c.x(), 0.0, c.z());
+        if (p != l && p != r) x += Vec3(noise(rng), noise(rng), noise(rng));
+      }
+    }
+    for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
+      auto res = pipeline::pose_clip(rig.skeleton, clip, {}, {}, {}, {.filter = mode});
+      ASSERT_TRUE(res.ok()) << res.error().to_string();
+      const Vec3 a = res->solved.root_translations.front(), b = res->solved.root_translations.back();
+      std::printf("[root] built-in MediaPipe motion, hips at the origin, depth x%.1f, 1 cm noise, 60 s, %s: moved %.3f m "
+                  "by its feet (depth gain %.2f), root %.3f m from where it started\n", compression,
+                  mode == filter::FilterMode::Stream ? "stream" : "offline", res->root_travel_m, res->tracker_depth.gain,
+                  std::hypot(b.x() - a.x(), b.z() - a.z()));
+      EXPECT_LT(res->root_travel_m, 0.05);
+    }
   }
 }
 
@@ -381,6 +391,10 @@ TEST(FeetAndDepth, AnExactDepthTrackerIsNotMadeNoisier) {
                 "--depth none %.1f, auto %.1f mm/frame; point error input %.1f, none %.1f, auto %.1f mm\n",
                 name, depth_jitter(noisy), depth_jitter(none->prepared), depth_jitter(aut->prepared), input_error,
                 error(none->prepared), error(aut->prepared));
+    // The noise ratio is measured on the frames as read (after the cleaning it would be the
+    // motion's: 0.67 on the clean clip).
+    EXPECT_NEAR(aut->tracker_depth.noise_ratio, 1.0, 0.1) << name;
+    EXPECT_LT(aut->tracker_depth.gain, 1.15) << name;
     EXPECT_LT(depth_jitter(aut->prepared), 1.3 * depth_jitter(none->prepared)) << name;
     EXPECT_LT(error(aut->prepared), 1.6 * error(none->prepared)) << name;
     EXPECT_LT(error(aut->prepared), input_error) << name;

@@ -1,6 +1,6 @@
 // `--filter stream` is causal: pose_clip's output for frames [0, k) is identical whether or not
-// frames ≥ k exist, with every default stage on (cleaning, depth auto, solve, rotation filter,
-// ground placement, foot lock) and the full joint limits (`JointLimitMode::All`, more than the default hinges). The offline path, which looks ahead, fails the same check.
+// frames ≥ k exist, with every default stage on (cleaning, root motion from the feet, depth auto,
+// solve, rotation filter, ground placement, foot lock) and the full joint limits (`JointLimitMode::All`, more than the default hinges). The offline path, which looks ahead, fails the same check.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -98,6 +98,23 @@ TEST(StreamPose, OutputForEarlyFramesDoesNotDependOnLaterFrames) {
     auto part = pipeline::pose_clip(rig->skeleton, first_frames(clip, k), {}, {}, {}, short_memory);
     ASSERT_TRUE(part.ok()) << part.error().to_string();
     EXPECT_EQ(differences(*short_full, *part, k), 0) << "1 s memory, frames [0, " << k << ")";
+  }
+  // The walk held in place across the floor (a root-relative tracker's view): the root motion
+  // from the feet, with the depth gain so far, runs too.
+  KeypointClip spot = clip;
+  const int pelvis = clip.find("pelvis");
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    math::Vec3 shift = clip.position(0, pelvis) - clip.position(f, pelvis);
+    shift.y() = 0.0;
+    for (int p = 0; p < clip.point_count(); ++p) spot.positions[static_cast<size_t>(f * clip.point_count() + p)] += shift;
+  }
+  auto spot_full = pipeline::pose_clip(rig->skeleton, spot, {}, {}, {}, stream);
+  ASSERT_TRUE(spot_full.ok()) << spot_full.error().to_string();
+  EXPECT_GT(spot_full->root_travel_m, 1.0);  // the stage moves it (2.9 m on the clean walk)
+  for (int k : {40, 257}) {
+    auto part = pipeline::pose_clip(rig->skeleton, first_frames(spot, k), {}, {}, {}, stream);
+    ASSERT_TRUE(part.ok()) << part.error().to_string();
+    EXPECT_EQ(differences(*spot_full, *part, k), 0) << "held in place, frames [0, " << k << ")";
   }
   // The check has teeth: offline smoothing, calibration, ground and foot lock look ahead.
   pipeline::PoseOptions offline = stream;

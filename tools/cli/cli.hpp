@@ -119,6 +119,11 @@ int run_demo(const std::string& out_dir);
 // MODEL: a glTF rig or a BVH skeleton (`units` as for pose).
 int run_map(const std::string& model, const std::string& layout, const std::string& units = {});
 
+// `--depth` of pose, batch and eval: empty (the input's default: none for .bvh `keypoints`, else
+// the layout's), auto, none or a positive factor. Errors: InvalidArgument naming --depth.
+Status parse_depth_flag(const std::string& flag, const std::string& keypoints, pipeline::DepthMode& mode,
+                        double& scale);
+
 struct EvalArgs {
   std::string model, animated, keypoints, json, plot, map;
   std::optional<double> fps;
@@ -126,6 +131,7 @@ struct EvalArgs {
   std::string layout = "h36m17", units, up;  // the keypoint file, as for `keyrig pose`
   std::string model_units, model_up = "+y";  // MODEL/ANIMATED when .bvh (default: guessed units, +y)
   std::string root_motion;                    // auto | feet | keep, as for `keyrig pose`
+  std::string depth;                          // auto | none | SCALE, as given to `keyrig pose`
 };
 int run_eval(const EvalArgs& a);
 

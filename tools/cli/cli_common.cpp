@@ -1,10 +1,12 @@
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include <cstdlib>
 
 #include "cli.hpp"
+#include "keyrig/io/file.hpp"
 #include "keyrig/pipeline/keypoint_source.hpp"
 
 namespace keyrig::cli {
@@ -50,6 +52,27 @@ Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string
   auto clip = pipeline::read_bvh_in_units(path, units, up, &note);
   if (!note.empty()) std::fprintf(stderr, "keyrig: %s\n", note.c_str());
   return clip;
+}
+
+Status parse_depth_flag(const std::string& flag, const std::string& keypoints, pipeline::DepthMode& mode,
+                        double& scale) {
+  if (flag.empty()) {
+    // Mocap clips are not monocular: no depth repair unless asked for.
+    if (io::file_extension(keypoints) == ".bvh") mode = pipeline::DepthMode::None;
+  } else if (flag == "auto") {
+    mode = pipeline::DepthMode::Auto;
+  } else if (flag == "none") {
+    mode = pipeline::DepthMode::None;
+  } else {
+    char* end = nullptr;
+    const double v = std::strtod(flag.c_str(), &end);
+    if (end == flag.c_str() || *end != '\0' || !(v > 0.0) || !std::isfinite(v))
+      return make_error(ErrorCode::InvalidArgument, "expected auto, none or a positive number, got '" + flag + "'",
+                        "--depth");
+    mode = pipeline::DepthMode::Scale;
+    scale = v;
+  }
+  return Ok{};
 }
 
 }  // namespace keyrig::cli

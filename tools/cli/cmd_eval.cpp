@@ -101,6 +101,7 @@ int run_eval(const EvalArgs& a) {
   eo.map_path = a.map;
   if (a.root_motion == "feet") eo.root_motion = pipeline::RootMotion::Feet;
   if (a.root_motion == "keep") eo.root_motion = pipeline::RootMotion::Keep;
+  if (auto s = parse_depth_flag(a.depth, a.keypoints, eo.depth, eo.depth_scale); !s) return report(s.error());
   if (auto s = eo.params.validate(); !s)
     return report(make_error(s.error().code, s.error().message, "--confidence"));
 

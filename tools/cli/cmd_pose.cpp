@@ -37,22 +37,7 @@ Result<pipeline::PoseOptions> parse_pose_options(const PoseArgs& a) {
   if (a.joint_limits == "hinges") o.joint_limits = pipeline::JointLimitMode::Hinges;
   if (a.joint_limits == "all") o.joint_limits = pipeline::JointLimitMode::All;
   if (a.joint_limits == "off") o.joint_limits = pipeline::JointLimitMode::Off;
-  if (a.depth.empty()) {
-    // Mocap clips are not monocular: no depth repair unless asked for.
-    if (io::file_extension(a.keypoints) == ".bvh") o.depth = pipeline::DepthMode::None;
-  } else if (a.depth == "auto") {
-    o.depth = pipeline::DepthMode::Auto;
-  } else if (a.depth == "none") {
-    o.depth = pipeline::DepthMode::None;
-  } else {
-    char* end = nullptr;
-    const double v = std::strtod(a.depth.c_str(), &end);
-    if (end == a.depth.c_str() || *end != '\0' || !(v > 0.0) || !std::isfinite(v))
-      return make_error(ErrorCode::InvalidArgument, "expected auto, none or a positive number, got '" + a.depth + "'",
-                        "--depth");
-    o.depth = pipeline::DepthMode::Scale;
-    o.depth_scale = v;
-  }
+  KEYRIG_TRY_STATUS(parse_depth_flag(a.depth, a.keypoints, o.depth, o.depth_scale));
   o.camera.fov_deg = a.camera_fov;
   if (a.feet == "lock") o.feet = pipeline::FeetMode::Lock;
   if (a.feet == "free") o.feet = pipeline::FeetMode::Free;

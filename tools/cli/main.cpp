@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   p->add_option("--model-units", pose.model_units,
                 "Units of a .bvh MODEL (default: --units when given, else guessed from its leg length and printed)");
   p->add_option("--depth", pose.depth,
-                "Monocular depth: auto (restore bone lengths where the side is clear, level the floor), none, or a factor "
+                "Monocular depth: auto (bone lengths restored where the depth is clear, measured depth kept near the "
+                "camera plane, the tracker's compression undone; the floor levelled), none, or a factor "
                 "for camera depth "
                 "(default: auto for MediaPipe/H36M/COCO/BODY_25 keypoints, none for BVH, C3D/TRC and other clips)");
   p->add_option("--image-points", pose.image_points,
@@ -132,6 +133,8 @@ int main(int argc, char** argv) {
   v->add_option("--map", ev.map, "Map file (JSON), as given to `keyrig pose`");
   v->add_option("--root-motion", ev.root_motion, "Keypoints without root motion moved by their feet first, as given to `keyrig pose` (default auto)")
       ->check(CLI::IsMember({"auto", "feet", "keep"}));
+  v->add_option("--depth", ev.depth, "The --depth given to `keyrig pose` (auto, none or a factor; default as pose's): "
+                                     "moving the keypoints by their feet undoes the same depth compression");
   v->add_option("--fps", ev.fps, "Override the keypoints' frame rate")->check(CLI::PositiveNumber);
   v->add_option("--confidence", ev.confidence, "Points below this confidence are not measured [0, 1]")->capture_default_str();
   v->add_option("--layout", ev.layout, "Point layout of a .npy file")

@@ -9,7 +9,10 @@
 // [1, 5] (1 before any evidence). Bones nearer the camera plane are left out: their asked-for
 // depth is mostly noise in |across| and in the calibrated length (the repair's 0.6 quantile is a
 // little long), which reads as compression. From 0.3 L on (the first rule), 1 cm of noise on
-// an exact-depth clip read as a gain of 1.3; from L / √2, 1.17 (docs/feet-and-depth.md).
+// the built-in MediaPipe motion (exact depth) read as a gain of 1.3; from L / √2, 1.06
+// (FeetAndDepth.AnExactDepthTrackerIsNotMadeNoisier). A bone that always points into depth (a
+// foot towards the camera) is calibrated compressed and reads as no compression: the built-in
+// motion with its depth × 0.4 reads 1.4, not 2.5.
 // Keyrig frame, metres; `axis` is the unit camera depth axis (sign irrelevant). The accumulator
 // takes frames one by one, so a stream can use the gain measured so far; it does not allocate.
 #pragma once

@@ -45,7 +45,8 @@ class DepthNoiseEstimate {
   math::Vec3 axis_, across_a_, across_b_;
   double min_confidence_;
   std::vector<math::Vec3> offsets_[2];  // the last two frames' bone offsets (NaN: not confident)
-  int frames_ = 0;
+  int frames_ = 0;       // frames seen, counted up to 2
+  bool parity_ = false;  // which of offsets_ holds the older frame
   double depth_ = 0.0, across_ = 0.0;
 };
 

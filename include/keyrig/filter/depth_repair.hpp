@@ -21,14 +21,16 @@
 //     vote of at least full_depth_evidence · D gets all of D, a smaller one the proportional part,
 //     so that a bone passing through the camera plane moves through it instead of jumping from −D
 //     to +D.
-//   The weights are the estimates' inverse variances with as much depth noise as across noise in
-//   the tracker's own units: the length's estimate moves by |across| / D per unit of across noise,
-//   the measurement by the gain. A bone pointing along the depth axis therefore keeps its
+//   The weights are the estimates' inverse variances, the tracker's depth noise being
+//   noise_ratio × its across noise (filter/depth_noise.hpp): the length's estimate moves by
+//   |across| / D per unit of across noise, the measurement by gain × noise_ratio. A bone pointing
+//   along the depth axis therefore keeps its
 //   length; one lying across the camera plane, where D is mostly noise in |across|, keeps its
 //   measured depth: a tracker with good depth is not made worse (until 2026-12-21 every short bone
-//   got the length's depth, which amplified depth noise 4–5× and doubled the keypoint error of an
-//   exact-depth tracker, docs/feet-and-depth.md). A segment longer than its bone asks for its own
-//   length. Roots keep their measured position; children follow their parent's repaired
+//   got the length's depth, which amplified depth noise about 5.5× and made an exact-depth
+//   tracker's points less accurate than its noisy input, docs/feet-and-depth.md). A segment
+//   measured longer than its bone asks for its measured length (with a gain above 1 its blend
+//   then lies between its measured depth and gain × that). Roots keep their measured position; children follow their parent's repaired
 //   position. Points below `min_confidence` are left as they are, and so are their descendants'
 //   offsets. Bones without a length keep their measured offset.
 // Metres, keyrig frame; per frame, so usable on a stream.
@@ -49,9 +51,9 @@ struct DepthRepairParams {
   math::Vec3 depth_axis = math::Vec3::UnitZ();
   // Points below this confidence are not repaired and do not anchor their children. Default 0.5.
   double min_confidence = 0.5;
-  // Weight of the previous frame's repaired depth offset in the sign choice; ≥ 0, default 0.25.
-  // Kept below the depth compression it has to overcome (a wrong sign is given up once the
-  // measured offset exceeds temporal_weight × the full one).
+  // Weight of the previous frame's repaired depth offset in the length's sign choice; ≥ 0,
+  // default 0.25. A wrong sign is given up once the measured offset × the gain exceeds
+  // temporal_weight × the full one.
   double temporal_weight = 0.25;
   // How much of the depth offset the bone's length asks for the vote (in depth-gain-corrected
   // units) must show before all of it is given (a fraction, ≥ 0; default 0.8). Below it the
@@ -101,7 +103,7 @@ double depth_from_vote(double vote, double full, double full_evidence);
 // length's depth (D = sqrt(max(length², |offset|²) − |across|²) on the side of `vote`, all of D
 // when |vote| ≥ full_depth_evidence · D, else vote / full_depth_evidence), weighted
 // D² : |across|² / (gain · noise_ratio)² (see the file comment). A vote that is not finite counts
-// as gain × the measured depth offset.
+// as gain × the measured depth offset. tracker.gain and tracker.noise_ratio must be > 0 (asserted).
 math::Vec3 orthographic_depth_offset(const math::Vec3& offset, const math::Vec3& axis, double length, double vote,
                                      double full_depth_evidence, const TrackerDepth& tracker = {});
 

@@ -89,7 +89,7 @@ class RootFromFeet {
   // One frame, `dt_s` after the previous one (> 0; the first frame's is unused): adds the motion
   // so far to every finite point, in place. `points` and `confidence` have one entry per point name.
   // `move` false (a source that moves its root itself: FixedRootWatch): the offset so far is
-  // added, no new motion. `depth_gain` (≥ 1): the foot points' motion along keyrig Z (a monocular
+  // added, no new motion. `depth_gain` (> 0): the foot points' motion along keyrig Z (a monocular
   // tracker's camera depth, filter/depth_repair.hpp) is multiplied by it, so that a walk towards
   // the camera is measured with the depth the repair will give it (filter/depth_gain.hpp; the
   // depth scale in Scale mode), not with the tracker's compressed one.
@@ -116,7 +116,9 @@ class RootFromFeet {
 };
 
 // The whole clip in place, frame by frame (times from clip.times_s), moved while FixedRootWatch
-// says so on the clip itself (`always`: every frame). Errors: params.validate().
-Status add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params = {}, bool always = false);
+// says so on the clip itself (`always`: every frame); `depth_gain` as push. Errors:
+// params.validate().
+Status add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params = {}, bool always = false,
+                          double depth_gain = 1.0);
 
 }  // namespace keyrig::filter

@@ -29,6 +29,11 @@ struct EvaluateOptions {
   // keypoints as read: a pose made from cleaned or depth-repaired keypoints was moved a little
   // differently, which counts as error.)
   RootMotion root_motion = RootMotion::Default;
+  // The depth mode the pose was made with (PoseOptions::depth, depth_scale): the feet's steps along
+  // the depth axis are scaled as pose_clip scales them (Auto: by the depth gain, measured here on
+  // the keypoints as read; Scale: by the scale; Default: the layout's).
+  DepthMode depth = DepthMode::Default;
+  double depth_scale = 1.0;
 };
 
 // `poses[f]` is the rig's pose at keypoint frame f (sample_last_animation). Chooses and compiles

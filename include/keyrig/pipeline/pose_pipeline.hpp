@@ -71,8 +71,9 @@ enum class GroundMode {
             // foot at its standing height
 };
 // Root motion across the floor for keypoints that have none (filter/root_from_feet.hpp): after
-// the cleaning and before the depth stage (whose repair amplifies depth noise near the camera
-// plane), every point of a frame moved by the step that keeps the standing foot in place.
+// the cleaning and before the depth stage (its steps along the depth axis × the clip's depth gain,
+// filter/depth_gain.hpp), every point of a frame moved by the step that keeps the standing foot in
+// place.
 enum class RootMotion {
   Default,  // for the monocular layouts (resolve_root_motion; else Keep): Feet while the clip's
             // body centre stays in place across the floor (MediaPipe's

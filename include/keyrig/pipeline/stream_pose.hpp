@@ -101,7 +101,8 @@ class StreamPoser {
   // Per leg: in contact on the last frame pushed.
   const std::vector<bool>& contact() const { return contact_; }
   double root_scale() const { return root_scale_; }
-  // Depth Auto: the tracker's depth gain and noise ratio over the frames so far (else 1, 1).
+  // Depth Auto: the tracker's depth gain and noise ratio over all the frames so far (not only the
+  // last memory_s: a tracker's depth does not change with the subject); Scale: the scale; else 1.
   filter::TrackerDepth tracker_depth() const;
   // As constructed, with what the poser resolved (depth Auto without a point tree: None).
   const StreamPoseConfig& config() const { return config_; }
