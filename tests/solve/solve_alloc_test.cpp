@@ -12,6 +12,9 @@
 #include "keyrig/demo/synthetic_clip.hpp"
 #include "keyrig/demo/synthetic_rig.hpp"
 #include "keyrig/filter/camera_depth.hpp"
+#include "keyrig/filter/depth_gain.hpp"
+#include "keyrig/filter/depth_noise.hpp"
+#include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/keypoints/point_tree.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/pipeline/rig_file.hpp"
@@ -239,4 +242,29 @@ TEST(DepthAllocation, CameraDepthRepairDoesNotAllocatePerFrame) {
   EXPECT_GT(totals.no_pixel, 0);
   EXPECT_GT(totals.kept, 0);
   EXPECT_GT(totals.frames_without_camera, 0);
+}
+
+// The orthographic repair and the two estimates a stream feeds per frame (the stream's running
+// quantiles allocate while they grow: not here).
+TEST(DepthAllocation, OrthographicRepairAndTrackerEstimatesDoNotAllocatePerFrame) {
+  const keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip({});
+  const std::vector<int> parents = keypoints::layout_point_parents(keypoints::Layout::MediaPipe33);
+  auto model = filter::calibrate_depth_model(clip, parents);
+  ASSERT_TRUE(model.ok());
+  filter::DepthGainEstimate gain;
+  filter::DepthNoiseEstimate noise(parents);
+  const auto np = static_cast<size_t>(clip.point_count());
+  std::vector<math::Vec3> points(np), previous(np);
+  std::vector<float> conf(np);
+  const long before = allocations();
+  for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
+    std::copy_n(clip.positions.begin() + static_cast<std::ptrdiff_t>(f * np), np, points.begin());
+    std::copy_n(clip.confidence.begin() + static_cast<std::ptrdiff_t>(f * np), np, conf.begin());
+    noise.add_frame(points, conf);
+    gain.add_frame(*model, math::Vec3::UnitZ(), 0.5, points, conf);
+    filter::repair_depth_frame(*model, {}, {.gain = gain.gain(), .noise_ratio = noise.ratio()}, conf, points,
+                               f > 0 ? std::span<const math::Vec3>(previous) : std::span<const math::Vec3>{});
+    std::copy(points.begin(), points.end(), previous.begin());
+  }
+  EXPECT_EQ(allocations() - before, 0);
 }

@@ -70,8 +70,10 @@ CameraRepairCounts repair_depth_camera_frame(const DepthModel& model, const Dept
 // (fit_camera), then every frame's translation fitted on its measured points and the frame
 // repaired. Errors: those of the params' validate(), check_image_points and fit_camera;
 // InvalidArgument when the tree does not match the clip. `camera_out`/`counts_out`: what was
-// fitted and done, when not null. `noise_ratio` (filter/depth_noise.hpp, along the optical axis):
-// 0 measures it on `clip`, which should then not be smoothed.
+// fitted and done, when not null. `noise_ratio` (filter/depth_noise.hpp): > 0 is taken as given
+// (pose_clip passes the one it measured along keyrig Z on the frames as read, before the camera
+// is fitted: the two axes differ by the camera's pitch and yaw, 22° on the video2bvh dance); 0
+// measures it here along the optical axis on `clip`, which should then not be smoothed.
 Status repair_depth_camera_in_place(keypoints::KeypointClip& clip, const std::vector<int>& parents,
                                     const keypoints::ImagePoints& image, const CameraFitParams& camera_params = {},
                                     const DepthRepairParams& params = {},
