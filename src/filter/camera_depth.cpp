@@ -112,18 +112,13 @@ Status repair_depth_camera_in_place(keypoints::KeypointClip& clip, const std::ve
                                     const DepthRepairParams& params, const BoneLengthParams& length_params,
                                     PinholeCamera* camera_out, CameraRepairCounts* counts_out, double noise_ratio) {
   KEYRIG_TRY_STATUS(params.validate());
-  KEYRIG_TRY_STATUS(length_params.validate());
   KEYRIG_TRY_STATUS(camera_params.validate());
-  if (parents.size() != static_cast<size_t>(clip.point_count()) || parents.empty())
-    return make_error(ErrorCode::InvalidArgument,
-                      "point tree has " + std::to_string(parents.size()) + " points, clip has " +
-                          std::to_string(clip.point_count()),
-                      clip.source);
+  auto calibrated = calibrate_depth_model(clip, parents, length_params);  // checks the tree and length_params
+  if (!calibrated) return calibrated.error();
+  const DepthModel& model = *calibrated;
   KEYRIG_TRY_STATUS(keypoints::check_image_points(image, clip));
   auto camera = fit_camera(clip, image, camera_params);
   if (!camera) return camera.error();
-  const DepthModel model =
-      make_depth_model(parents, calibrate_bone_lengths(clip, keypoints::point_tree_bones(parents), length_params));
   const size_t n = static_cast<size_t>(clip.point_count());
   const TrackerDepth tracker{
       .gain = estimate_depth_gain(clip, model, camera->axis_keyrig(), params.min_confidence),

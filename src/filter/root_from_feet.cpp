@@ -158,21 +158,22 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     if (p.allFinite()) p += offset_;
 }
 
-Status add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params, bool always,
-                          double depth_gain) {
+Result<double> add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params, bool always,
+                                  double depth_gain, const std::vector<bool>& source_fixed) {
   KEYRIG_TRY_STATUS(params.validate());
+  if (!source_fixed.empty() && source_fixed.size() != static_cast<size_t>(clip.frame_count()))
+    return make_error(ErrorCode::InvalidArgument, "one fixed-root flag per frame expected", clip.source);
   RootFromFeet root(clip.names, params, 0);
   FixedRootWatch watch(clip.names, 0.01, params.min_confidence);
   const size_t n = static_cast<size_t>(clip.point_count());
-  for (int f = 0; f < clip.frame_count(); ++f) {
-    const size_t base = static_cast<size_t>(f) * n;
-    const auto points = std::span<Vec3>(clip.positions).subspan(base, n);
-    const auto conf = std::span<const float>(clip.confidence).subspan(base, n);
-    const bool move = watch.observe(points, conf) || always;
-    const double dt = f > 0 ? clip.times_s[static_cast<size_t>(f)] - clip.times_s[static_cast<size_t>(f) - 1] : 0.0;
-    root.push(dt, points, conf, move, depth_gain);
+  for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
+    const auto points = std::span<Vec3>(clip.positions).subspan(f * n, n);
+    const auto conf = std::span<const float>(clip.confidence).subspan(f * n, n);
+    const bool move = always || (source_fixed.empty() ? watch.observe(points, conf) : source_fixed[f]);
+    if (!move && root.offset() == Vec3::Zero()) break;  // a source that moves itself: nothing to add, ever
+    root.push(f > 0 ? clip.times_s[f] - clip.times_s[f - 1] : 0.0, points, conf, move, depth_gain);
   }
-  return Ok{};
+  return root.travelled_m();
 }
 
 }  // namespace keyrig::filter

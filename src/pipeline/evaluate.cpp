@@ -9,8 +9,6 @@
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/root_from_feet.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
-#include "keyrig/keypoints/layouts.hpp"
-#include "keyrig/keypoints/point_tree.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/skeleton/fk.hpp"
 
@@ -107,15 +105,15 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig,
     // keypoints as read, pose_clip on the cleaned ones).
     const DepthMode depth = resolve_depth(options.depth, input.layout);
     double depth_gain = depth == DepthMode::Scale ? options.depth_scale : 1.0;
-    const auto layout = keypoints::layout_from_id(input.layout);
-    const std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
-    if (depth == DepthMode::Auto && !parents.empty() && parents.size() == static_cast<size_t>(input.point_count())) {
+    const std::vector<int> parents = layout_point_tree(input);
+    if (depth == DepthMode::Auto && !parents.empty()) {
       auto model = filter::calibrate_depth_model(input, parents, {.min_confidence = params.min_confidence, .quantile = 0.6});
       if (!model) return model.error();
       depth_gain = filter::estimate_depth_gain(input, *model, math::Vec3::UnitZ(), params.min_confidence);
     }
-    KEYRIG_TRY_STATUS(filter::add_root_from_feet(moved, {.min_confidence = params.min_confidence},
-                                                 options.root_motion == RootMotion::Feet, depth_gain));
+    auto travel = filter::add_root_from_feet(moved, {.min_confidence = params.min_confidence},
+                                             options.root_motion == RootMotion::Feet, depth_gain);
+    if (!travel) return travel.error();
   }
   const KeypointClip& clip = move_keypoints ? moved : input;
   const double min_conf = params.min_confidence;

@@ -114,15 +114,14 @@ Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale
                      int threads, const PoseOptions& options, const std::optional<filter::DepthModel>& model,
                      const filter::TrackerDepth& tracker, std::optional<filter::PinholeCamera>& camera_out,
                      filter::CameraRepairCounts& counts) {
-  const auto layout = keypoints::layout_from_id(clip.layout);
-  const std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
+  const std::vector<int> parents = layout_point_tree(clip);
   if (mode == DepthMode::Scale) {
     auto scaled = filter::scale_depth(clip, parents, scale);
     if (!scaled) return scaled.error();
     clip = std::move(*scaled);
     return Ok{};
   }
-  if (mode != DepthMode::Auto || parents.size() != static_cast<size_t>(clip.point_count())) return Ok{};
+  if (mode != DepthMode::Auto || parents.empty()) return Ok{};
   const filter::BoneLengthParams lengths{.min_confidence = min_confidence, .quantile = 0.6, .threads = threads};
   if (options.image_points) {
     filter::CameraFitParams camera = options.camera;
@@ -371,6 +370,13 @@ RootMotion resolve_root_motion(RootMotion requested, const std::string& layout) 
   return resolve_depth(DepthMode::Default, layout) == DepthMode::Auto ? RootMotion::Default : RootMotion::Keep;
 }
 
+std::vector<int> layout_point_tree(const keypoints::KeypointClip& clip) {
+  const auto layout = keypoints::layout_from_id(clip.layout);
+  std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
+  if (parents.size() != static_cast<size_t>(clip.point_count())) parents.clear();
+  return parents;
+}
+
 DepthMode resolve_depth(DepthMode requested, const std::string& layout) {
   if (requested != DepthMode::Default) return requested;
   const bool monocular = layout == "mediapipe33" || layout == "h36m17" || layout == "coco17" || layout == "body25";
@@ -441,9 +447,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   // Cleaned in place: the caller's clip was copied (const& overload) or handed over.
   keypoints::KeypointClip cleaned_clip = std::move(raw_clip);
   const DepthMode depth = resolve_depth(options.depth, cleaned_clip.layout);
-  const auto layout = keypoints::layout_from_id(cleaned_clip.layout);
-  const std::vector<int> parents = layout ? keypoints::layout_point_parents(*layout) : std::vector<int>{};
-  const bool tree = !parents.empty() && parents.size() == static_cast<size_t>(cleaned_clip.point_count());
+  const std::vector<int> parents = layout_point_tree(cleaned_clip);
+  const bool tree = !parents.empty();
   // The tracker's depth noise against its across noise, on its jitter before the cleaning smooths it.
   filter::TrackerDepth tracker;
   if (depth == DepthMode::Auto && tree)
@@ -485,16 +490,10 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   // repair).
   double root_travel_m = 0.0;
   if (root_motion != RootMotion::Keep) {
-    filter::RootFromFeet root(cleaned_clip.names, {.min_confidence = params.min_confidence});
-    const size_t np = static_cast<size_t>(cleaned_clip.point_count());
-    for (size_t f = 0; f < static_cast<size_t>(cleaned_clip.frame_count()); ++f) {
-      const bool move = source_root_fixed.empty() || source_root_fixed[f];
-      if (!move && root.offset() == math::Vec3::Zero()) break;  // a source that moves itself: nothing to add
-      root.push(f > 0 ? cleaned_clip.times_s[f] - cleaned_clip.times_s[f - 1] : 0.0,
-                std::span(cleaned_clip.positions).subspan(f * np, np), std::span(cleaned_clip.confidence).subspan(f * np, np),
-                move, tracker.gain);
-    }
-    root_travel_m = root.travelled_m();
+    auto travel = filter::add_root_from_feet(cleaned_clip, {.min_confidence = params.min_confidence},
+                                             root_motion == RootMotion::Feet, tracker.gain, source_root_fixed);
+    if (!travel) return travel.error();
+    root_travel_m = *travel;
   }
   std::optional<filter::PinholeCamera> camera;
   filter::CameraRepairCounts camera_counts;

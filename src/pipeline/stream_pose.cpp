@@ -220,11 +220,6 @@ filter::TrackerDepth StreamPoser::tracker_depth() const {
   return {.gain = depth_gain_.gain(), .noise_ratio = depth_noise_->ratio()};
 }
 
-double StreamPoser::root_depth_gain() const {
-  // The gain over the frames before this one (the depth stage adds this frame's after the root).
-  return tracker_depth().gain;
-}
-
 double StreamPoser::update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence) {
   if (params_.root_scale > 0.0) return params_.root_scale;
   // As solve::estimate_root_scale, with running medians over the frames so far.
@@ -244,7 +239,7 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
   if (config_.clean) cleanup_.process(t_s, points, confidence);
   if (root_from_feet_)
     root_from_feet_->push(std::isnan(previous_t_s_) ? 0.0 : t_s - previous_t_s_, points, confidence, move_root,
-                          root_depth_gain());
+                          tracker_depth().gain);  // the gain over the frames before this one
   previous_t_s_ = t_s;
   prepare_depth(t_s, points, confidence);
   root_scale_ = update_root_scale(points, confidence);

@@ -116,9 +116,12 @@ class RootFromFeet {
 };
 
 // The whole clip in place, frame by frame (times from clip.times_s), moved while FixedRootWatch
-// says so on the clip itself (`always`: every frame); `depth_gain` as push. Errors:
-// params.validate().
-Status add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params = {}, bool always = false,
-                          double depth_gain = 1.0);
+// says so on the clip itself, or as `source_fixed` says per frame when given (decided on other
+// frames: pose_clip watches the frames before their cleaning); `always`: every frame.
+// `depth_gain` as push. Returns the distance moved (RootFromFeet::travelled_m). Errors:
+// params.validate(); InvalidArgument when `source_fixed` is neither empty nor one per frame.
+Result<double> add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params = {},
+                                  bool always = false, double depth_gain = 1.0,
+                                  const std::vector<bool>& source_fixed = {});
 
 }  // namespace keyrig::filter

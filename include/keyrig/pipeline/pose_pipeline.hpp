@@ -184,6 +184,9 @@ Result<PosePlan> plan_pose(const skeleton::Skeleton& skel, const keypoints::Keyp
 // DepthMode::Default resolved: Auto for monocular tracker layouts (MediaPipe-33, H36M-17, COCO-17,
 // BODY_25), None for every other source.
 DepthMode resolve_depth(DepthMode requested, const std::string& layout);
+// The point tree of `clip`'s layout (keypoints/point_tree.hpp) when it has one entry per point of
+// the clip; else empty (custom layouts, a clip that does not match its layout).
+std::vector<int> layout_point_tree(const keypoints::KeypointClip& clip);
 // RootMotion::Default for the monocular layouts (as DepthMode::Default: trackers and lifters,
 // whose hips may be held in place), Keep otherwise (mocap markers, custom layouts: a walk loop
 // kept in place is meant to stay there); anything else as requested. The CLI also keeps the root

@@ -115,7 +115,6 @@ class StreamPoser {
 
  private:
   void prepare_depth(double t_s, std::span<math::Vec3> points, std::span<const float> confidence);
-  double root_depth_gain() const;  // the feet's steps along the depth axis × this (RootFromFeet::push)
   // The ground placement of one frame; world_ holds `pose` before it.
   void place(std::span<const float> confidence, skeleton::Pose& pose);
   double update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence);
