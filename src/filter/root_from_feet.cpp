@@ -21,6 +21,7 @@ Status RootFromFeetParams::validate() const {
   for (const auto& [field, v] : positives)
     if (!positive(v)) return invalid(field, "> 0");
   if (!(min_speed_mps >= 0.0) || !std::isfinite(min_speed_mps)) return invalid("min_speed_mps", ">= 0");
+  if (!(slope_prior_m2_s >= 0.0) || !std::isfinite(slope_prior_m2_s)) return invalid("slope_prior_m2_s", ">= 0");
   if (!(min_confidence >= 0.0 && min_confidence <= 1.0)) return invalid("min_confidence", "in [0, 1]");
   return Ok{};
 }
@@ -100,28 +101,36 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
   centre = have_centre ? Vec3(centre / static_cast<double>(centre_.size())) : Vec3::Zero();
   if (have_centre != had_centre_) std::fill(seen_.begin(), seen_.end(), false);  // another reference
   if (move && dt_s >= 1e-6 && std::isfinite(dt_s)) {
+    // Heights above the sloped floor through the centre (relative positions, depth gained).
+    auto floor_height = [&](const Vec3& p) {
+      const Vec3 r = p - centre;
+      return r.y() - slope_.x() * r.x() - slope_.y() * depth_gain * r.z();
+    };
     double lower = std::numeric_limits<double>::infinity();
     for (size_t k = 0; k < feet_.size(); ++k)
-      if (seen_[k] && seen_now(k)) lower = std::min(lower, points[static_cast<size_t>(feet_[k])].y());
-    // The floor: the running 5th percentile of the lowest foot point (y = 0 once levelled).
+      if (seen_[k] && seen_now(k)) lower = std::min(lower, floor_height(points[static_cast<size_t>(feet_[k])]));
+    // The floor: the running 5th percentile of the lowest foot point.
     if (std::isfinite(lower)) floor_.add(lower);
+    bool stepped = false;
     if (lower <= floor_.value() + params_.flight_height_m) {
       // Each foot point seen in both frames, weighted by how near it is to the lowest one's height
-      // and by how still it would stand in the world if the body kept its last velocity: in early
-      // stance the heel or ankle, in late stance the toe.
-      Vec3 feet_step = Vec3::Zero();
-      double weight = 0.0;
+      // and by how still it would stand in the world if the body kept its last velocity (rising
+      // along the floor): in early stance the heel or ankle, in late stance the toe.
+      const Vec3 body(velocity_.x(), slope_.dot(Eigen::Vector2d(velocity_.x(), velocity_.z())), velocity_.z());
+      Vec3 feet_step = Vec3::Zero(), still_step = Vec3::Zero();
+      double weight = 0.0, still_weight = 0.0;
       for (size_t k = 0; k < feet_.size(); ++k) {
         if (!seen_[k] || !seen_now(k)) continue;
         const Vec3& p = points[static_cast<size_t>(feet_[k])];
         Vec3 relative = (p - centre - previous_[k]) / dt_s;
-        relative.y() = 0.0;
         relative.z() *= depth_gain;  // the tracker's depth compression undone
-        const double world_speed = (relative + velocity_).norm() / params_.speed_sigma_mps;
-        const double w = std::clamp(1.0 - (p.y() - lower) / params_.stance_band_m, 0.0, 1.0) *
-                         std::exp(-0.5 * world_speed * world_speed);
+        const double world_speed = (relative + body).norm() / params_.speed_sigma_mps;
+        const double still = std::exp(-0.5 * world_speed * world_speed);
+        const double w = std::clamp(1.0 - (floor_height(p) - lower) / params_.stance_band_m, 0.0, 1.0) * still;
         feet_step += w * relative;
         weight += w;
+        still_step += still * relative;
+        still_weight += still;
       }
       // No foot point that could be standing (every one would move fast in the world: a left/right
       // swap, a glitch) is no evidence: the body coasts as off the floor.
@@ -130,13 +139,14 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
       } else {
         // Smoothed over smoothing_s: a step's velocity is smooth, tracker noise is not.
         const double a = 1.0 - std::exp(-dt_s / params_.smoothing_s);
-        velocity_ += a * (Vec3(-feet_step / weight) - velocity_);
+        velocity_ += a * (Vec3(-feet_step.x(), 0.0, -feet_step.z()) / weight - velocity_);
+        still_velocity_ += a * (Vec3(-still_step / still_weight) - still_velocity_);
+        stepped = true;
       }
     } else {
       // Both feet off the floor (a run's flight, a jump): the body keeps its last velocity, fading.
       velocity_ *= std::exp(-dt_s / params_.coast_time_s);
     }
-    velocity_.y() = 0.0;
     // Tracker noise is not a step: the body moves by g · velocity, where g = s² / (s² + min²)
     // of the speed s of the velocity averaged over gate_time_s (noise averages out there, a walk
     // does not: walking at 1.2 m/s keeps 98 %).
@@ -144,7 +154,21 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     slow_velocity_ += b * (velocity_ - slow_velocity_);
     const double v2 = slow_velocity_.squaredNorm(), m2 = params_.min_speed_mps * params_.min_speed_mps;
     if (v2 > 0.0) {
-      const Vec3 step = velocity_ * (dt_s * v2 / (v2 + m2));
+      const double g = v2 / (v2 + m2);
+      if (stepped && !slope_fixed_) {
+        // The floor's slope: the still feet's rise regressed on their run, weighted as they move
+        // the body, with the prior towards level (a 2×2 solve).
+        const Eigen::Vector2d run(still_velocity_.x(), still_velocity_.z());
+        run_run_ += (g * dt_s) * run * run.transpose();
+        run_rise_ += (g * dt_s * still_velocity_.y()) * run;
+        const Eigen::Matrix2d m = run_run_ + params_.slope_prior_m2_s * Eigen::Matrix2d::Identity();
+        const double det = m.determinant();
+        if (det > 0.0)
+          slope_ = Eigen::Vector2d(m(1, 1) * run_rise_.x() - m(0, 1) * run_rise_.y(),
+                                   m(0, 0) * run_rise_.y() - m(1, 0) * run_rise_.x()) / det;
+      }
+      Vec3 step = velocity_ * (dt_s * g);
+      step.y() = slope_.dot(Eigen::Vector2d(step.x(), step.z()));
       offset_ += step;
       travelled_m_ += step.norm();
     }
@@ -163,16 +187,28 @@ Result<double> add_root_from_feet(keypoints::KeypointClip& clip, const RootFromF
   KEYRIG_TRY_STATUS(params.validate());
   if (!source_fixed.empty() && source_fixed.size() != static_cast<size_t>(clip.frame_count()))
     return make_error(ErrorCode::InvalidArgument, "one fixed-root flag per frame expected", clip.source);
-  RootFromFeet root(clip.names, params, 0);
-  FixedRootWatch watch(clip.names, 0.01, params.min_confidence);
   const size_t n = static_cast<size_t>(clip.point_count());
-  for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
-    const auto points = std::span<Vec3>(clip.positions).subspan(f * n, n);
-    const auto conf = std::span<const float>(clip.confidence).subspan(f * n, n);
-    const bool move = always || (source_fixed.empty() ? watch.observe(points, conf) : source_fixed[f]);
-    if (!move && root.offset() == Vec3::Zero()) break;  // a source that moves itself: nothing to add, ever
-    root.push(f > 0 ? clip.times_s[f] - clip.times_s[f - 1] : 0.0, points, conf, move, depth_gain);
-  }
+  // Pass 1 (on a copy of each frame) estimates the floor's slope over the whole clip; pass 2 moves
+  // the clip with it.
+  std::vector<Vec3> copy(n);
+  auto run = [&](RootFromFeet& root, bool on_copy) {
+    FixedRootWatch watch(clip.names, 0.01, params.min_confidence);
+    for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
+      std::span<Vec3> points = std::span<Vec3>(clip.positions).subspan(f * n, n);
+      if (on_copy) {
+        std::copy(points.begin(), points.end(), copy.begin());
+        points = copy;
+      }
+      const auto conf = std::span<const float>(clip.confidence).subspan(f * n, n);
+      const bool move = always || (source_fixed.empty() ? watch.observe(points, conf) : source_fixed[f]);
+      if (!move && root.offset() == Vec3::Zero()) break;  // a source that moves itself: nothing to add, ever
+      root.push(f > 0 ? clip.times_s[f] - clip.times_s[f - 1] : 0.0, points, conf, move, depth_gain);
+    }
+  };
+  RootFromFeet estimate(clip.names, params, 0), root(clip.names, params, 0);
+  run(estimate, true);
+  root.set_floor_slope(estimate.floor_slope());
+  run(root, false);
   return root.travelled_m();
 }
 

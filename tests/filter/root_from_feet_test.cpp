@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
 
 #include "keyrig/demo/synthetic_clip.hpp"
@@ -106,6 +107,46 @@ TEST(RootFromFeet, PutsAWalkOnTheSpotBackOnItsPath) {
   end.y() = true_end.y() = 0.0;
   std::printf("[root]   without the speed term: the walk ends %.2f m from its start (true %.2f m)\n", end.norm(), true_end.norm());
   EXPECT_LT(end.norm(), 0.8 * true_end.norm());
+}
+
+// The same walk held in place in 3D and seen by a camera pitched by θ (its floor rises by tan θ
+// per metre along the walk): the floor's slope is estimated from the feet and the steps rise
+// along it, so the pelvis follows its true (tilted) path up or down as well as across (horizontal
+// steps: a slope of 0). Measured: −0.015 / −0.169 / +0.140 per metre for 0 / +10° / −10° (true
+// +0.013 / −0.163 / +0.190), streamed and offline alike.
+TEST(RootFromFeet, StepsRiseAlongAPitchedFloor) {
+  const KeypointClip walk = walk_on_its_floor();
+  const int pelvis = walk.find("pelvis"), last = walk.frame_count() - 1;
+  KeypointClip fixed = walk;  // the pelvis held in 3D
+  for (int f = 0; f < walk.frame_count(); ++f) {
+    const Vec3 d = walk.position(0, pelvis) - walk.position(f, pelvis);
+    for (int p = 0; p < walk.point_count(); ++p) fixed.positions[static_cast<size_t>(f * walk.point_count() + p)] += d;
+  }
+  const Vec3 along = walk.position(last, pelvis) - walk.position(0, pelvis);
+  for (const double degrees : {0.0, 10.0, -10.0}) {
+    const math::Quat pitch(Eigen::AngleAxisd(degrees * std::numbers::pi / 180.0, Vec3::UnitX()));
+    KeypointClip seen = fixed;
+    for (Vec3& p : seen.positions) p = pitch * p;
+    const Vec3 true_end = pitch * along;  // where the pelvis really went, in the camera's frame
+    // The slope the steps use, from a stream of the frames.
+    RootFromFeet root(seen.names);
+    KeypointClip streamed = seen;
+    const size_t n = static_cast<size_t>(seen.point_count());
+    for (size_t f = 0; f < static_cast<size_t>(seen.frame_count()); ++f)
+      root.push(f > 0 ? seen.times_s[f] - seen.times_s[f - 1] : 0.0, std::span(streamed.positions).subspan(f * n, n),
+                std::span<const float>(seen.confidence).subspan(f * n, n));
+    const Eigen::Vector2d heading = Eigen::Vector2d(true_end.x(), true_end.z()).normalized();
+    const double slope = root.floor_slope().dot(heading), true_slope = true_end.y() / std::hypot(true_end.x(), true_end.z());
+    // Offline (both passes): the moved pelvis's path, rise over run, against the true one.
+    KeypointClip moved = seen;
+    ASSERT_TRUE(add_root_from_feet(moved).ok());
+    const Vec3 moved_end = moved.position(last, pelvis) - moved.position(0, pelvis);
+    const double path_slope = moved_end.y() / std::hypot(moved_end.x(), moved_end.z());
+    std::printf("[root] CMU 02_01 held in 3D, camera pitched %+.0f deg: floor slope %+.3f per metre along the walk "
+                "streamed, %+.3f offline (true %+.3f)\n", degrees, slope, path_slope, true_slope);
+    EXPECT_NEAR(slope, true_slope, 0.06);
+    EXPECT_NEAR(path_slope, true_slope, 0.06);
+  }
 }
 
 // A clip that moves its root itself is left alone (FixedRootWatch), and `always` forces it.

@@ -222,15 +222,16 @@ TEST(FeetAndDepth, DepthAutoLeansTheTorsoWithoutAJump) {
   }
 }
 
-// `walk` with its pelvis held where it starts across the floor (a root-relative tracker's view);
-// `path`: the distance the pelvis travelled across the floor.
-KeypointClip on_the_spot(const KeypointClip& walk, double& path) {
+// `walk` with its pelvis held where it starts across the floor (`in_3d`: in height too, as
+// MediaPipe's world landmarks and root-relative lifters hold it); `path`: the distance the pelvis
+// travelled across the floor.
+KeypointClip on_the_spot(const KeypointClip& walk, double& path, bool in_3d = false) {
   KeypointClip spot = walk;
   const int pelvis = walk.find("pelvis");
   path = 0.0;
   for (int f = 0; f < walk.frame_count(); ++f) {
     Vec3 shift = walk.position(0, pelvis) - walk.position(f, pelvis);
-    shift.y() = 0.0;
+    if (!in_3d) shift.y() = 0.0;
     for (int p = 0; p < walk.point_count(); ++p) spot.positions[static_cast<size_t>(f * walk.point_count() + p)] += shift;
     if (f > 0) path += std::hypot(walk.position(f, pelvis).x() - walk.position(f - 1, pelvis).x(),
                                   walk.position(f, pelvis).z() - walk.position(f - 1, pelvis).z());
@@ -307,6 +308,42 @@ TEST(FeetAndDepth, AWalkTowardsTheCameraComesBackWhole) {
     EXPECT_GT(exact->root_travel_m, 0.7 * path);
     EXPECT_GT(seen->root_travel_m, 0.8 * exact->root_travel_m);
     EXPECT_LT(seen->root_travel_m, 1.2 * exact->root_travel_m);
+  }
+}
+
+// A camera pitched by ±10° sees the floor tilted by as much, and the whole body leaning. CMU 02_01
+// held in place in 3D (as MediaPipe's hips and root-relative lifters are) and seen so: the steps
+// rise along the floor's slope (filter/root_from_feet.hpp), so the floor fit finds the tilt and
+// levels it. Trunk (pelvis → thorax) direction error against the clean walk, mean over frames.
+// Measured offline: +10° 0.6°, −10° 2.5° (horizontal steps before: 10.0° / 10.1°, the floor fit
+// found no tilt); moved 2.87 / 2.91 m (2.34 / 2.67). The stream's levelling approaches its
+// refits at 5 cm/s and its slope starts level: 9.2° / 9.8° on this 2.9 s walk (9.9 / 9.0).
+TEST(FeetAndDepth, AWalkOnTheSpotUnderAPitchedCameraIsLevelled) {
+  const KeypointClip clean = cmu_walk_h36m();
+  double path = 0.0;
+  const KeypointClip spot = on_the_spot(clean, path, true);
+  const io::GltfModel rig = cesium();
+  const int pelvis = clean.find("pelvis"), thorax = clean.find("thorax");
+  for (const double degrees : {10.0, -10.0}) {
+    KeypointClip pitched = spot;
+    const math::Quat pitch(Eigen::AngleAxisd(degrees * std::numbers::pi / 180.0, Vec3::UnitX()));
+    const Vec3 o = spot.position(0, pelvis);
+    for (Vec3& p : pitched.positions) p = o + pitch * (p - o);
+    for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
+      auto r = pipeline::pose_clip(rig.skeleton, pitched, {}, {}, {}, {.filter = mode});
+      ASSERT_TRUE(r.ok()) << r.error().to_string();
+      double lean_deg = 0.0;
+      for (int f = 0; f < clean.frame_count(); ++f) {
+        const Vec3 a = (r->prepared.position(f, thorax) - r->prepared.position(f, pelvis)).normalized();
+        const Vec3 b = (clean.position(f, thorax) - clean.position(f, pelvis)).normalized();
+        lean_deg += std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / std::numbers::pi / clean.frame_count();
+      }
+      const bool stream = mode == filter::FilterMode::Stream;
+      std::printf("[root] CMU 02_01 on the spot, camera pitched %+.0f deg, %s: trunk lean error %.1f deg, moved %.2f m "
+                  "(pelvis path %.2f m)\n", degrees, stream ? "stream" : "offline", lean_deg, r->root_travel_m, path);
+      EXPECT_GT(r->root_travel_m, 0.75 * path);
+      EXPECT_LT(lean_deg, stream ? 11.0 : 3.5);
+    }
   }
 }
 

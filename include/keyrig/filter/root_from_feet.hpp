@@ -3,13 +3,19 @@
 // MediaPipe's world landmarks are centred between the hips and root-relative pose lifters
 // (video2bvh's Human3.6M-17) keep the pelvis in one place, so a subject who walks walks on the
 // spot and its standing foot slides backwards under it. RootFromFeet moves every point of a frame
-// across the floor (x and z; y is left alone) by the step that keeps the standing foot where it
-// was. Per frame, each foot point (ankles, heels, toes) moves by Δ relative to the body's centre
-// (pelvis, mid_hip or the hips' midpoint) since the previous frame; a point counts by how near it is to the lowest one's height (stance_band_m) and
-// by how still it would stand in the world if the body kept its last velocity (speed_sigma_mps; a
-// swing foot comes down to the stance foot's height while still moving fast), and the body moves
-// by −(weighted mean Δ), smoothed over smoothing_s: in early stance the heel or ankle decides, in
-// late stance the toe. While
+// along the floor by the step that keeps the standing foot where it was. Per frame, each foot
+// point (ankles, heels, toes) moves by Δ relative to the body's centre (pelvis, mid_hip or the
+// hips' midpoint) since the previous frame; a point counts by how near it is to the lowest one's
+// height above the floor (stance_band_m) and by how still it would stand in the world if the body
+// kept its last velocity (speed_sigma_mps; a swing foot comes down to the stance foot's height
+// while still moving fast), and the body moves by −(weighted mean Δ) across the floor (x, z),
+// smoothed over smoothing_s: in early stance the heel or ankle decides, in late stance the toe.
+// The floor may slope in the tracker's frame (a camera pitched by θ sees it tilted by θ, and a
+// walk along it rises by tan θ per metre): its slope is the regression of the still foot points'
+// rise on their run (every point weighted by its stillness alone, so that the heel rising at the
+// end of a stance is offset by the other foot landing), shrunk towards level (slope_prior_m2_s),
+// and each step rises along it; the floor fit after this stage then sees the tilted floor and
+// levels it (filter/ground.hpp). While
 // the lowest foot point is more than flight_height_m above the floor (the running 5th percentile
 // of the lowest foot point's height) the body keeps its last velocity, fading with coast_time_s. Speeds are shrunk
 // smoothly near min_speed_mps (slower steps are taken as tracker noise, so a subject who stands
@@ -49,10 +55,13 @@ struct RootFromFeetParams {
   // 0.15; seconds, default 0.3). Noise averages out over that time, a walk does not.
   double min_speed_mps = 0.15;
   double gate_time_s = 0.3;
+  // The floor's slope is shrunk towards level as if this much walking had shown it level (Σ
+  // gated speed² × time over the steps, m²/s; default 0.25, a quarter of a second at 1 m/s).
+  double slope_prior_m2_s = 0.25;
   // Points below this confidence do not count.
   double min_confidence = 0.5;
   // Errors (InvalidArgument): a non-positive band, speed sigma, flight height, coast time,
-  // smoothing or gate time, a negative min_speed_mps, a
+  // smoothing or gate time, a negative min_speed_mps or slope_prior_m2_s, a
   // confidence outside [0, 1].
   [[nodiscard]] Status validate() const;
 };
@@ -95,8 +104,15 @@ class RootFromFeet {
   // depth scale in Scale mode), not with the tracker's compressed one.
   void push(double dt_s, std::span<math::Vec3> points, std::span<const float> confidence, bool move = true,
             double depth_gain = 1.0);
-  // The horizontal offset added to the last frame pushed (metres; y = 0).
+  // The offset added to the last frame pushed (metres; it rises along the floor's slope).
   const math::Vec3& offset() const { return offset_; }
+  // The floor's slope so far: its rise per metre along x and along z (z after the depth gain).
+  const Eigen::Vector2d& floor_slope() const { return slope_; }
+  // Uses `slope` from now on instead of estimating it (add_root_from_feet: from a first pass).
+  void set_floor_slope(const Eigen::Vector2d& slope) {
+    slope_ = slope;
+    slope_fixed_ = true;
+  }
   // The distance the body was moved so far (metres, summed per frame).
   double travelled_m() const { return travelled_m_; }
 
@@ -111,13 +127,20 @@ class RootFromFeet {
   math::Vec3 offset_ = math::Vec3::Zero();
   math::Vec3 velocity_ = math::Vec3::Zero();  // the body's, last frame (metres per second)
   math::Vec3 slow_velocity_ = math::Vec3::Zero();  // averaged over gate_time_s
+  math::Vec3 still_velocity_ = math::Vec3::Zero();  // −Δ of the still foot points, smoothed (3D)
+  Eigen::Matrix2d run_run_ = Eigen::Matrix2d::Zero();  // the slope's normal equations
+  Eigen::Vector2d run_rise_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d slope_ = Eigen::Vector2d::Zero();
+  bool slope_fixed_ = false;
   RunningQuantile floor_;
   double travelled_m_ = 0.0;
 };
 
 // The whole clip in place, frame by frame (times from clip.times_s), moved while FixedRootWatch
 // says so on the clip itself, or as `source_fixed` says per frame when given (decided on other
-// frames: pose_clip watches the frames before their cleaning); `always`: every frame.
+// frames: pose_clip watches the frames before their cleaning); `always`: every frame. Offline,
+// it looks ahead: a first pass over the whole clip estimates the floor's slope, which the steps
+// then use from the first frame (a stream's slope starts level).
 // `depth_gain` as push. Returns the distance moved (RootFromFeet::travelled_m). Errors:
 // params.validate(); InvalidArgument when `source_fixed` is neither empty nor one per frame.
 Result<double> add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params = {},
