@@ -60,7 +60,7 @@ RootFromFeet::RootFromFeet(const std::vector<std::string>& point_names, RootFrom
 
 FixedRootWatch::FixedRootWatch(const std::vector<std::string>& point_names, double tolerance_m, double min_confidence)
     : centre_(centre_points(point_names)), tolerance_m_(tolerance_m), min_confidence_(min_confidence) {
-  if (centre_.empty()) fixed_ = false;  // nothing tells
+  if (centre_.empty()) fixed_ = height_fixed_ = false;  // nothing tells
 }
 
 bool FixedRootWatch::observe(std::span<const Vec3> points, std::span<const float> confidence) {
@@ -75,15 +75,18 @@ bool FixedRootWatch::observe(std::span<const Vec3> points, std::span<const float
   if (!have_first_) {
     first_ = c;
     have_first_ = true;
-  } else if (Eigen::Vector2d(c.x() - first_.x(), c.z() - first_.z()).norm() > tolerance_m_) {
-    fixed_ = false;  // the source moves its root itself
+  } else {
+    if (Eigen::Vector2d(c.x() - first_.x(), c.z() - first_.z()).norm() > tolerance_m_)
+      fixed_ = height_fixed_ = false;  // the source moves its root itself
+    if (std::abs(c.y() - first_.y()) > tolerance_m_) height_fixed_ = false;
   }
   return fixed_;
 }
 
-void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const float> confidence, bool move,
+void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const float> confidence, HeldCentre held,
                         double depth_gain) {
   if (!usable()) return;
+  const bool move = held != HeldCentre::None;
   auto seen_now = [&](size_t k) {
     const size_t i = static_cast<size_t>(feet_[k]);
     return confidence[i] >= params_.min_confidence && points[i].allFinite();
@@ -99,13 +102,27 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     centre += points[i];
   }
   centre = have_centre ? Vec3(centre / static_cast<double>(centre_.size())) : Vec3::Zero();
-  if (have_centre != had_centre_) std::fill(seen_.begin(), seen_.end(), false);  // another reference
+  const bool new_reference = have_centre != had_centre_;
+  if (new_reference) std::fill(seen_.begin(), seen_.end(), false);  // another reference
+  // Heights above the sloped floor through the centre (relative positions, depth gained).
+  auto floor_height = [&](const Vec3& p) {
+    const Vec3 r = p - centre;
+    return r.y() - slope_.x() * r.x() - slope_.y() * depth_gain * r.z();
+  };
+  if (held == HeldCentre::Full) {
+    // The lowest foot point seen now stays at the height it first had (on the floor by then).
+    double lowest = std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < feet_.size(); ++k)
+      if (seen_now(k)) lowest = std::min(lowest, floor_height(points[static_cast<size_t>(feet_[k])]));
+    if (std::isfinite(lowest)) {
+      if (!have_height_reference_ || new_reference) {
+        height_reference_ = lowest + height_;  // no jump where the reference changes
+        have_height_reference_ = true;
+      }
+      height_ = height_reference_ - lowest;
+    }
+  }
   if (move && dt_s >= 1e-6 && std::isfinite(dt_s)) {
-    // Heights above the sloped floor through the centre (relative positions, depth gained).
-    auto floor_height = [&](const Vec3& p) {
-      const Vec3 r = p - centre;
-      return r.y() - slope_.x() * r.x() - slope_.y() * depth_gain * r.z();
-    };
     double lower = std::numeric_limits<double>::infinity();
     for (size_t k = 0; k < feet_.size(); ++k)
       if (seen_[k] && seen_now(k)) lower = std::min(lower, floor_height(points[static_cast<size_t>(feet_[k])]));
@@ -178,31 +195,37 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     if (seen_[k]) previous_[k] = points[static_cast<size_t>(feet_[k])] - centre;
   }
   had_centre_ = have_centre;
+  const Vec3 added = offset();
   for (Vec3& p : points)
-    if (p.allFinite()) p += offset_;
+    if (p.allFinite()) p += added;
 }
 
 Result<double> add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params, bool always,
-                                  double depth_gain, const std::vector<bool>& source_fixed) {
+                                  double depth_gain, std::optional<HeldCentre> held) {
   KEYRIG_TRY_STATUS(params.validate());
-  if (!source_fixed.empty() && source_fixed.size() != static_cast<size_t>(clip.frame_count()))
-    return make_error(ErrorCode::InvalidArgument, "one fixed-root flag per frame expected", clip.source);
   const size_t n = static_cast<size_t>(clip.point_count());
+  const size_t frames = static_cast<size_t>(clip.frame_count());
+  if (!held) {
+    FixedRootWatch watch(clip.names, 0.01, params.min_confidence);
+    for (size_t f = 0; f < frames; ++f)
+      watch.observe(std::span<const Vec3>(clip.positions).subspan(f * n, n),
+                    std::span<const float>(clip.confidence).subspan(f * n, n));
+    held = watch.held();
+  }
+  if (always && *held == HeldCentre::None) held = HeldCentre::Across;
+  if (*held == HeldCentre::None) return 0.0;  // a source that moves itself: nothing to add
   // Pass 1 (on a copy of each frame) estimates the floor's slope over the whole clip; pass 2 moves
   // the clip with it.
   std::vector<Vec3> copy(n);
   auto run = [&](RootFromFeet& root, bool on_copy) {
-    FixedRootWatch watch(clip.names, 0.01, params.min_confidence);
-    for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f) {
+    for (size_t f = 0; f < frames; ++f) {
       std::span<Vec3> points = std::span<Vec3>(clip.positions).subspan(f * n, n);
       if (on_copy) {
         std::copy(points.begin(), points.end(), copy.begin());
         points = copy;
       }
-      const auto conf = std::span<const float>(clip.confidence).subspan(f * n, n);
-      const bool move = always || (source_fixed.empty() ? watch.observe(points, conf) : source_fixed[f]);
-      if (!move && root.offset() == Vec3::Zero()) break;  // a source that moves itself: nothing to add, ever
-      root.push(f > 0 ? clip.times_s[f] - clip.times_s[f - 1] : 0.0, points, conf, move, depth_gain);
+      root.push(f > 0 ? clip.times_s[f] - clip.times_s[f - 1] : 0.0, points,
+                std::span<const float>(clip.confidence).subspan(f * n, n), *held, depth_gain);
     }
   };
   RootFromFeet estimate(clip.names, params, 0), root(clip.names, params, 0);

@@ -453,17 +453,18 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   filter::TrackerDepth tracker;
   if (depth == DepthMode::Auto && tree)
     tracker.noise_ratio = filter::estimate_depth_noise_ratio(cleaned_clip, parents, math::Vec3::UnitZ(), params.min_confidence);
-  // Root motion from the feet (RootMotion::Default: while the source's own centre stays in place),
-  // decided on the input as given: cleaning, depth repair and levelling move the centre.
+  // Root motion from the feet (RootMotion::Default: when the source's own centre stays in place
+  // over the whole clip), decided on the input as given: cleaning, depth repair and levelling move
+  // the centre.
   const RootMotion root_motion = resolve_root_motion(options.root_motion, cleaned_clip.layout);
-  std::vector<bool> source_root_fixed;
-  if (root_motion == RootMotion::Default) {
+  filter::HeldCentre source_held = filter::HeldCentre::None;
+  if (root_motion != RootMotion::Keep) {
     filter::FixedRootWatch watch(cleaned_clip.names, 0.01, params.min_confidence);
     const size_t np = static_cast<size_t>(cleaned_clip.point_count());
-    source_root_fixed.resize(static_cast<size_t>(cleaned_clip.frame_count()));
-    for (size_t f = 0; f < source_root_fixed.size(); ++f)
-      source_root_fixed[f] = watch.observe(std::span<const math::Vec3>(cleaned_clip.positions).subspan(f * np, np),
-                                           std::span<const float>(cleaned_clip.confidence).subspan(f * np, np));
+    for (size_t f = 0; f < static_cast<size_t>(cleaned_clip.frame_count()); ++f)
+      watch.observe(std::span<const math::Vec3>(cleaned_clip.positions).subspan(f * np, np),
+                    std::span<const float>(cleaned_clip.confidence).subspan(f * np, np));
+    source_held = watch.held();
   }
   filter::CleanupParams cleanup = options.cleanup;
   // Points the solver ignores are missing to the cleaning stages too.
@@ -491,7 +492,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   double root_travel_m = 0.0;
   if (root_motion != RootMotion::Keep) {
     auto travel = filter::add_root_from_feet(cleaned_clip, {.min_confidence = params.min_confidence},
-                                             root_motion == RootMotion::Feet, tracker.gain, source_root_fixed);
+                                             root_motion == RootMotion::Feet, tracker.gain, source_held);
     if (!travel) return travel.error();
     root_travel_m = *travel;
   }

@@ -79,7 +79,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
     filter::RootFromFeetParams root = config_.root;
     root.min_confidence = params_.min_confidence;
     root_from_feet_.emplace(config_.point_names, root, capacity);
-    if (!config_.root_always) root_watch_.emplace(config_.point_names, 0.01, params_.min_confidence);
+    root_watch_.emplace(config_.point_names, 0.01, params_.min_confidence);
   }
   if (!config_.place_feet.empty() && plan.has_root_point && plan.root_joint >= 0) {
     // As post_process (pose_pipeline.cpp): the root and the IK-target feet not below it.
@@ -234,11 +234,16 @@ double StreamPoser::update_root_scale(std::span<const math::Vec3> points, std::s
 void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float> confidence,
                        skeleton::Pose& out_pose) {
   assert(points.size() == config_.point_names.size() && confidence.size() == points.size());
-  const bool move_root = root_from_feet_ && (!root_watch_ || root_watch_->observe(points, confidence));
+  // How the source holds its centre, on the frame as given (root_always: at least across the floor).
+  filter::HeldCentre held = filter::HeldCentre::Across;
+  if (root_watch_) {
+    root_watch_->observe(points, confidence);
+    held = config_.root_always ? std::max(root_watch_->held(), filter::HeldCentre::Across) : root_watch_->held();
+  }
   if (depth_noise_) depth_noise_->add_frame(points, confidence);  // the tracker's jitter, before the cleaning
   if (config_.clean) cleanup_.process(t_s, points, confidence);
   if (root_from_feet_)
-    root_from_feet_->push(std::isnan(previous_t_s_) ? 0.0 : t_s - previous_t_s_, points, confidence, move_root,
+    root_from_feet_->push(std::isnan(previous_t_s_) ? 0.0 : t_s - previous_t_s_, points, confidence, held,
                           tracker_depth().gain);  // the gain over the frames before this one
   previous_t_s_ = t_s;
   prepare_depth(t_s, points, confidence);

@@ -149,6 +149,49 @@ TEST(RootFromFeet, StepsRiseAlongAPitchedFloor) {
   }
 }
 
+// The built-in MediaPipe motion (it squats; heels and toes planted on y = 0) as MediaPipe gives
+// it, hips at the origin: held in 3D, its height comes from the feet (HeldCentre::Full), so the
+// lowest foot point stays where it stood and the hips go down in the squat again. Held across
+// the floor only (the height the source's own), the feet rise towards the hips instead.
+TEST(RootFromFeet, AHeldSquatKeepsItsFeetOnTheFloor) {
+  const KeypointClip made = demo::synthesize_mediapipe_clip({.duration_s = 10.0, .fps = 30.0});
+  KeypointClip held = made;
+  const int l = made.find("left_hip"), r = made.find("right_hip");
+  auto hips = [&](const KeypointClip& c, int f) { return Vec3(0.5 * (c.position(f, l) + c.position(f, r))); };
+  for (int f = 0; f < made.frame_count(); ++f) {
+    const Vec3 c = hips(made, f);
+    for (int p = 0; p < made.point_count(); ++p) held.positions[static_cast<size_t>(f * made.point_count() + p)] -= c;
+  }
+  EXPECT_TRUE(has_fixed_root(held));
+  const std::vector<int> feet = {made.find("left_heel"), made.find("right_heel"), made.find("left_foot_index"),
+                                 made.find("right_foot_index")};
+  auto lowest = [&](const KeypointClip& c, int f) {
+    double y = 1e9;
+    for (int p : feet) y = std::min(y, c.position(f, p).y());
+    return y;
+  };
+  for (const HeldCentre how : {HeldCentre::Full, HeldCentre::Across}) {
+    KeypointClip moved = held;
+    ASSERT_TRUE(add_root_from_feet(moved, {}, false, 1.0, how).ok());
+    double feet_off = 0.0, hips_off = 0.0, squat = 0.0;
+    for (int f = 0; f < made.frame_count(); ++f) {
+      feet_off = std::max(feet_off, std::abs(lowest(moved, f) - lowest(moved, 0)));
+      const double true_drop = hips(made, f).y() - hips(made, 0).y();
+      squat = std::max(squat, -true_drop);
+      hips_off = std::max(hips_off, std::abs((hips(moved, f).y() - hips(moved, 0).y()) - true_drop));
+    }
+    std::printf("[root] MediaPipe motion, hips at the origin, held %s: the feet leave their height by up to %.3f m, the "
+                "hips their true height change by up to %.3f m (squat %.3f m)\n",
+                how == HeldCentre::Full ? "in 3D" : "across", feet_off, hips_off, squat);
+    if (how == HeldCentre::Full) {
+      EXPECT_LT(feet_off, 0.005);
+      EXPECT_LT(hips_off, 0.01);
+    } else {
+      EXPECT_GT(feet_off, 0.5 * squat);
+    }
+  }
+}
+
 // A clip that moves its root itself is left alone (FixedRootWatch), and `always` forces it.
 TEST(RootFromFeet, LeavesASourceWithRootMotionAlone) {
   const KeypointClip walk = walk_on_its_floor();

@@ -315,9 +315,9 @@ TEST(FeetAndDepth, AWalkTowardsTheCameraComesBackWhole) {
 // held in place in 3D (as MediaPipe's hips and root-relative lifters are) and seen so: the steps
 // rise along the floor's slope (filter/root_from_feet.hpp), so the floor fit finds the tilt and
 // levels it. Trunk (pelvis → thorax) direction error against the clean walk, mean over frames.
-// Measured offline: +10° 0.6°, −10° 2.5° (horizontal steps before: 10.0° / 10.1°, the floor fit
+// Measured offline: +10° 0.3°, −10° 2.5° (horizontal steps before: 10.0° / 10.1°, the floor fit
 // found no tilt); moved 2.87 / 2.91 m (2.34 / 2.67). The stream's levelling approaches its
-// refits at 5 cm/s and its slope starts level: 9.2° / 9.8° on this 2.9 s walk (9.9 / 9.0).
+// refits at 5 cm/s and its slope starts level: 9.7° / 9.8° on this 2.9 s walk (9.9 / 9.0).
 TEST(FeetAndDepth, AWalkOnTheSpotUnderAPitchedCameraIsLevelled) {
   const KeypointClip clean = cmu_walk_h36m();
   double path = 0.0;
@@ -344,6 +344,61 @@ TEST(FeetAndDepth, AWalkOnTheSpotUnderAPitchedCameraIsLevelled) {
       EXPECT_GT(r->root_travel_m, 0.75 * path);
       EXPECT_LT(lean_deg, stream ? 11.0 : 3.5);
     }
+  }
+}
+
+// MediaPipe's world landmarks and root-relative lifters hold the body's centre in 3D, so a squat
+// lifts the feet towards the hips and a lifter's knee bends float its feet. The root motion gives
+// such a source its height from the feet too (filter::HeldCentre::Full): the lowest foot point
+// stays on the floor. Measured: the built-in MediaPipe motion (it squats) with its hips at the
+// origin and a level camera leaned 5.7° offline against the motion as made (the floor fit read
+// the feet rising in the squat as a tilt), 0.0° now (stream 0.0–4.3°, now 0.0–0.1° per second);
+// video2bvh's dance: the lowest ankle between its 10th and 90th percentile over frames spanned
+// 27.5 cm (−4.8 to +22.7 cm), 0.3 cm now, and the floor fit found an 11° tilt on 199 standing
+// samples, 1.9° on 552 now.
+TEST(FeetAndDepth, AHeldCentreGetsItsHeightFromTheFeet) {
+  {
+    const io::GltfModel rig = cesium();
+    KeypointClip made = demo::synthesize_mediapipe_clip({.duration_s = 10.0, .fps = 30.0});
+    KeypointClip held = made;
+    const int l = made.find("left_hip"), r = made.find("right_hip"), ls = made.find("left_shoulder"),
+              rs = made.find("right_shoulder");
+    for (int f = 0; f < made.frame_count(); ++f) {
+      const Vec3 c = 0.5 * (made.position(f, l) + made.position(f, r));
+      for (int p = 0; p < made.point_count(); ++p) held.positions[static_cast<size_t>(f * made.point_count() + p)] -= c;
+    }
+    auto trunk = [&](const KeypointClip& c, int f) {
+      return Vec3(0.5 * (c.position(f, ls) + c.position(f, rs)) - 0.5 * (c.position(f, l) + c.position(f, r))).normalized();
+    };
+    for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
+      auto posed = pipeline::pose_clip(rig.skeleton, held, {}, {}, {}, {.filter = mode});
+      ASSERT_TRUE(posed.ok()) << posed.error().to_string();
+      double worst_deg = 0.0;
+      for (int f = 0; f < made.frame_count(); ++f)
+        worst_deg = std::max(worst_deg, std::acos(std::clamp(trunk(posed->prepared, f).dot(trunk(made, f)), -1.0, 1.0)) *
+                                            180.0 / std::numbers::pi);
+      std::printf("[root] built-in MediaPipe motion, hips at the origin, level camera, %s: trunk lean error at most %.2f deg\n",
+                  mode == filter::FilterMode::Stream ? "stream" : "offline", worst_deg);
+      EXPECT_LT(worst_deg, 1.0);
+    }
+  }
+  {
+    const io::GltfModel rig = cesium();
+    pipeline::KeypointSourceOptions ko;
+    ko.units = "mm";
+    ko.up = "+z";
+    auto clip = pipeline::read_keypoint_source(test::require_data_file("keypoints/video2bvh_cxk/3d_pose.npy"), ko, rig.skeleton);
+    ASSERT_TRUE(clip.ok()) << clip.error().to_string();
+    auto posed = pipeline::pose_clip(rig.skeleton, *clip, {}, {}, {}, {});
+    ASSERT_TRUE(posed.ok()) << posed.error().to_string();
+    const KeypointClip& p = posed->prepared;
+    std::vector<double> lowest;
+    for (int f = 0; f < p.frame_count(); ++f)
+      lowest.push_back(std::min(p.position(f, p.find("left_ankle")).y(), p.position(f, p.find("right_ankle")).y()));
+    std::sort(lowest.begin(), lowest.end());
+    const double p10 = lowest[lowest.size() / 10], p90 = lowest[lowest.size() * 9 / 10];
+    std::printf("[root] video2bvh dance: the lowest ankle from %+.3f to %+.3f m (10th to 90th percentile over frames)\n", p10, p90);
+    EXPECT_LT(p90 - p10, 0.02);
   }
 }
 

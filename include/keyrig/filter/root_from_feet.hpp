@@ -25,6 +25,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -66,24 +67,33 @@ struct RootFromFeetParams {
   [[nodiscard]] Status validate() const;
 };
 
+// How a source holds its body centre (FixedRootWatch), which decides what RootFromFeet adds.
+enum class HeldCentre : unsigned char {
+  None,    // the source moves its root itself: no new motion (the offset so far stays)
+  Across,  // held in place across the floor (x, z), its height its own: steps along the floor
+  Full,    // held in 3D (MediaPipe's hips, root-relative lifters): the height comes from the feet too
+};
+
 // Whether a source has no root motion of its own, causally, frame by frame on the input as the
 // source gives it (before cleaning, depth repair and levelling, which move the centre): whether
 // its body centre (its `pelvis` or `mid_hip` point, else the midpoint of `left_hip` and
 // `right_hip`) has stayed within
 // `tolerance_m` of where it was first seen, across the floor (x, z), up to and including this
 // frame. Once it has moved, it stays false. True while the centre has not been seen; false from
-// the start when the names have no centre.
+// the start when the names have no centre. held(): Full while its height has stayed within the
+// tolerance too (once it moved, Across for as long as it stays fixed across).
 class FixedRootWatch {
  public:
   explicit FixedRootWatch(const std::vector<std::string>& point_names, double tolerance_m = 0.01,
                           double min_confidence = 0.5);
   bool observe(std::span<const math::Vec3> points, std::span<const float> confidence);
   bool fixed() const { return fixed_; }
+  HeldCentre held() const { return !fixed_ ? HeldCentre::None : height_fixed_ ? HeldCentre::Full : HeldCentre::Across; }
 
  private:
   std::vector<int> centre_;
   double tolerance_m_, min_confidence_;
-  bool have_first_ = false, fixed_ = true;
+  bool have_first_ = false, fixed_ = true, height_fixed_ = true;
   math::Vec3 first_ = math::Vec3::Zero();
 };
 
@@ -97,15 +107,20 @@ class RootFromFeet {
   bool usable() const { return has_left_ && has_right_; }
   // One frame, `dt_s` after the previous one (> 0; the first frame's is unused): adds the motion
   // so far to every finite point, in place. `points` and `confidence` have one entry per point name.
-  // `move` false (a source that moves its root itself: FixedRootWatch): the offset so far is
-  // added, no new motion. `depth_gain` (> 0): the foot points' motion along keyrig Z (a monocular
+  // `held` (FixedRootWatch::held): None, a source that moves its root itself: the offset so far is
+  // added, no new motion; Across: steps along the floor; Full: steps along the floor, and the
+  // height set so that the lowest foot point stays at the height it had on the floor (above the
+  // sloped floor through the centre; held while no foot point is seen), so that a squat goes down
+  // and a walk's pelvis bobs (without it the feet rise in a squat and the floor fit reads the
+  // rise as a tilt). `depth_gain` (> 0): the foot points' motion along keyrig Z (a monocular
   // tracker's camera depth, filter/depth_repair.hpp) is multiplied by it, so that a walk towards
   // the camera is measured with the depth the repair will give it (filter/depth_gain.hpp; the
   // depth scale in Scale mode), not with the tracker's compressed one.
-  void push(double dt_s, std::span<math::Vec3> points, std::span<const float> confidence, bool move = true,
-            double depth_gain = 1.0);
-  // The offset added to the last frame pushed (metres; it rises along the floor's slope).
-  const math::Vec3& offset() const { return offset_; }
+  void push(double dt_s, std::span<math::Vec3> points, std::span<const float> confidence,
+            HeldCentre held = HeldCentre::Full, double depth_gain = 1.0);
+  // The offset added to the last frame pushed (metres; it rises along the floor's slope, and with
+  // HeldCentre::Full follows the feet's height).
+  math::Vec3 offset() const { return offset_ + math::Vec3(0.0, height_, 0.0); }
   // The floor's slope so far: its rise per metre along x and along z (z after the depth gain).
   const Eigen::Vector2d& floor_slope() const { return slope_; }
   // Uses `slope` from now on instead of estimating it (add_root_from_feet: from a first pass).
@@ -124,7 +139,10 @@ class RootFromFeet {
   bool had_centre_ = false;
   std::vector<math::Vec3> previous_;  // each foot point in the previous frame, from the centre
   std::vector<bool> seen_;            // ... and whether it was confident there
-  math::Vec3 offset_ = math::Vec3::Zero();
+  math::Vec3 offset_ = math::Vec3::Zero();  // the steps (along the floor)
+  double height_ = 0.0;                      // HeldCentre::Full: the height from the feet
+  double height_reference_ = 0.0;            // ... the lowest foot point's height it keeps
+  bool have_height_reference_ = false;
   math::Vec3 velocity_ = math::Vec3::Zero();  // the body's, last frame (metres per second)
   math::Vec3 slow_velocity_ = math::Vec3::Zero();  // averaged over gate_time_s
   math::Vec3 still_velocity_ = math::Vec3::Zero();  // −Δ of the still foot points, smoothed (3D)
@@ -136,15 +154,16 @@ class RootFromFeet {
   double travelled_m_ = 0.0;
 };
 
-// The whole clip in place, frame by frame (times from clip.times_s), moved while FixedRootWatch
-// says so on the clip itself, or as `source_fixed` says per frame when given (decided on other
-// frames: pose_clip watches the frames before their cleaning); `always`: every frame. Offline,
-// it looks ahead: a first pass over the whole clip estimates the floor's slope, which the steps
-// then use from the first frame (a stream's slope starts level).
-// `depth_gain` as push. Returns the distance moved (RootFromFeet::travelled_m). Errors:
-// params.validate(); InvalidArgument when `source_fixed` is neither empty nor one per frame.
+// The whole clip in place, frame by frame (times from clip.times_s), held as `held` says (how the
+// source holds its centre: FixedRootWatch over the clip as given; pose_clip watches the frames
+// before their cleaning), or as FixedRootWatch says over all of `clip` itself when empty; offline
+// the verdict is the whole clip's (a source whose centre moves at all moves it itself; a stream
+// decides frame by frame). `always`: at least Across. Offline, it also looks ahead: a first pass
+// over the whole clip estimates the floor's slope, which the steps then use from the first frame
+// (a stream's slope starts level). `depth_gain` as push. Returns the distance moved
+// (RootFromFeet::travelled_m; 0 when nothing is added). Errors: params.validate().
 Result<double> add_root_from_feet(keypoints::KeypointClip& clip, const RootFromFeetParams& params = {},
                                   bool always = false, double depth_gain = 1.0,
-                                  const std::vector<bool>& source_fixed = {});
+                                  std::optional<HeldCentre> held = std::nullopt);
 
 }  // namespace keyrig::filter

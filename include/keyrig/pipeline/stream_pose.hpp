@@ -79,7 +79,8 @@ struct StreamPoseConfig {
   double level_speed_mps = 0.05;
   // Root motion from the feet between the cleaning and the depth stage (filter/root_from_feet.hpp; PoseOptions::
   // root_motion): while the input's centre stays in place across the floor (filter::
-  // FixedRootWatch on each frame as pushed, before cleaning), or on every frame with root_always.
+  // FixedRootWatch on each frame as pushed, before cleaning; held in 3D, the height from the feet
+  // too: filter::HeldCentre), or on every frame with root_always.
   bool root_from_feet = false;
   bool root_always = false;
   filter::RootFromFeetParams root;
