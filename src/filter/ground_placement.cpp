@@ -60,6 +60,48 @@ double ground_offset(const std::vector<std::vector<math::Vec3>>& tracks, double 
   return -lowest[k];
 }
 
+std::vector<double> held_ground_offsets(const std::vector<std::vector<math::Vec3>>& tracks, double standing_height_m,
+                                        std::span<const double> lift, double scale) {
+  const size_t frames = tracks.empty() ? 0 : tracks.front().size();
+  assert(lift.size() == frames);
+  std::vector<double> offsets(frames, 0.0);
+  double last = 0.0;
+  for (size_t f = 0; f < frames; ++f) {
+    double low = std::numeric_limits<double>::infinity();
+    for (const auto& track : tracks) {
+      assert(track.size() == frames);
+      if (std::isfinite(track[f].y())) low = std::min(low, track[f].y());
+    }
+    const double target = standing_height_m + scale * lift[f];
+    if (std::isfinite(low) && std::isfinite(target)) last = target - low;
+    offsets[f] = last;
+  }
+  return offsets;
+}
+
+std::vector<double> ankle_lift(const keypoints::KeypointClip& clip, double min_confidence,
+                               const GroundPlacementParams& params) {
+  const int left = clip.find("left_ankle"), right = clip.find("right_ankle");
+  if (left < 0 || right < 0) return {};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> lowest(static_cast<size_t>(clip.frame_count()), nan);
+  std::vector<double> seen;
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    double low = std::numeric_limits<double>::infinity();
+    for (int p : {left, right})
+      if (clip.conf(f, p) >= min_confidence && clip.position(f, p).allFinite()) low = std::min(low, clip.position(f, p).y());
+    if (!std::isfinite(low)) continue;
+    lowest[static_cast<size_t>(f)] = low;
+    seen.push_back(low);
+  }
+  if (seen.empty()) return lowest;
+  const double q = std::clamp(params.quantile, 0.0, 1.0);
+  const auto k = static_cast<size_t>(q * static_cast<double>(seen.size() - 1));
+  std::nth_element(seen.begin(), seen.begin() + static_cast<std::ptrdiff_t>(k), seen.end());
+  for (double& y : lowest) y -= seen[k];  // NaN stays NaN
+  return lowest;
+}
+
 math::Vec3 local_shift(const math::Mat4& world_from_parent, const math::Vec3& world_shift) {
   return world_from_parent.block<3, 3>(0, 0).inverse() * world_shift;
 }

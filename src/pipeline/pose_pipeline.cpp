@@ -197,8 +197,12 @@ Result<LegSkeleton> leg_skeleton(const skeleton::Skeleton& skel, const std::vect
 // the solve did not drive, e.g. a foot without toe points, are added to the channels). The poses
 // handed to filter::lock_feet hold only the leg skeleton's joints (leg_skeleton): the foot lock
 // reads and writes nothing else, and 216,000 full poses would take hundreds of megabytes.
+// `held_lift` (a source whose centre is held in 3D: filter::held_ground_offsets; empty: one offset
+// for the clip): the subject's lowest ankle above its standing height per frame; out_offset is
+// then the median of the per-frame offsets.
 Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, const solve::SolvePlan& plan, bool place,
-                    std::optional<double> rest_sole_height_m, bool lock, int threads, solve::SolvedClip& solved, double& out_offset, std::vector<std::vector<bool>>& out_contact) {
+                    std::optional<double> rest_sole_height_m, bool lock, int threads, std::span<const double> held_lift,
+                    solve::SolvedClip& solved, double& out_offset, std::vector<std::vector<bool>>& out_contact) {
   const std::vector<filter::LegChain> full_legs = filter::humanoid_legs(skel, choice.match);
   if (full_legs.empty()) lock = place = false;
   if (!lock && !place) return Ok{};
@@ -242,26 +246,37 @@ Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, con
           tracks[k][f] = math::translation_of(world[static_cast<size_t>(sub->legs[k].foot)]);
       }
     });
-    out_offset = filter::ground_offset(tracks, filter::standing_foot_height(skel, full_legs, rest_sole_height_m));
+    const double standing = filter::standing_foot_height(skel, full_legs, rest_sole_height_m);
+    std::vector<double> offsets;
+    if (held_lift.size() == frames && std::isfinite(standing)) {
+      offsets = filter::held_ground_offsets(tracks, standing, held_lift, solved.root_scale);
+      std::vector<double> sorted = offsets;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(frames / 2), sorted.end());
+      out_offset = frames > 0 ? sorted[frames / 2] : 0.0;
+    } else {
+      out_offset = filter::ground_offset(tracks, standing);
+      offsets.assign(frames, out_offset);
+    }
     // The root and each translated joint with no moving ancestor (an IK-target foot under the
     // armature, not under the hips) move by the offset; their parents keep their rest transforms
     // (joints above the root and off the driven tree are not posed by the solve: solve.hpp).
-    const math::Vec3 up(0.0, out_offset, 0.0);
     for (int j : filter::joints_moved_by_root_offset(skel, solved.root_joint, solved.translation_joints)) {
       assert(skel.parent(j) < 0 || std::find(solved.rotation_joints.begin(), solved.rotation_joints.end(),
                                              skel.parent(j)) == solved.rotation_joints.end());  // at rest on every frame
-      const math::Vec3 shift = filter::local_shift(filter::rest_world_from_parent(skel, j), up);
+      const math::Vec3 shift_per_m = filter::local_shift(filter::rest_world_from_parent(skel, j), math::Vec3::UnitY());
       if (j == solved.root_joint) {
-        for (math::Vec3& t : solved.root_translations) t += shift;
-        for (size_t f = 0; f < frames; ++f) poses[f].local[static_cast<size_t>(root_sub)].translation += shift;
+        for (size_t f = 0; f < frames; ++f) {
+          solved.root_translations[f] += offsets[f] * shift_per_m;
+          poses[f].local[static_cast<size_t>(root_sub)].translation += offsets[f] * shift_per_m;
+        }
         continue;
       }
       const auto k = static_cast<size_t>(
           std::find(solved.translation_joints.begin(), solved.translation_joints.end(), j) - solved.translation_joints.begin());
-      for (size_t f = 0; f < frames; ++f) solved.translations[f * nt + k] += shift;
+      for (size_t f = 0; f < frames; ++f) solved.translations[f * nt + k] += offsets[f] * shift_per_m;
       for (size_t i = 0; i < sub->joints.size(); ++i)
         if (translation_of[i] == static_cast<int>(k))
-          for (size_t f = 0; f < frames; ++f) poses[f].local[i].translation += shift;
+          for (size_t f = 0; f < frames; ++f) poses[f].local[i].translation += offsets[f] * shift_per_m;
     }
   }
   if (!lock) return Ok{};
@@ -532,8 +547,12 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.joint_limits = planned->joint_limits;
   result.ground =
       resolve_ground(options.ground, skel, result.map, options.rest_sole_height_m.has_value());
+  // A source held in 3D has no root height of its own: the rig's feet are placed per frame.
+  const std::vector<double> held_lift = source_held == filter::HeldCentre::Full && root_motion != RootMotion::Keep
+                                            ? filter::ankle_lift(clip, params.min_confidence)
+                                            : std::vector<double>{};
   KEYRIG_TRY_STATUS(post_process(skel, result.map, result.plan, result.ground == GroundMode::Place, options.rest_sole_height_m,
-                                 result.feet == FeetMode::Lock, threads, result.solved, result.ground_offset_m,
+                                 result.feet == FeetMode::Lock, threads, held_lift, result.solved, result.ground_offset_m,
                                  result.contact));
   result.prepared = std::move(cleaned_clip);
   return result;

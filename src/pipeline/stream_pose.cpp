@@ -34,6 +34,11 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
                                            : 64L;  // NaN too
   const size_t capacity = memory_frames_ == std::numeric_limits<long>::max() ? 0 : static_cast<size_t>(memory_frames_);
   place_quantile_ = filter::RunningQuantile(filter::GroundPlacementParams{}.quantile, capacity);  // as offline
+  ankle_quantile_ = filter::RunningQuantile(filter::GroundPlacementParams{}.quantile, capacity);
+  for (size_t i = 0; i < config_.point_names.size(); ++i) {
+    if (config_.point_names[i] == "left_ankle") left_ankle_ = static_cast<int>(i);
+    if (config_.point_names[i] == "right_ankle") right_ankle_ = static_cast<int>(i);
+  }
   if (config_.depth == DepthMode::Auto && config_.point_parents.size() == n) {
     bones_ = keypoints::point_tree_bones(config_.point_parents);
     filter::BoneLengths none;
@@ -92,19 +97,30 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
   }
 }
 
-void StreamPoser::place(std::span<const float> confidence, skeleton::Pose& pose) {
+void StreamPoser::place(std::span<const math::Vec3> points, std::span<const float> confidence, bool held,
+                        skeleton::Pose& pose) {
   // A frame whose root point is not confident holds the root (the rest height before the subject
   // is first seen): its feet say nothing about the floor, and the quantile forgets only slowly.
   bool root_seen = true;
   for (int i = 0; i < plan_->root_point.count; ++i)
     root_seen = root_seen && confidence[static_cast<size_t>(plan_->point_indices[static_cast<size_t>(plan_->root_point.begin + i)])] >=
                                  static_cast<float>(params_.min_confidence);
-  if (root_seen) {  // world_: the pose before the offset (push)
-    double lowest = std::numeric_limits<double>::infinity();
-    for (int foot : config_.place_feet) lowest = std::min(lowest, math::translation_of(world_[static_cast<size_t>(foot)]).y());
-    if (std::isfinite(lowest)) place_quantile_.add(lowest - config_.place_standing_height_m);
-  }
-  if (place_quantile_.count() >= place_min_samples_) {
+  double lowest = std::numeric_limits<double>::infinity();  // world_: the pose before the offset (push)
+  for (int foot : config_.place_feet) lowest = std::min(lowest, math::translation_of(world_[static_cast<size_t>(foot)]).y());
+  if (root_seen && std::isfinite(lowest)) place_quantile_.add(lowest - config_.place_standing_height_m);
+  // A source held in 3D has no root height of its own: its rig's lowest foot goes where the
+  // subject's lowest ankle is above its standing height so far (× the root scale), on every frame.
+  double ankle = std::numeric_limits<double>::infinity();
+  for (int a : {left_ankle_, right_ankle_})
+    if (a >= 0 && confidence[static_cast<size_t>(a)] >= static_cast<float>(params_.min_confidence) &&
+        points[static_cast<size_t>(a)].allFinite())
+      ankle = std::min(ankle, points[static_cast<size_t>(a)].y());
+  if (held && std::isfinite(ankle)) ankle_quantile_.add(ankle);
+  held_placement_ = held && left_ankle_ >= 0 && right_ankle_ >= 0;
+  if (held_placement_) {
+    if (root_seen && std::isfinite(lowest) && std::isfinite(ankle))
+      offset_ = config_.place_standing_height_m + root_scale_ * (ankle - ankle_quantile_.value()) - lowest;
+  } else if (place_quantile_.count() >= place_min_samples_) {
     const double step = config_.place_speed_mps * config_.frame_time_s;
     offset_ += std::clamp(-place_quantile_.value() - offset_, -step, step);
   }
@@ -261,15 +277,20 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
   // One forward kinematics pass for the feet: the offset moves them by exactly (0, offset, 0) in
   // the world, and the leveller turns the feet without moving their joints.
   if (!place_joints_.empty() || locker_) skeleton::compute_world(*skel_, out_pose.local, world_);
-  if (!place_joints_.empty()) place(confidence, out_pose);
+  if (!place_joints_.empty()) place(points, confidence, held == filter::HeldCentre::Full && root_from_feet_, out_pose);
   if (locker_) {
     if (leveller_) leveller_->apply(out_pose);
     for (size_t k = 0; k < config_.legs.size(); ++k) {
-      // The floor over the frames so far is measured before the placement, which moves.
+      // The floor over the frames so far is measured before the placement, which moves. Placed per
+      // frame (a source held in 3D), the lowest foot stands at the standing height: that is the floor.
       const math::Vec3 unplaced = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
       const math::Vec3 foot = unplaced + math::Vec3(0.0, offset_, 0.0);
-      floor_quantiles_[k].add(unplaced.y());
-      floors_[k] = floor_quantiles_[k].value() + offset_;
+      if (held_placement_) {
+        floors_[k] = config_.place_standing_height_m;
+      } else {
+        floor_quantiles_[k].add(unplaced.y());
+        floors_[k] = floor_quantiles_[k].value() + offset_;
+      }
       detectors_[k].set_floor(floors_[k]);
       contact_[k] = detectors_[k].update(t_s, foot);
     }

@@ -173,6 +173,38 @@ TEST(GroundPlacement, StandingFootHeightIsTheAnkleAboveTheSole) {
   EXPECT_TRUE(std::isnan(filter::standing_foot_height(girl.skel, {}, girl.sole)));
 }
 
+// A source held in 3D, per frame: the rig's lowest foot goes to the standing height plus the
+// scaled lift of the subject's ankle; a frame without a finite foot or lift keeps the previous
+// offset. ankle_lift: the lowest confident ankle above its 10th percentile over frames.
+TEST(GroundPlacement, HeldOffsetsPutTheLowestFootAtTheSubjectsLift) {
+  std::vector<std::vector<Vec3>> tracks(2, std::vector<Vec3>(4));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double left[] = {0.30, 0.25, nan, 0.40}, right[] = {0.35, 0.20, nan, 0.50};
+  for (size_t f = 0; f < 4; ++f) tracks[0][f] = Vec3(0.0, left[f], 0.0), tracks[1][f] = Vec3(0.0, right[f], 0.0);
+  const std::vector<double> lift = {0.0, 0.1, 0.0, nan};
+  const std::vector<double> o = filter::held_ground_offsets(tracks, 0.1, lift, 2.0);
+  ASSERT_EQ(o.size(), 4u);
+  EXPECT_NEAR(o[0], 0.1 - 0.30, 1e-12);
+  EXPECT_NEAR(o[1], 0.1 + 2.0 * 0.1 - 0.20, 1e-12);
+  EXPECT_NEAR(o[2], o[1], 1e-12);  // no foot: held
+  EXPECT_NEAR(o[3], o[1], 1e-12);  // no lift: held
+  keypoints::KeypointClip clip;
+  clip.names = {"left_ankle", "right_ankle"};
+  for (int f = 0; f < 20; ++f) {
+    clip.times_s.push_back(f / 30.0);
+    clip.positions.push_back(Vec3(0.0, 0.10 + 0.01 * f, 0.0));
+    clip.positions.push_back(Vec3(0.0, 0.50, 0.0));
+    clip.confidence.push_back(f == 7 ? 0.0f : 1.0f);
+    clip.confidence.push_back(f == 7 ? 0.0f : 1.0f);
+  }
+  const std::vector<double> l = filter::ankle_lift(clip, 0.5);
+  ASSERT_EQ(l.size(), 20u);
+  EXPECT_NEAR(l[19], 0.01 * 19 - 0.01, 1e-12);  // the 10th percentile of the 19 seen: the 2nd lowest, 0.11
+  EXPECT_TRUE(std::isnan(l[7]));
+  clip.names = {"a", "b"};
+  EXPECT_TRUE(filter::ankle_lift(clip, 0.5).empty());
+}
+
 // The offset: the `quantile` of the per-frame lowest foot, so a foot in the air (the other one
 // standing, or both in a jump) does not move it, and a lone glitch below the floor does not set it.
 TEST(GroundPlacement, OffsetIsTheLowQuantileOfThePerFrameLowestFoot) {
@@ -559,17 +591,31 @@ TEST(GroundPlacement, MonocularKeypointsStandOnTheRigsFloor) {
     ko.up = "+z";
     auto clip = pipeline::read_keypoint_source(test::require_data_file("keypoints/video2bvh_cxk/3d_pose.npy"), ko, rig.skel);
     ASSERT_TRUE(clip) << clip.error().to_string();
-    for (auto ground : {pipeline::GroundMode::Keep, pipeline::GroundMode::Default}) {
-      auto r = pipeline::pose_clip(rig.skel, *clip, {}, {}, {}, {.ground = ground, .rest_sole_height_m = rig.sole});
-      ASSERT_TRUE(r) << r.error().to_string();
-      EXPECT_EQ(r->depth, pipeline::DepthMode::Auto);
-      const std::vector<double> s = soles_of(rig.skel, rig.meshes, rig.sole.value_or(0.0), *r);
-      const double q10 = s[s.size() / 10];
-      std::printf("[ground] CesiumMan <- video2bvh dance (H36M-17), %s: soles 10th percentile %+.4f m, median %+.4f, offset %+.3f\n",
-                  ground == pipeline::GroundMode::Keep ? "keep" : "default", q10, s[s.size() / 2], r->ground_offset_m);
-      if (ground == pipeline::GroundMode::Keep) EXPECT_LT(q10, -0.03);  // sunk, before
-      else EXPECT_LT(std::abs(q10), 0.01);
-    }
+    // The dance's pelvis is held in 3D, so the rig is placed per frame (filter::held_ground_offsets):
+    // soles 10th / 50th / 90th percentile offline −0.0 / −0.0 / +2.5 cm, streamed −0.0 / 0.0 /
+    // +12.0 cm (one offset for the clip, before the height from the feet: −0.5 / +1.6 / +13.0 and
+    // −2.0 / +4.8 / +23.1 cm).
+    for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream})
+      for (auto ground : {pipeline::GroundMode::Keep, pipeline::GroundMode::Default}) {
+        if (mode == filter::FilterMode::Stream && ground == pipeline::GroundMode::Keep) continue;
+        auto r = pipeline::pose_clip(rig.skel, *clip, {}, {}, {},
+                                     {.filter = mode, .ground = ground, .rest_sole_height_m = rig.sole});
+        ASSERT_TRUE(r) << r.error().to_string();
+        EXPECT_EQ(r->depth, pipeline::DepthMode::Auto);
+        const std::vector<double> s = soles_of(rig.skel, rig.meshes, rig.sole.value_or(0.0), *r);
+        const double q10 = s[s.size() / 10], median = s[s.size() / 2], q90 = s[s.size() * 9 / 10];
+        std::printf("[ground] CesiumMan <- video2bvh dance (H36M-17), %s, %s: soles 10th percentile %+.4f m, median %+.4f, "
+                    "90th percentile %+.4f, offset %+.3f\n",
+                    mode == filter::FilterMode::Stream ? "stream" : "offline", ground == pipeline::GroundMode::Keep ? "keep" : "default",
+                    q10, median, q90, r->ground_offset_m);
+        if (ground == pipeline::GroundMode::Keep) {
+          EXPECT_LT(q10, -0.03);  // sunk, before
+        } else {
+          EXPECT_LT(std::abs(q10), 0.01);
+          EXPECT_LT(std::abs(median), 0.01);
+          EXPECT_LT(q90, mode == filter::FilterMode::Stream ? 0.15 : 0.05);
+        }
+      }
   }
 }
 

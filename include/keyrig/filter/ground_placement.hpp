@@ -8,7 +8,8 @@
 // the lowest foot joint's height above the feet meshes' lowest vertex (pipeline::rest_sole_height). That
 // holds for a rest pose that is not standing too (girl.glb's rest pose is mid-run: right foot
 // joint 0.37 m up, the left one on the ground). A rig without a mesh (BVH) has no sole: its foot
-// joints stand on the floor.
+// joints stand on the floor. A source held in 3D (filter::HeldCentre::Full: no root height of its
+// own) is placed per frame instead (held_ground_offsets).
 // Heights in metres, keyrig frame (+Y up).
 #pragma once
 
@@ -18,6 +19,7 @@
 
 #include "keyrig/core/result.hpp"
 #include "keyrig/filter/foot_lock.hpp"
+#include "keyrig/keypoints/keypoint_clip.hpp"
 #include "keyrig/math/types.hpp"
 #include "keyrig/skeleton/skeleton.hpp"
 
@@ -53,6 +55,23 @@ double standing_foot_height(const skeleton::Skeleton& skel, const std::vector<Le
 // unequal length are asserted; non-finite heights are skipped. 0 when no frame has a finite height.
 double ground_offset(const std::vector<std::vector<math::Vec3>>& tracks, double standing_height_m,
                      const GroundPlacementParams& params = {});
+
+// Per frame, for a source whose centre is held in 3D (its height comes from its feet:
+// filter::HeldCentre::Full, so there is no root height of its own to keep, and one offset for the
+// clip would leave the rig's proportions in the knee bends: its scaled hip height drops more or
+// less than its legs' reach): the offset that puts the rig's lowest foot track at
+// `standing_height_m` + `scale` × `lift[f]`, the subject's lowest ankle above its standing height
+// (metres; NaN: unknown). A frame with no finite height or lift takes the previous frame's offset
+// (0 before the first). `lift` has one value per frame of the tracks (asserted).
+std::vector<double> held_ground_offsets(const std::vector<std::vector<math::Vec3>>& tracks, double standing_height_m,
+                                        std::span<const double> lift, double scale);
+
+// The subject's lowest ankle (its `left_ankle` and `right_ankle`, confident ones) above its
+// standing height, per frame of a levelled clip (+Y up, metres): minus the `params.quantile` of
+// the lowest ankle's height over frames, as ground_offset places the rig. NaN where no ankle is
+// confident; empty when the clip names no ankles.
+std::vector<double> ankle_lift(const keypoints::KeypointClip& clip, double min_confidence,
+                               const GroundPlacementParams& params = {});
 
 // The change of a joint's local translation (in its parent's frame) that moves it, and so its
 // subtree, by `world_shift` (metres) when its parent does not move: `world_from_parent` is the

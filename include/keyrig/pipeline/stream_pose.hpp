@@ -116,8 +116,9 @@ class StreamPoser {
 
  private:
   void prepare_depth(double t_s, std::span<math::Vec3> points, std::span<const float> confidence);
-  // The ground placement of one frame; world_ holds `pose` before it.
-  void place(std::span<const float> confidence, skeleton::Pose& pose);
+  // The ground placement of one frame; world_ holds `pose` before it. `held`: the source's centre
+  // is held in 3D (filter::HeldCentre::Full), placed per frame (filter::held_ground_offsets).
+  void place(std::span<const math::Vec3> points, std::span<const float> confidence, bool held, skeleton::Pose& pose);
   double update_root_scale(std::span<const math::Vec3> points, std::span<const float> confidence);
 
   const skeleton::Skeleton* skel_;
@@ -172,6 +173,9 @@ class StreamPoser {
   std::vector<int> place_joints_;
   std::vector<math::Vec3> place_shift_per_m_;
   filter::RunningQuantile place_quantile_{0.1};  // given its capacity in the constructor
+  filter::RunningQuantile ankle_quantile_{0.1};  // held sources: the subject's lowest ankle, as place_quantile_
+  int left_ankle_ = -1, right_ankle_ = -1;        // ... its points (indices into the frame)
+  bool held_placement_ = false;                   // the last frame was placed per frame
   long place_min_samples_ = 1;
   double offset_ = 0.0;
 };
