@@ -66,6 +66,7 @@ std::vector<double> held_ground_offsets(const std::vector<std::vector<math::Vec3
   assert(lift.size() == frames);
   std::vector<double> offsets(frames, 0.0);
   double last = 0.0;
+  size_t first = frames;  // the first frame with an offset of its own
   for (size_t f = 0; f < frames; ++f) {
     double low = std::numeric_limits<double>::infinity();
     for (const auto& track : tracks) {
@@ -73,9 +74,14 @@ std::vector<double> held_ground_offsets(const std::vector<std::vector<math::Vec3
       if (std::isfinite(track[f].y())) low = std::min(low, track[f].y());
     }
     const double target = standing_height_m + scale * lift[f];
-    if (std::isfinite(low) && std::isfinite(target)) last = target - low;
+    if (std::isfinite(low) && std::isfinite(target)) {
+      last = target - low;
+      first = std::min(first, f);
+    }
     offsets[f] = last;
   }
+  if (first == frames) return {};
+  std::fill(offsets.begin(), offsets.begin() + static_cast<std::ptrdiff_t>(first), offsets[first]);
   return offsets;
 }
 

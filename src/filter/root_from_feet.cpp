@@ -21,12 +21,14 @@ Status RootFromFeetParams::validate() const {
   for (const auto& [field, v] : positives)
     if (!positive(v)) return invalid(field, "> 0");
   if (!(min_speed_mps >= 0.0) || !std::isfinite(min_speed_mps)) return invalid("min_speed_mps", ">= 0");
-  if (!(slope_prior_m2_s >= 0.0) || !std::isfinite(slope_prior_m2_s)) return invalid("slope_prior_m2_s", ">= 0");
+  if (!(slope_prior_m2_s > 0.0) || !std::isfinite(slope_prior_m2_s)) return invalid("slope_prior_m2_s", "> 0");
   if (!(min_confidence >= 0.0 && min_confidence <= 1.0)) return invalid("min_confidence", "in [0, 1]");
   return Ok{};
 }
 
 namespace {
+
+const double kMaxSlope = std::tan(0.6);  // rise per metre
 
 // The body centre's points: `pelvis` or `mid_hip`, else `left_hip` and `right_hip`; empty if none.
 std::vector<int> centre_points(const std::vector<std::string>& names) {
@@ -45,7 +47,7 @@ std::vector<int> centre_points(const std::vector<std::string>& names) {
 
 RootFromFeet::RootFromFeet(const std::vector<std::string>& point_names, RootFromFeetParams params,
                            std::size_t memory_frames)
-    : params_(params), floor_(0.05, memory_frames) {
+    : params_(params), memory_frames_(memory_frames), floor_(0.05, memory_frames) {
   for (size_t i = 0; i < point_names.size(); ++i)
     for (const char* side : {"left_", "right_"})
       for (const char* foot : {"ankle", "heel", "foot_index"})
@@ -102,9 +104,14 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     centre += points[i];
   }
   centre = have_centre ? Vec3(centre / static_cast<double>(centre_.size())) : Vec3::Zero();
-  const bool new_reference = have_centre != had_centre_;
+  // Held in 3D, heights are relative to the centre too; otherwise they are the source's own.
+  const bool full = held == HeldCentre::Full;
+  if (!full) centre.y() = 0.0;
+  const bool new_reference = have_centre != had_centre_ || full != had_full_;
   if (new_reference) std::fill(seen_.begin(), seen_.end(), false);  // another reference
-  // Heights above the sloped floor through the centre (relative positions, depth gained).
+  if (full != had_full_) floor_ = RunningQuantile(0.05, memory_frames_);  // heights of another kind
+  had_full_ = full;
+  // Heights above the sloped floor through the centre (depth gained).
   auto floor_height = [&](const Vec3& p) {
     const Vec3 r = p - centre;
     return r.y() - slope_.x() * r.x() - slope_.y() * depth_gain * r.z();
@@ -126,10 +133,12 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     double lower = std::numeric_limits<double>::infinity();
     for (size_t k = 0; k < feet_.size(); ++k)
       if (seen_[k] && seen_now(k)) lower = std::min(lower, floor_height(points[static_cast<size_t>(feet_[k])]));
-    // The floor: the running 5th percentile of the lowest foot point.
-    if (std::isfinite(lower)) floor_.add(lower);
+    // The floor: the running 5th percentile of the lowest foot point (relative to the centre when
+    // held in 3D: a frame without its centre says nothing then).
+    const bool comparable = have_centre || !full;
+    if (std::isfinite(lower) && comparable) floor_.add(lower);
     bool stepped = false;
-    if (lower <= floor_.value() + params_.flight_height_m) {
+    if (comparable && lower <= floor_.value() + params_.flight_height_m) {
       // Each foot point seen in both frames, weighted by how near it is to the lowest one's height
       // and by how still it would stand in the world if the body kept its last velocity (rising
       // along the floor): in early stance the heel or ankle, in late stance the toe.
@@ -180,9 +189,12 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
         run_rise_ += (g * dt_s * still_velocity_.y()) * run;
         const Eigen::Matrix2d m = run_run_ + params_.slope_prior_m2_s * Eigen::Matrix2d::Identity();
         const double det = m.determinant();
-        if (det > 0.0)
+        if (det > 0.0) {
           slope_ = Eigen::Vector2d(m(1, 1) * run_rise_.x() - m(0, 1) * run_rise_.y(),
                                    m(0, 0) * run_rise_.y() - m(1, 0) * run_rise_.x()) / det;
+          // Steeper than the floor fit believes (filter::GroundParams::max_tilt_rad) is not a floor.
+          if (const double n = slope_.norm(); n > kMaxSlope) slope_ *= kMaxSlope / n;
+        }
       }
       Vec3 step = velocity_ * (dt_s * g);
       step.y() = slope_.dot(Eigen::Vector2d(step.x(), step.z()));

@@ -193,7 +193,7 @@ Result<LegSkeleton> leg_skeleton(const skeleton::Skeleton& skel, const std::vect
 
 // Ground placement and foot lock on the solved poses. Placement: one vertical offset of the root
 // (and of attached joints whose parents do not move with it) from the foot joints' tracks
-// (filter::ground_offset), written to `solved`. Lock: rotations written back (joints it moves that
+// (filter::ground_offset; per frame with `held_lift`, below), written to `solved`. Lock: rotations written back (joints it moves that
 // the solve did not drive, e.g. a foot without toe points, are added to the channels). The poses
 // handed to filter::lock_feet hold only the leg skeleton's joints (leg_skeleton): the foot lock
 // reads and writes nothing else, and 216,000 full poses would take hundreds of megabytes.
@@ -248,11 +248,12 @@ Status post_process(const skeleton::Skeleton& skel, const MapChoice& choice, con
     });
     const double standing = filter::standing_foot_height(skel, full_legs, rest_sole_height_m);
     std::vector<double> offsets;
-    if (held_lift.size() == frames && std::isfinite(standing)) {
+    if (held_lift.size() == frames && std::isfinite(standing))
       offsets = filter::held_ground_offsets(tracks, standing, held_lift, solved.root_scale);
+    if (!offsets.empty()) {
       std::vector<double> sorted = offsets;
       std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(frames / 2), sorted.end());
-      out_offset = frames > 0 ? sorted[frames / 2] : 0.0;
+      out_offset = sorted[frames / 2];
     } else {
       out_offset = filter::ground_offset(tracks, standing);
       offsets.assign(frames, out_offset);

@@ -285,12 +285,8 @@ void StreamPoser::push(double t_s, std::span<math::Vec3> points, std::span<float
       // frame (a source held in 3D), the lowest foot stands at the standing height: that is the floor.
       const math::Vec3 unplaced = math::translation_of(world_[static_cast<size_t>(config_.legs[k].foot)]);
       const math::Vec3 foot = unplaced + math::Vec3(0.0, offset_, 0.0);
-      if (held_placement_) {
-        floors_[k] = config_.place_standing_height_m;
-      } else {
-        floor_quantiles_[k].add(unplaced.y());
-        floors_[k] = floor_quantiles_[k].value() + offset_;
-      }
+      floor_quantiles_[k].add(unplaced.y());  // also while placed per frame: its history if that ends
+      floors_[k] = held_placement_ ? config_.place_standing_height_m : floor_quantiles_[k].value() + offset_;
       detectors_[k].set_floor(floors_[k]);
       contact_[k] = detectors_[k].update(t_s, foot);
     }

@@ -73,6 +73,24 @@ TEST(RootFromFeet, FixedRootIsDetected) {
     for (int p = 0; p < mp.point_count(); ++p) mp.positions[static_cast<size_t>(f * mp.point_count() + p)] -= c;
   }
   EXPECT_TRUE(has_fixed_root(mp));
+  // held(): Full while the centre's height stays too, Across once only its height moves, None once
+  // it moves across the floor.
+  FixedRootWatch watch(mp.names);
+  const size_t n = static_cast<size_t>(mp.point_count());
+  std::vector<Vec3> frame(mp.positions.begin(), mp.positions.begin() + static_cast<std::ptrdiff_t>(n));
+  const std::span<const float> conf(mp.confidence.data(), n);
+  EXPECT_EQ(watch.held(), HeldCentre::Full);  // nothing seen yet
+  watch.observe(frame, conf);
+  EXPECT_EQ(watch.held(), HeldCentre::Full);
+  for (Vec3& p : frame) p.y() += 0.02;
+  watch.observe(frame, conf);
+  EXPECT_EQ(watch.held(), HeldCentre::Across);
+  for (Vec3& p : frame) p.y() -= 0.02;
+  watch.observe(frame, conf);
+  EXPECT_EQ(watch.held(), HeldCentre::Across);  // stays
+  for (Vec3& p : frame) p.x() += 0.02;
+  watch.observe(frame, conf);
+  EXPECT_EQ(watch.held(), HeldCentre::None);
 }
 
 // CMU 02_01 walked on the spot (the pelvis held in place across the floor): the feet put the walk
@@ -134,7 +152,7 @@ TEST(RootFromFeet, StepsRiseAlongAPitchedFloor) {
     const size_t n = static_cast<size_t>(seen.point_count());
     for (size_t f = 0; f < static_cast<size_t>(seen.frame_count()); ++f)
       root.push(f > 0 ? seen.times_s[f] - seen.times_s[f - 1] : 0.0, std::span(streamed.positions).subspan(f * n, n),
-                std::span<const float>(seen.confidence).subspan(f * n, n));
+                std::span<const float>(seen.confidence).subspan(f * n, n), HeldCentre::Full);
     const Eigen::Vector2d heading = Eigen::Vector2d(true_end.x(), true_end.z()).normalized();
     const double slope = root.floor_slope().dot(heading), true_slope = true_end.y() / std::hypot(true_end.x(), true_end.z());
     // Offline (both passes): the moved pelvis's path, rise over run, against the true one.

@@ -188,6 +188,12 @@ TEST(GroundPlacement, HeldOffsetsPutTheLowestFootAtTheSubjectsLift) {
   EXPECT_NEAR(o[1], 0.1 + 2.0 * 0.1 - 0.20, 1e-12);
   EXPECT_NEAR(o[2], o[1], 1e-12);  // no foot: held
   EXPECT_NEAR(o[3], o[1], 1e-12);  // no lift: held
+  // Leading frames without a foot take the first offset found; none at all: empty.
+  tracks[0][0].y() = tracks[1][0].y() = nan;
+  EXPECT_NEAR(filter::held_ground_offsets(tracks, 0.1, lift, 2.0)[0], 0.1 + 2.0 * 0.1 - 0.20, 1e-12);
+  for (auto& t : tracks)
+    for (Vec3& p : t) p.y() = nan;
+  EXPECT_TRUE(filter::held_ground_offsets(tracks, 0.1, lift, 2.0).empty());
   keypoints::KeypointClip clip;
   clip.names = {"left_ankle", "right_ankle"};
   for (int f = 0; f < 20; ++f) {

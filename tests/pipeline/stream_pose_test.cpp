@@ -99,22 +99,25 @@ TEST(StreamPose, OutputForEarlyFramesDoesNotDependOnLaterFrames) {
     ASSERT_TRUE(part.ok()) << part.error().to_string();
     EXPECT_EQ(differences(*short_full, *part, k), 0) << "1 s memory, frames [0, " << k << ")";
   }
-  // The walk held in place across the floor (a root-relative tracker's view): the root motion
-  // from the feet, with the depth gain so far, runs too.
-  KeypointClip spot = clip;
-  const int pelvis = clip.find("pelvis");
-  for (int f = 0; f < clip.frame_count(); ++f) {
-    math::Vec3 shift = clip.position(0, pelvis) - clip.position(f, pelvis);
-    shift.y() = 0.0;
-    for (int p = 0; p < clip.point_count(); ++p) spot.positions[static_cast<size_t>(f * clip.point_count() + p)] += shift;
-  }
-  auto spot_full = pipeline::pose_clip(rig->skeleton, spot, {}, {}, {}, stream);
-  ASSERT_TRUE(spot_full.ok()) << spot_full.error().to_string();
-  EXPECT_GT(spot_full->root_travel_m, 1.0);  // the stage moves it (2.9 m on the clean walk)
-  for (int k : {40, 257}) {
-    auto part = pipeline::pose_clip(rig->skeleton, first_frames(spot, k), {}, {}, {}, stream);
-    ASSERT_TRUE(part.ok()) << part.error().to_string();
-    EXPECT_EQ(differences(*spot_full, *part, k), 0) << "held in place, frames [0, " << k << ")";
+  // The walk held in place across the floor (a walk loop's view), and in 3D (a root-relative
+  // tracker's: its height from the feet, placed per frame): the root motion from the feet, with
+  // the depth gain so far, runs too.
+  for (const bool in_3d : {false, true}) {
+    KeypointClip spot = clip;
+    const int pelvis = clip.find("pelvis");
+    for (int f = 0; f < clip.frame_count(); ++f) {
+      math::Vec3 shift = clip.position(0, pelvis) - clip.position(f, pelvis);
+      if (!in_3d) shift.y() = 0.0;
+      for (int p = 0; p < clip.point_count(); ++p) spot.positions[static_cast<size_t>(f * clip.point_count() + p)] += shift;
+    }
+    auto spot_full = pipeline::pose_clip(rig->skeleton, spot, {}, {}, {}, stream);
+    ASSERT_TRUE(spot_full.ok()) << spot_full.error().to_string();
+    EXPECT_GT(spot_full->root_travel_m, 1.0);  // the stage moves it (2.9 m on the clean walk)
+    for (int k : {40, 257}) {
+      auto part = pipeline::pose_clip(rig->skeleton, first_frames(spot, k), {}, {}, {}, stream);
+      ASSERT_TRUE(part.ok()) << part.error().to_string();
+      EXPECT_EQ(differences(*spot_full, *part, k), 0) << (in_3d ? "held in 3D" : "held across") << ", frames [0, " << k << ")";
+    }
   }
   // The check has teeth: offline smoothing, calibration, ground and foot lock look ahead.
   pipeline::PoseOptions offline = stream;

@@ -46,9 +46,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 179.0))->capture_default_str();
   p->add_option("--feet", pose.feet, "Foot contact: lock (hold planted feet by leg IK) or free (default: lock with the built-in humanoid maps, free with the identity map and --map files)")
       ->check(CLI::IsMember({"lock", "free"}));
-  p->add_option("--ground", pose.ground, "Root height: place (the rig's standing foot on its floor: one offset for the clip, a running one in a stream) or keep (the subject's, scaled; default: place for keypoints and mocap through the built-in humanoid maps onto a rig with a mesh; keep otherwise)")
+  p->add_option("--ground", pose.ground, "Root height: place (the rig's standing foot on its floor: one offset for the clip, a running one in a stream, per frame for keypoints whose hips are held in place in 3D) or keep (the subject's, scaled; default: place for keypoints and mocap through the built-in humanoid maps onto a rig with a mesh; keep otherwise)")
       ->check(CLI::IsMember({"place", "keep"}));
-  p->add_option("--root-motion", pose.root_motion, "Root motion across the floor: auto (moved by the standing foot while the keypoints' hips stay in place, as MediaPipe world landmarks and root-relative lifters give them: the subject walks instead of walking on the spot; default), feet (always) or keep (as given)")
+  p->add_option("--root-motion", pose.root_motion, "Root motion: auto (moved by the standing foot along the floor when the keypoints' hips stay in place, as MediaPipe world landmarks and root-relative lifters give them: the subject walks instead of walking on the spot, and held in 3D takes its height from the feet; default), feet (always) or keep (as given)")
       ->check(CLI::IsMember({"auto", "feet", "keep"}));
   p->add_option("--joint-limits", pose.joint_limits, "Humanoid joint limits while solving: hinges (knees and elbows never bent backwards), all (also cones and twist ranges about the rest pose for the other bones) or off (default: hinges with the built-in humanoid maps, off otherwise; docs/feet-and-depth.md)")
       ->check(CLI::IsMember({"hinges", "all", "off"}));

@@ -62,7 +62,8 @@ double ground_offset(const std::vector<std::vector<math::Vec3>>& tracks, double 
 // less than its legs' reach): the offset that puts the rig's lowest foot track at
 // `standing_height_m` + `scale` × `lift[f]`, the subject's lowest ankle above its standing height
 // (metres; NaN: unknown). A frame with no finite height or lift takes the previous frame's offset
-// (0 before the first). `lift` has one value per frame of the tracks (asserted).
+// (the first frames: the first offset found). Empty when no frame has one (place the clip with
+// ground_offset then). `lift` has one value per frame of the tracks (asserted).
 std::vector<double> held_ground_offsets(const std::vector<std::vector<math::Vec3>>& tracks, double standing_height_m,
                                         std::span<const double> lift, double scale);
 

@@ -57,13 +57,13 @@ struct RootFromFeetParams {
   double min_speed_mps = 0.15;
   double gate_time_s = 0.3;
   // The floor's slope is shrunk towards level as if this much walking had shown it level (Σ
-  // gated speed² × time over the steps, m²/s; default 0.25, a quarter of a second at 1 m/s).
+  // gated speed² × time over the steps, m²/s; default 0.25, a quarter of a second at 1 m/s). The
+  // slope is capped at tan 0.6 (the floor fit's largest tilt, filter::GroundParams).
   double slope_prior_m2_s = 0.25;
   // Points below this confidence do not count.
   double min_confidence = 0.5;
   // Errors (InvalidArgument): a non-positive band, speed sigma, flight height, coast time,
-  // smoothing or gate time, a negative min_speed_mps or slope_prior_m2_s, a
-  // confidence outside [0, 1].
+  // smoothing, gate time or slope prior, a negative min_speed_mps, a confidence outside [0, 1].
   [[nodiscard]] Status validate() const;
 };
 
@@ -117,7 +117,7 @@ class RootFromFeet {
   // the camera is measured with the depth the repair will give it (filter/depth_gain.hpp; the
   // depth scale in Scale mode), not with the tracker's compressed one.
   void push(double dt_s, std::span<math::Vec3> points, std::span<const float> confidence,
-            HeldCentre held = HeldCentre::Full, double depth_gain = 1.0);
+            HeldCentre held = HeldCentre::Across, double depth_gain = 1.0);
   // The offset added to the last frame pushed (metres; it rises along the floor's slope, and with
   // HeldCentre::Full follows the feet's height).
   math::Vec3 offset() const { return offset_ + math::Vec3(0.0, height_, 0.0); }
@@ -133,10 +133,12 @@ class RootFromFeet {
 
  private:
   RootFromFeetParams params_;
+  std::size_t memory_frames_ = 0;
   std::vector<int> feet_;  // foot points, both sides
   bool has_left_ = false, has_right_ = false;
   std::vector<int> centre_;           // the body centre's points (relative to it, when seen)
   bool had_centre_ = false;
+  bool had_full_ = false;             // the last frame was held in 3D (heights relative to the centre)
   std::vector<math::Vec3> previous_;  // each foot point in the previous frame, from the centre
   std::vector<bool> seen_;            // ... and whether it was confident there
   math::Vec3 offset_ = math::Vec3::Zero();  // the steps (along the floor)

@@ -68,18 +68,20 @@ enum class GroundMode {
             // on the floor), the identity map (the rig's own motion is on its floor), map files
   Keep,     // the subject's root height, scaled by the root scale
   Place,    // one vertical offset of the root (a stream: a running one) puts the rig's standing
-            // foot at its standing height
+            // foot at its standing height; a source held in 3D (filter::HeldCentre::Full) is placed
+            // per frame (filter::held_ground_offsets)
 };
-// Root motion across the floor for keypoints that have none (filter/root_from_feet.hpp): after
-// the cleaning and before the depth stage (its steps along the depth axis × the clip's depth gain,
+// Root motion for keypoints that have none (filter/root_from_feet.hpp): after the cleaning and
+// before the depth stage (its steps along the depth axis × the clip's depth gain,
 // filter/depth_gain.hpp), every point of a frame moved by the step that keeps the standing foot in
-// place.
+// place, along the floor's slope; a source held in 3D also gets its height from the feet.
 enum class RootMotion {
-  Default,  // for the monocular layouts (resolve_root_motion; else Keep): Feet while the clip's
+  Default,  // for the monocular layouts (resolve_root_motion; else Keep): Feet when the clip's
             // body centre stays in place across the floor (MediaPipe's
             // hip-centred world landmarks, root-relative lifters such as video2bvh): the subject
             // walks instead of walking on the spot; a clip that moves its root itself is left as
-            // it is from the frame it does (within its first centimetre)
+            // it is (offline the whole clip's verdict; a stream from the frame its centre moves
+            // by 1 cm)
   Keep,     // the root as given
   Feet,     // always moved by the feet; on a source with its own root motion the feet's motion
             // is added on top of it
@@ -141,7 +143,7 @@ struct PoseResult {
   DepthMode depth = DepthMode::None;
   FeetMode feet = FeetMode::Free;
   GroundMode ground = GroundMode::Keep;
-  double ground_offset_m = 0.0;             // Place: the root's world height change (metres, +Y; a stream: on its last frame)
+  double ground_offset_m = 0.0;             // Place: the root's world height change (metres, +Y; a stream: on its last frame; placed per frame: the median)
   double root_travel_m = 0.0;               // how far the feet moved the subject (RootMotion; metres, keypoint scale)
   filter::TrackerDepth tracker_depth;       // Auto: the depth gain and noise ratio measured (a stream: so far)
   JointLimitMode joint_limits = JointLimitMode::Off;

@@ -8,8 +8,9 @@
 // frames so far, refitted whenever their count doubles and then every memory_s / 2, later refits
 // approached gradually; before the first fit a provisional floor, see level_speed_mps) → solve_frame with the root scale from the
 // running medians of the map's scale chains → filter::RotationFilter → ground placement (a running
-// offset: StreamPoseConfig::place_feet) → foot lock (filter::FootContactDetector per foot with the
-// running 5th percentile of its height before the placement, plus the offset, as floor, then
+// offset: StreamPoseConfig::place_feet; a source held in 3D: per frame, filter::held_ground_offsets)
+// → foot lock (filter::FootContactDetector per foot with the running 5th percentile of its height
+// before the placement, plus the offset, as floor — placed per frame: the standing height — then
 // filter::FootLocker). Early frames therefore see estimates from few frames; they settle as
 // the stream goes on. "So far" is at most the last StreamPoseConfig::memory_s (20 s by default).
 // Frames and units as solve/solve.hpp: keypoints in keyrig's frame (metres, +Y up); poses are
