@@ -130,8 +130,8 @@ TEST(RootFromFeet, PutsAWalkOnTheSpotBackOnItsPath) {
 // The same walk held in place in 3D and seen by a camera pitched by θ (its floor rises by tan θ
 // per metre along the walk): the floor's slope is estimated from the feet and the steps rise
 // along it, so the pelvis follows its true (tilted) path up or down as well as across (horizontal
-// steps: a slope of 0). Measured: −0.015 / −0.169 / +0.140 per metre for 0 / +10° / −10° (true
-// +0.013 / −0.163 / +0.190), streamed and offline alike.
+// steps: a slope of 0). Measured: −0.015 / −0.169 / +0.140 per metre for 0 / +10° / −10° streamed,
+// −0.018 / −0.169 / +0.133 offline (true +0.013 / −0.163 / +0.190).
 TEST(RootFromFeet, StepsRiseAlongAPitchedFloor) {
   const KeypointClip walk = walk_on_its_floor();
   const int pelvis = walk.find("pelvis"), last = walk.frame_count() - 1;
