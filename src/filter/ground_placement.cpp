@@ -38,26 +38,37 @@ double standing_foot_height(const skeleton::Skeleton& skel, const std::vector<Le
   return rest_sole_height_m ? lowest - *rest_sole_height_m : 0.0;
 }
 
+namespace {
+
+// The lowest finite height of the tracks at frame f (+inf when none).
+double lowest_track(const std::vector<std::vector<math::Vec3>>& tracks, size_t f) {
+  double low = std::numeric_limits<double>::infinity();
+  for (const auto& track : tracks) {
+    assert(track.size() == tracks.front().size());
+    if (std::isfinite(track[f].y())) low = std::min(low, track[f].y());
+  }
+  return low;
+}
+
+// The `q` quantile (clamped to [0, 1]) of non-empty `values`, reordering them.
+double low_quantile(std::vector<double>& values, double q) {
+  const auto k = static_cast<size_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(values.size() - 1));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+}  // namespace
+
 double ground_offset(const std::vector<std::vector<math::Vec3>>& tracks, double standing_height_m,
                      const GroundPlacementParams& params) {
   if (tracks.empty()) return 0.0;
   const size_t frames = tracks.front().size();
   std::vector<double> lowest;
   lowest.reserve(frames);
-  for (size_t f = 0; f < frames; ++f) {
-    double low = std::numeric_limits<double>::infinity();
-    for (const auto& track : tracks) {
-      assert(track.size() == frames);
-      const double y = track[f].y();
-      if (std::isfinite(y)) low = std::min(low, y);
-    }
-    if (std::isfinite(low)) lowest.push_back(low - standing_height_m);
-  }
+  for (size_t f = 0; f < frames; ++f)
+    if (const double low = lowest_track(tracks, f); std::isfinite(low)) lowest.push_back(low - standing_height_m);
   if (lowest.empty() || !std::isfinite(standing_height_m)) return 0.0;
-  const double q = std::clamp(params.quantile, 0.0, 1.0);
-  const auto k = static_cast<size_t>(q * static_cast<double>(lowest.size() - 1));
-  std::nth_element(lowest.begin(), lowest.begin() + static_cast<std::ptrdiff_t>(k), lowest.end());
-  return -lowest[k];
+  return -low_quantile(lowest, params.quantile);
 }
 
 std::vector<double> held_ground_offsets(const std::vector<std::vector<math::Vec3>>& tracks, double standing_height_m,
@@ -68,12 +79,7 @@ std::vector<double> held_ground_offsets(const std::vector<std::vector<math::Vec3
   double last = 0.0;
   size_t first = frames;  // the first frame with an offset of its own
   for (size_t f = 0; f < frames; ++f) {
-    double low = std::numeric_limits<double>::infinity();
-    for (const auto& track : tracks) {
-      assert(track.size() == frames);
-      if (std::isfinite(track[f].y())) low = std::min(low, track[f].y());
-    }
-    const double target = standing_height_m + scale * lift[f];
+    const double low = lowest_track(tracks, f), target = standing_height_m + scale * lift[f];
     if (std::isfinite(low) && std::isfinite(target)) {
       last = target - low;
       first = std::min(first, f);
@@ -85,26 +91,40 @@ std::vector<double> held_ground_offsets(const std::vector<std::vector<math::Vec3
   return offsets;
 }
 
+std::array<int, 2> ankle_points(const std::vector<std::string>& names) {
+  auto find = [&](const char* name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+  };
+  return {find("left_ankle"), find("right_ankle")};
+}
+
+double lowest_ankle(std::span<const math::Vec3> points, std::span<const float> confidence, std::array<int, 2> ankles,
+                    double min_confidence) {
+  double low = std::numeric_limits<double>::infinity();
+  for (int a : ankles) {
+    if (a < 0) continue;
+    const size_t i = static_cast<size_t>(a);
+    if (confidence[i] >= min_confidence && points[i].allFinite()) low = std::min(low, points[i].y());
+  }
+  return std::isfinite(low) ? low : std::numeric_limits<double>::quiet_NaN();
+}
+
 std::vector<double> ankle_lift(const keypoints::KeypointClip& clip, double min_confidence,
                                const GroundPlacementParams& params) {
-  const int left = clip.find("left_ankle"), right = clip.find("right_ankle");
-  if (left < 0 || right < 0) return {};
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> lowest(static_cast<size_t>(clip.frame_count()), nan);
+  const std::array<int, 2> ankles = ankle_points(clip.names);
+  if (ankles[0] < 0 || ankles[1] < 0) return {};
+  const size_t n = static_cast<size_t>(clip.point_count());
+  std::vector<double> lowest(static_cast<size_t>(clip.frame_count()));
   std::vector<double> seen;
-  for (int f = 0; f < clip.frame_count(); ++f) {
-    double low = std::numeric_limits<double>::infinity();
-    for (int p : {left, right})
-      if (clip.conf(f, p) >= min_confidence && clip.position(f, p).allFinite()) low = std::min(low, clip.position(f, p).y());
-    if (!std::isfinite(low)) continue;
-    lowest[static_cast<size_t>(f)] = low;
-    seen.push_back(low);
+  for (size_t f = 0; f < lowest.size(); ++f) {
+    lowest[f] = lowest_ankle(std::span<const math::Vec3>(clip.positions).subspan(f * n, n),
+                             std::span<const float>(clip.confidence).subspan(f * n, n), ankles, min_confidence);
+    if (!std::isnan(lowest[f])) seen.push_back(lowest[f]);
   }
   if (seen.empty()) return lowest;
-  const double q = std::clamp(params.quantile, 0.0, 1.0);
-  const auto k = static_cast<size_t>(q * static_cast<double>(seen.size() - 1));
-  std::nth_element(seen.begin(), seen.begin() + static_cast<std::ptrdiff_t>(k), seen.end());
-  for (double& y : lowest) y -= seen[k];  // NaN stays NaN
+  const double standing = low_quantile(seen, params.quantile);
+  for (double& y : lowest) y -= standing;  // NaN stays NaN
   return lowest;
 }
 

@@ -85,6 +85,15 @@ bool FixedRootWatch::observe(std::span<const Vec3> points, std::span<const float
   return fixed_;
 }
 
+HeldCentre watch_held_centre(const keypoints::KeypointClip& clip, double min_confidence) {
+  FixedRootWatch watch(clip.names, 0.01, min_confidence);
+  const size_t n = static_cast<size_t>(clip.point_count());
+  for (size_t f = 0; f < static_cast<size_t>(clip.frame_count()); ++f)
+    watch.observe(std::span<const Vec3>(clip.positions).subspan(f * n, n),
+                  std::span<const float>(clip.confidence).subspan(f * n, n));
+  return watch.held();
+}
+
 void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const float> confidence, HeldCentre held,
                         double depth_gain) {
   if (!usable()) return;
@@ -116,11 +125,16 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     const Vec3 r = p - centre;
     return r.y() - slope_.x() * r.x() - slope_.y() * depth_gain * r.z();
   };
-  if (held == HeldCentre::Full) {
-    // The lowest foot point seen now stays at the height it first had (on the floor by then).
-    double lowest = std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < feet_.size(); ++k)
-      if (seen_now(k)) lowest = std::min(lowest, floor_height(points[static_cast<size_t>(feet_[k])]));
+  // The lowest foot point seen now, and the lowest of those seen in the previous frame too.
+  double lowest = std::numeric_limits<double>::infinity(), lower = lowest;
+  for (size_t k = 0; k < feet_.size(); ++k) {
+    if (!seen_now(k)) continue;
+    const double h = floor_height(points[static_cast<size_t>(feet_[k])]);
+    lowest = std::min(lowest, h);
+    if (seen_[k]) lower = std::min(lower, h);
+  }
+  if (full) {
+    // The lowest foot point stays at the height it first had (on the floor by then).
     if (std::isfinite(lowest)) {
       if (!have_height_reference_ || new_reference) {
         height_reference_ = lowest + height_;  // no jump where the reference changes
@@ -130,9 +144,6 @@ void RootFromFeet::push(double dt_s, std::span<Vec3> points, std::span<const flo
     }
   }
   if (move && dt_s >= 1e-6 && std::isfinite(dt_s)) {
-    double lower = std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < feet_.size(); ++k)
-      if (seen_[k] && seen_now(k)) lower = std::min(lower, floor_height(points[static_cast<size_t>(feet_[k])]));
     // The floor: the running 5th percentile of the lowest foot point (relative to the centre when
     // held in 3D: a frame without its centre says nothing then).
     const bool comparable = have_centre || !full;
@@ -217,13 +228,7 @@ Result<double> add_root_from_feet(keypoints::KeypointClip& clip, const RootFromF
   KEYRIG_TRY_STATUS(params.validate());
   const size_t n = static_cast<size_t>(clip.point_count());
   const size_t frames = static_cast<size_t>(clip.frame_count());
-  if (!held) {
-    FixedRootWatch watch(clip.names, 0.01, params.min_confidence);
-    for (size_t f = 0; f < frames; ++f)
-      watch.observe(std::span<const Vec3>(clip.positions).subspan(f * n, n),
-                    std::span<const float>(clip.confidence).subspan(f * n, n));
-    held = watch.held();
-  }
+  if (!held) held = watch_held_centre(clip, params.min_confidence);
   if (always && *held == HeldCentre::None) held = HeldCentre::Across;
   if (*held == HeldCentre::None) return 0.0;  // a source that moves itself: nothing to add
   // Pass 1 (on a copy of each frame) estimates the floor's slope over the whole clip; pass 2 moves

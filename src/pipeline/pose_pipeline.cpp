@@ -473,15 +473,9 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   // over the whole clip), decided on the input as given: cleaning, depth repair and levelling move
   // the centre.
   const RootMotion root_motion = resolve_root_motion(options.root_motion, cleaned_clip.layout);
-  filter::HeldCentre source_held = filter::HeldCentre::None;
-  if (root_motion != RootMotion::Keep) {
-    filter::FixedRootWatch watch(cleaned_clip.names, 0.01, params.min_confidence);
-    const size_t np = static_cast<size_t>(cleaned_clip.point_count());
-    for (size_t f = 0; f < static_cast<size_t>(cleaned_clip.frame_count()); ++f)
-      watch.observe(std::span<const math::Vec3>(cleaned_clip.positions).subspan(f * np, np),
-                    std::span<const float>(cleaned_clip.confidence).subspan(f * np, np));
-    source_held = watch.held();
-  }
+  const filter::HeldCentre source_held = root_motion == RootMotion::Keep
+                                             ? filter::HeldCentre::None
+                                             : filter::watch_held_centre(cleaned_clip, params.min_confidence);
   filter::CleanupParams cleanup = options.cleanup;
   // Points the solver ignores are missing to the cleaning stages too.
   cleanup.outliers.min_confidence = params.min_confidence;
@@ -549,9 +543,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.ground =
       resolve_ground(options.ground, skel, result.map, options.rest_sole_height_m.has_value());
   // A source held in 3D has no root height of its own: the rig's feet are placed per frame.
-  const std::vector<double> held_lift = source_held == filter::HeldCentre::Full && root_motion != RootMotion::Keep
-                                            ? filter::ankle_lift(clip, params.min_confidence)
-                                            : std::vector<double>{};
+  const std::vector<double> held_lift =
+      source_held == filter::HeldCentre::Full ? filter::ankle_lift(clip, params.min_confidence) : std::vector<double>{};
   KEYRIG_TRY_STATUS(post_process(skel, result.map, result.plan, result.ground == GroundMode::Place, options.rest_sole_height_m,
                                  result.feet == FeetMode::Lock, threads, held_lift, result.solved, result.ground_offset_m,
                                  result.contact));

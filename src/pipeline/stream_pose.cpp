@@ -35,10 +35,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
   const size_t capacity = memory_frames_ == std::numeric_limits<long>::max() ? 0 : static_cast<size_t>(memory_frames_);
   place_quantile_ = filter::RunningQuantile(filter::GroundPlacementParams{}.quantile, capacity);  // as offline
   ankle_quantile_ = filter::RunningQuantile(filter::GroundPlacementParams{}.quantile, capacity);
-  for (size_t i = 0; i < config_.point_names.size(); ++i) {
-    if (config_.point_names[i] == "left_ankle") left_ankle_ = static_cast<int>(i);
-    if (config_.point_names[i] == "right_ankle") right_ankle_ = static_cast<int>(i);
-  }
+  ankles_ = filter::ankle_points(config_.point_names);
   if (config_.depth == DepthMode::Auto && config_.point_parents.size() == n) {
     bones_ = keypoints::point_tree_bones(config_.point_parents);
     filter::BoneLengths none;
@@ -110,13 +107,9 @@ void StreamPoser::place(std::span<const math::Vec3> points, std::span<const floa
   if (root_seen && std::isfinite(lowest)) place_quantile_.add(lowest - config_.place_standing_height_m);
   // A source held in 3D has no root height of its own: its rig's lowest foot goes where the
   // subject's lowest ankle is above its standing height so far (× the root scale), on every frame.
-  double ankle = std::numeric_limits<double>::infinity();
-  for (int a : {left_ankle_, right_ankle_})
-    if (a >= 0 && confidence[static_cast<size_t>(a)] >= static_cast<float>(params_.min_confidence) &&
-        points[static_cast<size_t>(a)].allFinite())
-      ankle = std::min(ankle, points[static_cast<size_t>(a)].y());
+  const double ankle = filter::lowest_ankle(points, confidence, ankles_, params_.min_confidence);
   if (held && std::isfinite(ankle)) ankle_quantile_.add(ankle);
-  held_placement_ = held && left_ankle_ >= 0 && right_ankle_ >= 0;
+  held_placement_ = held && ankles_[0] >= 0 && ankles_[1] >= 0;
   if (held_placement_) {
     if (root_seen && std::isfinite(lowest) && std::isfinite(ankle))
       offset_ = config_.place_standing_height_m + root_scale_ * (ankle - ankle_quantile_.value()) - lowest;

@@ -13,7 +13,9 @@
 // Heights in metres, keyrig frame (+Y up).
 #pragma once
 
+#include <array>
 #include <optional>
+#include <string>
 #include <span>
 #include <vector>
 
@@ -66,6 +68,12 @@ double ground_offset(const std::vector<std::vector<math::Vec3>>& tracks, double 
 // ground_offset then). `lift` has one value per frame of the tracks (asserted).
 std::vector<double> held_ground_offsets(const std::vector<std::vector<math::Vec3>>& tracks, double standing_height_m,
                                         std::span<const double> lift, double scale);
+
+// A keypoint clip's `left_ankle` and `right_ankle` (indices into its names; −1: missing).
+std::array<int, 2> ankle_points(const std::vector<std::string>& names);
+// The lowest confident, finite one of `ankles` in one frame (world y, metres); NaN when none.
+double lowest_ankle(std::span<const math::Vec3> points, std::span<const float> confidence, std::array<int, 2> ankles,
+                    double min_confidence);
 
 // The subject's lowest ankle (its `left_ankle` and `right_ankle`, confident ones) above its
 // standing height, per frame of a levelled clip (+Y up, metres): minus the `params.quantile` of

@@ -97,6 +97,9 @@ class FixedRootWatch {
   math::Vec3 first_ = math::Vec3::Zero();
 };
 
+// FixedRootWatch over every frame of `clip`: how the source holds its centre over the whole clip.
+HeldCentre watch_held_centre(const keypoints::KeypointClip& clip, double min_confidence = 0.5);
+
 class RootFromFeet {
  public:
   // Finds each side's foot points by name (left_/right_ ankle, heel, foot_index). The floor's

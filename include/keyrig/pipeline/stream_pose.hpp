@@ -17,6 +17,7 @@
 // parent_from_joint.
 #pragma once
 
+#include <array>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -175,7 +176,7 @@ class StreamPoser {
   std::vector<math::Vec3> place_shift_per_m_;
   filter::RunningQuantile place_quantile_{0.1};  // given its capacity in the constructor
   filter::RunningQuantile ankle_quantile_{0.1};  // held sources: the subject's lowest ankle, as place_quantile_
-  int left_ankle_ = -1, right_ankle_ = -1;        // ... its points (indices into the frame)
+  std::array<int, 2> ankles_{-1, -1};            // ... its points (filter::ankle_points)
   bool held_placement_ = false;                   // the last frame was placed per frame
   long place_min_samples_ = 1;
   double offset_ = 0.0;
