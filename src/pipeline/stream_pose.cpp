@@ -141,12 +141,14 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
                              have_previous_ ? std::span<const math::Vec3>(previous_points_) : std::span<const math::Vec3>{});
   std::copy(points.begin(), points.end(), previous_points_.begin());
   have_previous_ = true;
-  // The floor from the repaired frames so far, refitted each time their number doubles (causal,
+  // The floor from the repaired frames so far, refitted each time their number doubles (a quarter
+  // more while settling; causal,
   // linear time overall); levelled as offline only when a tilt was fitted, later refits approached
   // at level_speed_mps (StreamPoseConfig) instead of jumped to. Once memory_frames_
   // are held, the older half is dropped after each fit, so later fits (every memory_frames_ / 2)
   // see the last memory_frames_.
   if (feet_in_clip_.empty()) return;
+  const bool settling = static_cast<double>(depth_frames_++) * config_.frame_time_s < config_.level_settle_s;
   keypoints::KeypointClip& h = ground_history_;
   h.times_s.push_back(t_s);
   for (int fp : feet_in_clip_) {
@@ -178,7 +180,10 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
       if (!levelling_ && first_attempt) levelled_from_tracker_ = levelled_from_tracker_target_;
       levelling_ = true;
     }
-    next_ground_fit_ = std::min(2 * next_ground_fit_, memory_frames_);
+    // Settling (the stream's first level_settle_s), refits come every quarter more frames rather
+    // than at each doubling: the first floor is rarely the one the stream settles on.
+    const long grown = settling ? std::max(next_ground_fit_ + 1, (5 * next_ground_fit_ + 3) / 4) : 2 * next_ground_fit_;
+    next_ground_fit_ = std::min(grown, memory_frames_);
     const long held = static_cast<long>(h.times_s.size());
     if (held >= memory_frames_) {
       const long drop = held - memory_frames_ / 2;
@@ -211,7 +216,8 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
     if (counted > 0) level_lever_ = (centroid / counted).norm();  // else the last one seen
   }
   const double distance = (target.translation - applied.translation).norm() + angle * level_lever_;
-  const double speed = config_.level_speed_mps > 0.0 ? config_.level_speed_mps : 0.0;  // NaN too
+  const double wanted = settling ? std::max(config_.level_speed_mps, config_.level_settle_speed_mps) : config_.level_speed_mps;
+  const double speed = wanted > 0.0 ? wanted : 0.0;  // NaN too
   const double s = distance > 0.0 ? speed * config_.frame_time_s / distance : 1.0;
   if (s >= 1.0) {
     applied = target;

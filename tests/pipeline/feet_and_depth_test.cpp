@@ -316,8 +316,10 @@ TEST(FeetAndDepth, AWalkTowardsTheCameraComesBackWhole) {
 // rise along the floor's slope (filter/root_from_feet.hpp), so the floor fit finds the tilt and
 // levels it. Trunk (pelvis → thorax) direction error against the clean walk, mean over frames.
 // Measured offline: +10° 0.3°, −10° 2.5° (horizontal steps before: 10.0° / 10.1°, the floor fit
-// found no tilt); moved 2.87 / 2.91 m (2.34 / 2.67). The stream's levelling approaches its
-// refits at 5 cm/s and its slope starts level: 9.7° / 9.8° on this 2.9 s walk (9.9 / 9.0).
+// found no tilt); moved 2.87 / 2.91 m (2.34 / 2.67). The stream's slope starts level and its
+// levelling settles over the walk (StreamPoseConfig::level_settle_s): per second 9.9 / 7.8 / 3.9°
+// at +10°, 10.1 / 9.0 / 3.6° at −10° (9.9 / 9.7 / 9.3° and 10.1 / 10.0 / 9.2° when refits came at
+// each doubling and were approached at 5 cm/s from the start).
 TEST(FeetAndDepth, AWalkOnTheSpotUnderAPitchedCameraIsLevelled) {
   const KeypointClip clean = cmu_walk_h36m();
   double path = 0.0;
@@ -332,18 +334,27 @@ TEST(FeetAndDepth, AWalkOnTheSpotUnderAPitchedCameraIsLevelled) {
     for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
       auto r = pipeline::pose_clip(rig.skeleton, pitched, {}, {}, {}, {.filter = mode});
       ASSERT_TRUE(r.ok()) << r.error().to_string();
-      double lean_deg = 0.0;
-      for (int f = 0; f < clean.frame_count(); ++f) {
-        const Vec3 a = (r->prepared.position(f, thorax) - r->prepared.position(f, pelvis)).normalized();
-        const Vec3 b = (clean.position(f, thorax) - clean.position(f, pelvis)).normalized();
-        lean_deg += std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / std::numbers::pi / clean.frame_count();
-      }
+      // Mean over frames [from, to).
+      auto lean_deg = [&](int from, int to) {
+        double sum = 0.0;
+        for (int f = from; f < to; ++f) {
+          const Vec3 a = (r->prepared.position(f, thorax) - r->prepared.position(f, pelvis)).normalized();
+          const Vec3 b = (clean.position(f, thorax) - clean.position(f, pelvis)).normalized();
+          sum += std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+        }
+        return sum / (to - from);
+      };
+      const int frames = clean.frame_count(), last_second = frames - static_cast<int>(clean.fps);
+      ASSERT_GT(last_second, 0);
       const bool stream = mode == filter::FilterMode::Stream;
-      std::printf("[root] CMU 02_01 on the spot, camera pitched %+.0f deg, %s: trunk lean error %.1f deg, moved %.2f m "
-                  "(pelvis path %.2f m)\n", degrees, stream ? "stream" : "offline", lean_deg, r->root_travel_m, path);
+      std::printf("[root] CMU 02_01 on the spot, camera pitched %+.0f deg, %s: trunk lean error %.1f deg (last second "
+                  "%.1f), moved %.2f m (pelvis path %.2f m)\n", degrees, stream ? "stream" : "offline",
+                  lean_deg(0, frames), lean_deg(last_second, frames), r->root_travel_m, path);
       EXPECT_GT(r->root_travel_m, 0.75 * path);
-      if (!stream) {
-        EXPECT_LT(lean_deg, 3.5);  // the stream: not levelled yet on this short walk
+      if (stream) {
+        EXPECT_LT(lean_deg(last_second, frames), 5.0);  // levelled as it walks
+      } else {
+        EXPECT_LT(lean_deg(0, frames), 3.5);
       }
     }
   }

@@ -5,8 +5,8 @@
 // the feet (StreamPoseConfig::root_from_feet) → depth (Scale: per
 // frame; Auto: bone lengths = running 0.6-quantile of each bone's confident lengths so far, then
 // filter::repair_depth_frame, then the floor levelled with filter::estimate_ground fitted on the
-// frames so far, refitted whenever their count doubles and then every memory_s / 2, later refits
-// approached gradually; before the first fit a provisional floor, see level_speed_mps) → solve_frame with the root scale from the
+// frames so far, refitted whenever their count doubles (over the first level_settle_s: grows by
+// a quarter) and then every memory_s / 2, later refits approached gradually; before the first fit a provisional floor, see level_speed_mps) → solve_frame with the root scale from the
 // running medians of the map's scale chains → filter::RotationFilter → ground placement (a running
 // offset: StreamPoseConfig::place_feet; a source held in 3D: per frame, filter::held_ground_offsets)
 // → foot lock (filter::FootContactDetector per foot with the running 5th percentile of its height
@@ -79,6 +79,12 @@ struct StreamPoseConfig {
   // that the subject (its foot points) moves by at most this speed (metres per second; ≤ 0: the
   // floor stays), not jumped to. A refit without a tilt keeps the last fitted floor.
   double level_speed_mps = 0.05;
+  // Over the stream's first level_settle_s (seconds at the nominal frame time) the floor is refitted
+  // every quarter more frames (not at each doubling) and approached at up to
+  // level_settle_speed_mps: a walk under a pitched camera was still leaning 8.4° after 3 s with
+  // the slow approach alone (docs/feet-and-depth.md). 0 s: always level_speed_mps.
+  double level_settle_s = 10.0;
+  double level_settle_speed_mps = 0.3;
   // Root motion from the feet between the cleaning and the depth stage (filter/root_from_feet.hpp; PoseOptions::
   // root_motion): while the input's centre stays in place across the floor (filter::
   // FixedRootWatch on each frame as pushed, before cleaning; held in 3D, the height from the feet
@@ -149,6 +155,7 @@ class StreamPoser {
   filter::RunningQuantile provisional_floor_{0.5};  // until then: each frame's lowest foot point
   static constexpr long kFirstGroundFit = 32;  // frames
   long next_ground_fit_ = kFirstGroundFit;
+  long depth_frames_ = 0;  // frames through the levelling so far (level_settle_s)
   long memory_frames_ = 0;  // memory_s in frames: the quantiles' capacity, the ground history's bound
   int depth_root_ = 0;
   // Solve.
