@@ -548,6 +548,8 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   KEYRIG_TRY_STATUS(post_process(skel, result.map, result.plan, result.ground == GroundMode::Place, options.rest_sole_height_m,
                                  result.feet == FeetMode::Lock, threads, held_lift, result.solved, result.ground_offset_m,
                                  result.contact));
+  // The foot lock and the leveller rewrite leg rotations as products of their own, either sign.
+  solve::keep_sign_continuity(result.solved);
   result.prepared = std::move(cleaned_clip);
   return result;
 }

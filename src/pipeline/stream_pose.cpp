@@ -399,11 +399,8 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   for (size_t f = 0; f < nf; ++f) {
     poser.push(raw_clip.times_s[f], std::span(prepared.positions).subspan(f * np, np),
                std::span(prepared.confidence).subspan(f * np, np), pose);
-    for (size_t k = 0; k < nj; ++k) {
-      math::Quat q = pose.local[static_cast<size_t>(solved.rotation_joints[k])].rotation;
-      if (f > 0 && q.dot(solved.rotations[(f - 1) * nj + k]) < 0.0) q.coeffs() *= -1.0;  // short arcs
-      solved.rotations[f * nj + k] = q;
-    }
+    for (size_t k = 0; k < nj; ++k)
+      solved.rotations[f * nj + k] = pose.local[static_cast<size_t>(solved.rotation_joints[k])].rotation;
     if (solved.root_joint >= 0)
       solved.root_translations[f] = pose.local[static_cast<size_t>(solved.root_joint)].translation;
     for (size_t k = 0; k < nt; ++k)
@@ -411,6 +408,7 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
     for (size_t k = 0; k < cfg.legs.size(); ++k) contact[k][f] = poser.contact()[k];
     if (progress && (f % step == 0 || f + 1 == nf)) progress(static_cast<int>(f + 1), static_cast<int>(nf));
   }
+  solve::keep_sign_continuity(solved);  // short arcs between keys
   KEYRIG_TRY_STATUS(check_root_range(solved, raw_clip.source));
   solved.root_scale = poser.root_scale();
   solved.totals = poser.totals();

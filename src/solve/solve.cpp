@@ -785,15 +785,21 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
     }
   });
   for (const FrameReport& t : totals) out.totals += t;
-  // Sign continuity with the previous frame so that linear interpolation takes the short arc
-  // (one serial pass: each frame's choice depends on the previous frame's final sign).
-  for (size_t f = 1; f < nf; ++f)
-    for (size_t k = 0; k < nd; ++k) {
-      Quat& q = out.rotations[f * nd + k];
-      if (q.dot(out.rotations[(f - 1) * nd + k]) < 0.0) q.coeffs() *= -1.0;
-    }
+  keep_sign_continuity(out);
   if (progress && nf > 0) progress(static_cast<int>(nf), static_cast<int>(nf));
   return out;
+}
+
+void keep_sign_continuity(SolvedClip& solved) {
+  // One serial pass: each frame's choice depends on the previous frame's final sign.
+  const size_t nd = solved.rotation_joints.size();
+  if (nd == 0) return;
+  const size_t nf = solved.rotations.size() / nd;
+  for (size_t f = 1; f < nf; ++f)
+    for (size_t k = 0; k < nd; ++k) {
+      Quat& q = solved.rotations[f * nd + k];
+      if (q.dot(solved.rotations[(f - 1) * nd + k]) < 0.0) q.coeffs() *= -1.0;
+    }
 }
 
 void pose_at(const skeleton::Skeleton& skel, const SolvedClip& solved, int frame, skeleton::Pose& out_pose) {
