@@ -51,10 +51,20 @@ Status write_file_atomic(const std::string& path, std::span<const std::byte> byt
   std::error_code ec;
   fs::rename(tmp, target, ec);
   if (ec) {
+    const std::string why = ec.message();  // before remove() reuses ec
     fs::remove(tmp, ec);
-    return make_error(ErrorCode::Io, "cannot move output into place: " + ec.message(), path);
+    return make_error(ErrorCode::Io, "cannot move output into place: " + why, path);
   }
   return Ok{};
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  if (a.empty() || b.empty()) return false;
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec) && !ec;
+  const fs::path pa = fs::weakly_canonical(fs::absolute(a, ec), ec), pb = fs::weakly_canonical(fs::absolute(b, ec), ec);
+  return pa == pb;
 }
 
 Status write_file_atomic(const std::string& path, const std::string& text) {

@@ -1,6 +1,7 @@
 // End-to-end tests of `keyrig explain`, `info`, `map`, `demo` and of the CLI's error handling.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -202,6 +203,45 @@ TEST(CliErrors, AFailedRunLeavesAnExistingOutputUntouched) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;
   EXPECT_EQ(files, 1);
+}
+
+// An output that names one of the run's inputs (by any spelling) is refused before anything is
+// read or written: `pose`, `eval` and `batch` used to replace the model, the clip or the keypoints.
+TEST(CliErrors, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
+  const std::string dir = test::scratch_dir("cli_output_is_input");
+  for (const auto& e : std::filesystem::directory_iterator(dir)) std::filesystem::remove_all(e.path());  // a rerun's
+  const std::string model = dir + "/model.glb", clip = dir + "/clip.bvh";
+  std::filesystem::copy_file(test::require_data_file("models/gltf/CesiumMan.glb"), model);
+  std::filesystem::copy_file(test::require_data_file("bvh/cmu/02_01.bvh"), clip);
+  const std::string model_bytes = read_text(model), clip_bytes = read_text(clip);
+  auto refused = [&](const std::vector<std::string>& args, const std::string& input) {
+    const test::CliResult r = test::run_cli(args);
+    EXPECT_EQ(r.exit_code, 64) << r.output;
+    EXPECT_NE(r.output.find("names an input of this run (" + input + ")"), std::string::npos) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;  // one line
+  };
+  refused({"pose", model, clip, "--units", "0.056444", "-o", model}, model);
+  refused({"pose", model, clip, "--units", "0.056444", "-o", dir + "/./../cli_output_is_input/model.glb"}, model);
+  const std::string bvh_out = dir + "/clip.bvh";
+  refused({"pose", model, clip, "--units", "0.056444", "-o", bvh_out}, clip);
+  // batch writes dir/clip.glb: here that is the model.
+  const std::string same_stem = dir + "/clip.glb";
+  std::filesystem::copy_file(model, same_stem);
+  refused({"batch", same_stem, clip, "--units", "0.056444", "-o", dir}, same_stem);
+  EXPECT_EQ(read_text(same_stem), model_bytes);
+  EXPECT_EQ(read_text(model), model_bytes);
+  EXPECT_EQ(read_text(clip), clip_bytes);
+  // eval: neither report may replace an input, and a missing folder for the second output fails
+  // before the first is written.
+  const std::string posed = dir + "/posed.glb", json = dir + "/report.json";
+  ASSERT_EQ(test::run_cli({"pose", model, clip, "--units", "0.056444", "-o", posed}).exit_code, 0);
+  const test::CliResult e = test::run_cli({"eval", model, posed, clip, "--units", "0.056444", "--json", dir + "/clip.json"});
+  EXPECT_EQ(e.exit_code, 0) << e.output;  // another file: fine
+  ASSERT_TRUE(io::write_file_atomic(json, std::string("previous report")));
+  const test::CliResult missing =
+      test::run_cli({"eval", model, posed, clip, "--units", "0.056444", "--json", json, "--plot", dir + "/no/such/p.svg"});
+  EXPECT_EQ(missing.exit_code, 73) << missing.output;
+  EXPECT_EQ(read_text(json), "previous report");
 }
 
 TEST(CliProgress, ShownOnATerminalOnly) {

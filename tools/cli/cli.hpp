@@ -1,6 +1,7 @@
 // Shared pieces of the keyrig CLI: exit codes, error printing, progress.
 #pragma once
 
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,11 @@ inline constexpr const char* kExitCodeHelp =
 
 // Prints "keyrig: <where>: <message>" on stderr and returns the matching exit code.
 int report(const Error& e, bool writing = false);
+
+// InvalidArgument naming `output` (and `flag`) when it is the same file as one of `inputs`
+// (io::same_file): writing it would replace an input the run reads. Ok otherwise.
+Status check_output_not_input(const std::string& output, std::initializer_list<std::string> inputs,
+                              const std::string& flag = "-o");
 
 // Progress on stderr, only when stderr is a terminal: "label: 42% (420/1000)".
 class Progress {

@@ -11,6 +11,16 @@
 
 namespace keyrig::cli {
 
+Status check_output_not_input(const std::string& output, std::initializer_list<std::string> inputs,
+                              const std::string& flag) {
+  for (const std::string& in : inputs)
+    if (io::same_file(output, in))
+      return make_error(ErrorCode::InvalidArgument,
+                        flag + " names an input of this run (" + in + "): writing it would replace that input; choose another output",
+                        output);
+  return Ok{};
+}
+
 int report(const Error& e, bool writing) {
   std::fprintf(stderr, "keyrig: %s\n", e.to_string().c_str());
   switch (e.code) {

@@ -70,6 +70,8 @@ int run_batch(const BatchArgs& a) {
       return report(make_error(ErrorCode::InvalidArgument,
                                "two clips are named '" + stem + "': their outputs would overwrite each other", c));
     jobs.push_back({c, (std::filesystem::path(a.out_dir) / (stem + a.format)).string(), {}, false, {}});
+    if (auto s = check_output_not_input(jobs.back().output, {a.options.model, a.options.map, c}, "-o"); !s)
+      return report(s.error());
   }
   std::error_code ec;
   std::filesystem::create_directories(a.out_dir, ec);

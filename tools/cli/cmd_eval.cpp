@@ -1,6 +1,8 @@
 // `keyrig eval MODEL ANIMATED KEYPOINTS`: how closely an animation follows its keypoints.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <utility>
 
 #include "cli.hpp"
 #include "keyrig/io/eval_report_io.hpp"
@@ -96,6 +98,16 @@ int run_eval(const EvalArgs& a) {
   if (!a.json.empty() && io::file_extension(a.json) != ".json")
     return report(
         make_error(ErrorCode::InvalidArgument, "the JSON report must end in .json", a.json));
+  for (const auto& [out, flag] : {std::pair{a.json, "--json"}, std::pair{a.plot, "--plot"}}) {
+    if (auto s = check_output_not_input(out, {a.model, a.animated, a.keypoints, a.map}, flag); !s)
+      return report(s.error());
+    // Both folders checked before either file is written: a run that fails on the second output
+    // must not have replaced the first.
+    const std::filesystem::path dir = std::filesystem::path(out).parent_path();
+    std::error_code ec;
+    if (!out.empty() && !dir.empty() && !std::filesystem::is_directory(dir, ec))
+      return report(make_error(ErrorCode::Io, "no such folder: " + dir.string(), out), true);
+  }
   pipeline::EvaluateOptions eo;
   eo.params.min_confidence = a.confidence;
   eo.map_path = a.map;

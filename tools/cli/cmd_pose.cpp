@@ -67,6 +67,8 @@ int run_pose(const PoseArgs& a) {
   if (out_ext != ".glb" && out_ext != ".gltf" && out_ext != ".bvh")
     return report(make_error(ErrorCode::InvalidArgument, "output must end in .glb, .gltf or .bvh, got '" + out_ext + "'",
                              a.output));
+  if (auto s = check_output_not_input(a.output, {a.model, a.keypoints, a.map, a.image_points}); !s)
+    return report(s.error());
   solve::SolveParams params;
   params.min_confidence = a.confidence;
   auto options = parse_pose_options(a);

@@ -66,6 +66,7 @@ int run_render(const RenderArgs& a) {
 #else
   if (io::file_extension(a.output) != ".png")
     return report(make_error(ErrorCode::InvalidArgument, "the output must end in .png", a.output));
+  if (auto s = check_output_not_input(a.output, {a.model, a.animated, a.keypoints, a.map}); !s) return report(s.error());
   const pipeline::RigFileOptions ro{.bvh_units = a.model_units, .bvh_up = a.model_up};
   auto model = read_model_file(a.model, ro);
   if (!model) return report(model.error());

@@ -20,6 +20,11 @@ Result<std::vector<std::byte>> read_file(const std::string& path,
 Status write_file_atomic(const std::string& path, std::span<const std::byte> bytes);
 Status write_file_atomic(const std::string& path, const std::string& text);
 
+// True when `a` and `b` name the same file: the same existing file by any path (links,
+// `./x` and `x`), or the same path once made absolute and normalised when either is missing.
+// Empty paths name no file.
+bool same_file(const std::string& a, const std::string& b);
+
 // The file name without directories and without the last extension ("a/b/walk.json" → "walk").
 std::string file_stem(const std::string& path);
 // Lower-case last extension including the dot (".glb"), or "".
