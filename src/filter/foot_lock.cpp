@@ -158,10 +158,22 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
     const math::Vec3 hip = origin_of(w_upper), knee = origin_of(w_lower);
     target = reachable_target(hip, (knee - hip).norm() + (foot - knee).norm(), target);
     s.applied = target;
+    // The bend plane of the last frame whose leg was clearly bent, carried in the upper leg's
+    // frame: the IK leans on it when the solved leg is nearly straight (late swing, stance), whose
+    // own plane is noise (on CesiumMan <- the Bandai walk, streamed, the knee swung 15-18 cm about
+    // the hip-ankle line in single frames of the release fade).
+    const math::Quat upper_rotation = rotation_of(w_upper);
+    const math::Vec3 normal = (knee - hip).cross(foot - knee);
+    if (normal.norm() >= kBendKnownSin * (knee - hip).norm() * (foot - knee).norm()) {
+      s.bend_normal_in_upper = upper_rotation.conjugate() * normal.normalized();
+      s.bend_known = true;
+    }
     if ((target - foot).squaredNorm() < 1e-14) continue;
-    // Only used when the leg is exactly straight: the upper leg frame's X axis as the hinge.
-    const math::Vec3 hint = w_upper.block<3, 1>(0, 0).normalized();
-    const solve::TwoBoneIk ik = solve::solve_two_bone_ik(hip, knee, foot, target, hint);
+    // Before any clearly bent frame: the upper leg frame's X axis as the hinge, used only when the
+    // leg is exactly straight.
+    const math::Vec3 hint = s.bend_known ? math::Vec3(upper_rotation * s.bend_normal_in_upper)
+                                         : math::Vec3(w_upper.block<3, 1>(0, 0).normalized());
+    const solve::TwoBoneIk ik = solve::solve_two_bone_ik(hip, knee, foot, target, hint, s.bend_known ? kBendKnownSin : 0.0);
     // World rotations after the solve, then back to local: parent_from_joint = parent⁻¹ · world.
     const math::Quat upper_world = ik.upper_delta * rotation_of(w_upper);
     const math::Quat lower_world = ik.lower_delta * ik.upper_delta * rotation_of(w_lower);

@@ -27,16 +27,26 @@ math::Quat frame_rotation(const math::Vec3& x0, const math::Vec3& y0, const math
 }  // namespace
 
 TwoBoneIk solve_two_bone_ik(const math::Vec3& a, const math::Vec3& b, const math::Vec3& c,
-                            const math::Vec3& target, const math::Vec3& bend_hint) {
+                            const math::Vec3& target, const math::Vec3& bend_hint, double hint_below_sin) {
   TwoBoneIk out;
   const math::Vec3 upper = b - a, lower = c - b;
   const double l1 = upper.norm(), l2 = lower.norm();
   assert(l1 > 0.0 && l2 > 0.0);
-  // Bend plane normal: from the current bend, or the hint for a straight chain.
+  // Bend plane normal: from the current bend, or the hint for a straight chain (blended towards
+  // it for a nearly straight one).
   math::Vec3 n = upper.cross(lower);
-  if (n.norm() < 1e-6 * l1 * l2) {
-    n = bend_hint - bend_hint.dot(upper) / (l1 * l1) * upper;
-    if (n.norm() < 1e-9) n = any_perpendicular(upper);
+  const double sin_bend = n.norm() / (l1 * l2);
+  math::Vec3 hint = bend_hint - bend_hint.dot(upper) / (l1 * l1) * upper;
+  if (hint.norm() < 1e-9) hint = any_perpendicular(upper);
+  hint.normalize();
+  if (sin_bend < 1e-6) {
+    n = hint;
+  } else if (sin_bend < hint_below_sin) {
+    n /= n.norm();
+    if (n.dot(hint) < 0.0) n = -n;  // the hint's side: a knee does not bend backwards
+    const double t = sin_bend / hint_below_sin, w = t * t * (3.0 - 2.0 * t);
+    n = w * n + (1.0 - w) * hint;
+    if (n.norm() < 1e-9) n = hint;
   }
   n.normalize();
   const math::Vec3 to_target = target - a;

@@ -13,6 +13,7 @@
 #include "keyrig/demo/synthetic_clip.hpp"
 #include "keyrig/eval/motion_metrics.hpp"
 #include "keyrig/filter/depth_repair.hpp"
+#include "keyrig/filter/foot_lock.hpp"
 #include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/joint_limits.hpp"
 #include "keyrig/io/bvh.hpp"
@@ -657,6 +658,51 @@ TEST(FeetAndDepth, StreamFootLockOnA30FpsWalk) {
   EXPECT_LE(t_lock_settled.mean_m, 0.01);
   EXPECT_LT(t_lock.mean_m, 0.5 * t_free.mean_m);
   EXPECT_LE(ts.locked_m, ts.free_m + 0.006);
+}
+
+// The lock's IK bends the knee on the solved leg's plane, and a nearly straight solved leg's plane
+// is noise: streamed, the Bandai walk (clean, as read) on CesiumMan swung the knee 15-18 cm about
+// the hip-ankle line in single frames of the release fades (13 frames whose knee rotation changed
+// by more than 40°, up to 84°, while its bend changed by 4°). The IK now leans on the last clearly
+// bent frame's plane (FootLocker, solve_two_bone_ik's hint_below_sin). Measured per frame and leg:
+// the change of the knee's local rotation beyond the change of its bend angle (what turns about
+// the hip-ankle line, not what bends), offline and streamed.
+TEST(FeetAndDepth, TheLockedKneeDoesNotSwingAboutTheLeg) {
+  const io::GltfModel rig = cesium();
+  pipeline::KeypointSourceOptions ko;
+  ko.units = "cm";
+  auto clip = pipeline::read_keypoint_source(test::require_data_file("bvh/bandai_namco/dataset-1_walk_normal_001.bvh"),
+                                             ko, rig.skeleton);
+  ASSERT_TRUE(clip.ok()) << clip.error().to_string();
+  const auto legs = filter::humanoid_legs(rig.skeleton, keypoints::match_humanoid(rig.skeleton));
+  ASSERT_EQ(legs.size(), 2u);
+  for (const filter::FilterMode mode : {filter::FilterMode::Stream, filter::FilterMode::Offline}) {
+    auto r = pipeline::pose_clip(rig.skeleton, *clip, {}, {}, {}, {.filter = mode, .depth = pipeline::DepthMode::None});
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    ASSERT_EQ(r->feet, pipeline::FeetMode::Lock);
+    double worst_deg = 0.0;
+    skeleton::Pose pose, previous;
+    double previous_bend[2] = {0.0, 0.0};
+    for (size_t f = 0; f < r->solved.times_s.size(); ++f) {
+      solve::pose_at(rig.skeleton, r->solved, static_cast<int>(f), pose);
+      const auto world = skeleton::compute_world(rig.skeleton, pose);
+      for (size_t k = 0; k < 2; ++k) {
+        auto at = [&](int j) { return math::translation_of(world[static_cast<size_t>(j)]); };
+        const Vec3 thigh = at(legs[k].lower) - at(legs[k].upper), shin = at(legs[k].foot) - at(legs[k].lower);
+        const double bend = std::acos(std::clamp(thigh.normalized().dot(shin.normalized()), -1.0, 1.0));
+        if (f > 0) {
+          const size_t knee = static_cast<size_t>(legs[k].lower);
+          const double turned = pose.local[knee].rotation.angularDistance(previous.local[knee].rotation);
+          worst_deg = std::max(worst_deg, (turned - std::abs(bend - previous_bend[k])) * 180.0 / std::numbers::pi);
+        }
+        previous_bend[k] = bend;
+      }
+      previous = pose;
+    }
+    std::printf("[feet] Bandai walk on CesiumMan, %s, feet locked: the knee turned at most %.1f deg beyond its bend in "
+                "a frame\n", mode == filter::FilterMode::Stream ? "stream" : "offline", worst_deg);
+    EXPECT_LT(worst_deg, 15.0);
+  }
 }
 
 TEST(FeetAndDepth, JumpsStillLeaveTheGround) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace keyrig::solve {
@@ -55,6 +57,38 @@ TEST(TwoBoneIk, StraightChainBendsOnTheHintPlane) {
   EXPECT_TRUE(ik.reached);
   EXPECT_NEAR(ik.b_new.x(), 0.0, 1e-9);  // bent within the plane normal to the hint (the YZ plane)
   EXPECT_GT(std::abs(ik.b_new.z()), 0.1);
+}
+
+// A nearly straight chain's own plane is noise: its knee 1° off the hip–ankle line to one side,
+// then to the other, would swing the bent knee about that line from one frame to the next. With
+// the hint taking over below sin θ = 0.34 both frames bend the knee to the hint's side, at the
+// same place; above it the chain's own plane is kept (the default, hint_below_sin = 0, too).
+TEST(TwoBoneIk, ANearlyStraightChainBendsOnTheHintsSide) {
+  const Vec3 a(0, 1, 0), target(0, 0.25, 0.1);  // closer: the knee must bend
+  const Vec3 hint = Vec3::UnitX();                // bend plane YZ, knee towards +Z (w = u × n)
+  Vec3 knees[2];
+  for (int side = 0; side < 2; ++side) {
+    const double off = (side == 0 ? 1.0 : -1.0) * 0.5 * std::sin(1.0 * 3.14159265358979 / 180.0);
+    const Vec3 b(0, 0.5, off), c(0, 0, 0);  // knee 1° forward, then 1° back
+    const TwoBoneIk ik = solve_two_bone_ik(a, b, c, target, hint, 0.34);
+    ASSERT_TRUE(ik.reached);
+    EXPECT_LT((ik.c_new - target).norm(), 1e-9);
+    knees[side] = ik.b_new;
+    const TwoBoneIk own = solve_two_bone_ik(a, b, c, target, hint);  // the chain's own plane
+    std::printf("[ik] knee %s: with the hint (%.3f %.3f %.3f), its own plane (%.3f %.3f %.3f)\n",
+                side == 0 ? "forward" : "back", ik.b_new.x(), ik.b_new.y(), ik.b_new.z(), own.b_new.x(),
+                own.b_new.y(), own.b_new.z());
+    if (side == 1) {
+      EXPECT_GT((own.b_new - knees[0]).norm(), 0.2);  // without the hint the knee flips
+    }
+  }
+  EXPECT_LT((knees[0] - knees[1]).norm(), 1e-9);
+  EXPECT_GT(knees[0].z(), 0.2);  // in front, as the hint says
+  // Clearly bent (30°), the chain keeps its own plane and side whatever the hint says.
+  const Vec3 b(0.25, 0.55, 0.0), c(0, 0.1, 0);
+  const TwoBoneIk bent = solve_two_bone_ik(a, b, c, Vec3(0, 0.3, 0), hint, 0.34);
+  EXPECT_LT(std::abs(bent.b_new.z()), 1e-9);
+  EXPECT_GT(bent.b_new.x(), 0.1);
 }
 
 }  // namespace

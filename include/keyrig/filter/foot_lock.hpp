@@ -97,7 +97,12 @@ class FootLocker {
     math::Vec3 applied = math::Vec3::Zero();  // the target actually given to the IK last frame
     Fade release;                             // the offset below fading out after release
     math::Vec3 release_offset = math::Vec3::Zero();
+    // The solved leg's bend plane normal on the last frame it was bent by at least asin
+    // kBendKnownSin, in the upper leg's frame (the IK's hint for a nearly straight leg).
+    math::Vec3 bend_normal_in_upper = math::Vec3::Zero();
+    bool bend_known = false;
   };
+  static constexpr double kBendKnownSin = 0.34;  // sin 20°
   int fade_frames(double distance_m) const;  // frames of a fade over this distance (release_frames or more)
 
   const skeleton::Skeleton* skel_;

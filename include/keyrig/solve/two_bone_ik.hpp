@@ -19,9 +19,12 @@ struct TwoBoneIk {
 };
 
 // `bend_hint`: the bend plane's normal to use when the chain is straight (e.g. the rig's knee
-// hinge axis in this frame); ignored otherwise. Preconditions: non-zero bone lengths (asserted).
-// Does not allocate.
+// hinge axis in this frame). With `hint_below_sin` > 0, a chain bent by θ with sin θ below it
+// takes a normal blended from its own towards the hint (weight smoothstep(sin θ / hint_below_sin)
+// on its own, the hint's side kept): a nearly straight chain's own plane is noise (a knee 2° off
+// the hip–ankle line), and following it swung the knee about that line from frame to frame.
+// Preconditions: non-zero bone lengths (asserted). Does not allocate.
 TwoBoneIk solve_two_bone_ik(const math::Vec3& a, const math::Vec3& b, const math::Vec3& c,
-                            const math::Vec3& target, const math::Vec3& bend_hint);
+                            const math::Vec3& target, const math::Vec3& bend_hint, double hint_below_sin = 0.0);
 
 }  // namespace keyrig::solve
