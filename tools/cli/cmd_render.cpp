@@ -58,7 +58,7 @@ Result<std::vector<int>> parse_frames(const std::string& text, int frame_count) 
 
 }  // namespace
 
-int run_render(const RenderArgs& a) {
+int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the renderer
 #ifndef KEYRIG_HAVE_RENDER
   return report(make_error(ErrorCode::Unsupported,
                            "this keyrig was built without OSMesa (KEYRIG_BUILD_RENDER=OFF)",
