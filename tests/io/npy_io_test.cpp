@@ -94,6 +94,11 @@ TEST(Npy, BadArraysGiveOneClearError) {
       {npy("<f8", "2, 17, 3", nan), ErrorCode::Format, "non-finite"},
       {trunc, ErrorCode::Parse, "truncated"},
       {std::vector<std::byte>(5, std::byte{0}), ErrorCode::Parse, "magic"},
+      // Shapes that are not tuples of non-negative integers (read as (1, 17, 3) and (900, 5, 17, 3) before).
+      {npy("<f8", "-1, 17, 3", v), ErrorCode::Format, "non-negative integers"},
+      {npy("<f8", "2.5, 17, 3", v), ErrorCode::Format, "non-negative integers"},
+      {npy("<f8", "2, , 3", v), ErrorCode::Format, "non-negative integers"},
+      {npy("<f8", "2, 17, 3L", v), ErrorCode::Format, "non-negative integers"},
   };
   for (const auto& c : cases) {
     auto r = io::read_npy_keypoints_from_memory(c.bytes, "bad.npy");
@@ -101,6 +106,15 @@ TEST(Npy, BadArraysGiveOneClearError) {
     EXPECT_EQ(r.error().code, c.code) << r.error().to_string();
     EXPECT_NE(r.error().message.find(c.says), std::string::npos) << r.error().to_string();
     EXPECT_EQ(r.error().where, "bad.npy");
+  }
+}
+
+TEST(Npy, ShapesWithATrailingCommaOrSpacesAreRead) {
+  const std::vector<double> v(2 * 17 * 3, 0.5);
+  for (const char* shape : {"2, 17, 3", "2,17,3", " 2 , 17 , 3 ", "2, 17, 3,"}) {
+    auto r = io::read_npy_keypoints_from_memory(npy("<f8", shape, v), "ok.npy");
+    ASSERT_TRUE(r) << shape << ": " << r.error().to_string();
+    EXPECT_EQ(r->frame_count(), 2) << shape;
   }
 }
 

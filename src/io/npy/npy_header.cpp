@@ -1,7 +1,10 @@
 #include "io/npy/npy_header.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <regex>
+#include <string>
+#include <vector>
 
 namespace keyrig::io::npy_detail {
 
@@ -38,11 +41,25 @@ Result<NpyArray> parse_npy_header(std::span<const std::byte> bytes, const std::s
   if (!std::regex_search(header, m, std::regex(R"('shape'\s*:\s*\(([^)]*)\))")))
     return fail(ErrorCode::Parse, "the .npy header has no 'shape'");
   NpyArray a;
+  // A tuple of non-negative integers, "(900, 17, 3)" or "(900,)": every comma-separated entry is
+  // digits only, but for one empty entry after the last comma (a "-1" or "900.5" used to be read
+  // as 1, or as 900 and 5).
   const std::string dims = m[1];
-  const std::regex num(R"(\d+)");
-  for (auto it = std::sregex_iterator(dims.begin(), dims.end(), num); it != std::sregex_iterator(); ++it) {
-    if (it->str().size() > 12) return fail(ErrorCode::Limit, "array dimension too large");
-    a.shape.push_back(std::stoll(it->str()));
+  std::vector<std::string> entries;
+  for (size_t begin = 0;;) {
+    const size_t end = std::min(dims.find(',', begin), dims.size());
+    const size_t first = dims.find_first_not_of(" \t", begin);
+    entries.push_back(first < end ? dims.substr(first, dims.find_last_not_of(" \t", end - 1) - first + 1) : "");
+    if (end == dims.size()) break;
+    begin = end + 1;
+  }
+  if (entries.size() > 1 && entries.back().empty()) entries.pop_back();  // "(900,)"
+  if (entries.size() == 1 && entries[0].empty()) entries.clear();        // "()"
+  for (const std::string& d : entries) {
+    if (d.empty() || d.find_first_not_of("0123456789") != std::string::npos)
+      return fail(ErrorCode::Format, "the .npy shape '(" + dims + ")' is not a tuple of non-negative integers");
+    if (d.size() > 12) return fail(ErrorCode::Limit, "array dimension too large");
+    a.shape.push_back(std::stoll(d));
   }
   a.element_bytes = descr == "<f4" ? 4 : 8;
   a.data_start = header_start + header_len;
