@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 
 #include "keyrig/core/parallel.hpp"
 #include "keyrig/filter/depth_gain.hpp"
@@ -439,6 +440,17 @@ Status check_root_range(const solve::SolvedClip& solved, const std::string& sour
   return Ok{};
 }
 
+Status check_something_posed(const solve::SolvedClip& solved, const std::string& source, double min_confidence) {
+  const solve::FrameReport& t = solved.totals;
+  if (solved.times_s.empty() || t.wahba + t.swing + t.fallback + t.continued > 0) return Ok{};
+  char threshold[32];
+  std::snprintf(threshold, sizeof threshold, "%g", min_confidence);
+  return make_error(ErrorCode::NotFound,
+                    "no frame has confident keypoints for the map's bones (every point missing or below the "
+                    "confidence threshold " + std::string(threshold) + ", --confidence): nothing to pose",
+                    source);
+}
+
 Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, const keypoints::KeypointClip& raw_clip,
                              const solve::SolveParams& params, const std::string& map_path,
                              const std::function<void(int, int)>& progress, const PoseOptions& options) {
@@ -515,6 +527,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   if (!planned) return planned.error();
   auto solved = solve::solve_clip(skel, planned->plan, clip, params, progress);
   if (!solved) return solved.error();
+  KEYRIG_TRY_STATUS(check_something_posed(*solved, clip.source, params.min_confidence));
   KEYRIG_TRY_STATUS(check_root_range(*solved, clip.source));
   if (options.filter_rotations && options.filter == filter::FilterMode::Offline) {
     filter::RotationFilterParams rotation = options.rotation;

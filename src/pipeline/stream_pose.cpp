@@ -409,9 +409,10 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
     if (progress && (f % step == 0 || f + 1 == nf)) progress(static_cast<int>(f + 1), static_cast<int>(nf));
   }
   solve::keep_sign_continuity(solved);  // short arcs between keys
-  KEYRIG_TRY_STATUS(check_root_range(solved, raw_clip.source));
   solved.root_scale = poser.root_scale();
   solved.totals = poser.totals();
+  KEYRIG_TRY_STATUS(check_something_posed(solved, raw_clip.source, params.min_confidence));
+  KEYRIG_TRY_STATUS(check_root_range(solved, raw_clip.source));
   PoseResult result;
   result.map = std::move(session.planned.map);
   result.solved = std::move(solved);

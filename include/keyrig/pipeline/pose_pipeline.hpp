@@ -212,6 +212,10 @@ std::vector<bool> feet_to_level(const skeleton::Skeleton& skel, const std::vecto
 GroundMode resolve_ground(GroundMode requested, const skeleton::Skeleton& skel, const MapChoice& map, bool has_sole);
 // Format when a root translation would leave 32-bit float range.
 Status check_root_range(const solve::SolvedClip& solved, const std::string& source);
+// NotFound naming `source` when a clip with frames posed no joint from its keypoints on any frame
+// (solved.totals: every driven joint held): all of its points were missing or below the
+// confidence threshold, so the output would be the rest pose throughout.
+Status check_something_posed(const solve::SolvedClip& solved, const std::string& source, double min_confidence);
 
 // The solved clip as an animation to append: rotation channels for every driven joint and a
 // translation channel for the root and for each attached joint (a foot that is an IK target, moved
