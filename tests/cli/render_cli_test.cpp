@@ -72,6 +72,13 @@ TEST(CliRender, BadOptionsFailWithClearErrors) {
     const test::CliResult r = test::run_cli({"render", cesium, "-o", dir + "/x.jpg"});
     EXPECT_EQ(r.exit_code, 64) << r.output;
   }
+  {  // A sheet too large to hold (90 frames of 4096 x 4096 crashed after 2 minutes at 14 GB; CesiumMan has 48).
+    const test::CliResult r = test::run_cli(
+        {"render", cesium, cesium, "-o", dir + "/x.png", "--frames", "0-47:1", "--width", "4096", "--height", "4096"});
+    EXPECT_EQ(r.exit_code, 64) << r.output;
+    EXPECT_NE(r.output.find("render fewer frames or smaller"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/x.png"));
+  }
   {
     const test::CliResult r = test::run_cli({"render", dir + "/missing.glb", "-o", dir + "/x.png"});
     EXPECT_EQ(r.exit_code, 66) << r.output;

@@ -1,6 +1,7 @@
 // `keyrig render MODEL [ANIMATED] -o OUT.png`: an offscreen picture (or contact sheet) of the
 // skinned rig with its skeleton and, with --keypoints, the keypoints on top.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -142,6 +143,16 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
         if (conf[i].back() >= a.confidence) all_points.push_back(points[i].back());
       }
 
+  // Every frame is kept in memory and copied into the sheet (3 bytes per pixel, twice): a sheet of
+  // 90 frames of 4096 × 4096 took 14 GB and crashed. 2^28 pixels is a 16384 × 16384 sheet.
+  constexpr double kMaxSheetPixels = 268435456.0;
+  const double sheet_pixels = static_cast<double>(frames.size()) * a.width * a.height;
+  if (sheet_pixels > kMaxSheetPixels)
+    return report(make_error(ErrorCode::InvalidArgument,
+                             std::to_string(frames.size()) + " frames of " + std::to_string(a.width) + "x" +
+                                 std::to_string(a.height) + " are " + std::to_string(std::llround(sheet_pixels / 1e6)) +
+                                 " million pixels, more than the 268 million a sheet may have: render fewer frames or smaller",
+                             "--frames"));
   auto renderer = render::OffscreenRenderer::create(a.width, a.height);
   if (!renderer) return report(renderer.error());
   const render::Framing framing = render::frame_bounds(rig, model->meshes, poses, all_points);
