@@ -1,7 +1,9 @@
 // End-to-end tests of `keyrig explain`, `info`, `map`, `demo` and of the CLI's error handling.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -242,6 +244,21 @@ TEST(CliErrors, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
       test::run_cli({"eval", model, posed, clip, "--units", "0.056444", "--json", json, "--plot", dir + "/no/such/p.svg"});
   EXPECT_EQ(missing.exit_code, 73) << missing.output;
   EXPECT_EQ(read_text(json), "previous report");
+}
+
+// `map` and `info` print their result: a standard output that cannot take it (a full disk, here
+// /dev/full) fails the run with the output exit code instead of 0.
+TEST(CliErrors, AStandardOutputThatCannotBeWrittenFailsTheRun) {
+  ASSERT_TRUE(std::filesystem::exists("/dev/full"));
+  const std::string cesium = test::require_data_file("models/gltf/CesiumMan.glb");
+  for (const char* command : {"map", "info"}) {
+    const std::string line = std::string("'") + KEYRIG_CLI_PATH + "' " + command + " '" + cesium + "' > /dev/full 2>/dev/null";
+    const int status = std::system(line.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << command;
+    EXPECT_EQ(WEXITSTATUS(status), 73) << command;
+    const std::string ok = std::string("'") + KEYRIG_CLI_PATH + "' " + command + " '" + cesium + "' > /dev/null";
+    EXPECT_EQ(std::system(ok.c_str()), 0) << command;
+  }
 }
 
 TEST(CliProgress, ShownOnATerminalOnly) {

@@ -1,6 +1,8 @@
 // keyrig — pose a character's armature from tracked 3D keypoints.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
 #include "cli.hpp"
 
 int main(int argc, char** argv) {
@@ -175,14 +177,20 @@ int main(int argc, char** argv) {
     app.exit(err);
     return kExitUsage;
   }
-  if (*p) return run_pose(pose);
-  if (*i) return run_info(info_model);
-  if (*e) return run_explain(ex);
-  if (*d) return run_demo(demo_dir);
-  if (*m) return run_map(map_model, map_layout, map_units);
-  if (*v) return run_eval(ev);
-  if (*r) return run_render(rd);
-  if (*b) return run_bench(bench);
-  if (*bt) return run_batch(batch);
-  return kExitUsage;
+  int code = kExitUsage;
+  if (*p) code = run_pose(pose);
+  else if (*i) code = run_info(info_model);
+  else if (*e) code = run_explain(ex);
+  else if (*d) code = run_demo(demo_dir);
+  else if (*m) code = run_map(map_model, map_layout, map_units);
+  else if (*v) code = run_eval(ev);
+  else if (*r) code = run_render(rd);
+  else if (*b) code = run_bench(bench);
+  else if (*bt) code = run_batch(batch);
+  // What `map` and `info` print is their output: a full disk or a closed pipe is a failed run.
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::fprintf(stderr, "keyrig: standard output: cannot write (disk full or pipe closed?)\n");
+    return code == 0 ? kExitOutput : code;
+  }
+  return code;
 }
