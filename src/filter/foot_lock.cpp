@@ -163,17 +163,23 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
     // own plane is noise (on CesiumMan <- the Bandai walk, streamed, the knee swung 15-18 cm about
     // the hip-ankle line in single frames of the release fade).
     const math::Quat upper_rotation = rotation_of(w_upper);
-    const math::Vec3 normal = (knee - hip).cross(foot - knee);
-    if (normal.norm() >= kBendKnownSin * (knee - hip).norm() * (foot - knee).norm()) {
-      s.bend_normal_in_upper = upper_rotation.conjugate() * normal.normalized();
+    const math::Vec3 thigh = knee - hip, shin = foot - knee, normal = thigh.cross(shin);
+    const double plane = normal.norm();  // |thigh| |shin| sin(bend)
+    // Bent by 20° or more (a deep bend too: sin falls again past 90°).
+    if (plane > 0.0 && (plane >= kBendKnownSin * thigh.norm() * shin.norm() || thigh.dot(shin) <= 0.0)) {
+      s.bend_normal_in_upper = upper_rotation.conjugate() * (normal / plane);
       s.bend_known = true;
     }
-    if ((target - foot).squaredNorm() < 1e-14) continue;
+    const double offset = (target - foot).norm();
+    if (offset < 1e-7) continue;
     // Before any clearly bent frame: the upper leg frame's X axis as the hinge, used only when the
-    // leg is exactly straight.
+    // leg is exactly straight. The kept plane's say grows with the IK's offset over its first
+    // kHintOffsetM, so that the knee moves continuously where the lock takes hold or a release
+    // fade ends (the IK skipped below 1e-7 m leaves the solved leg's own plane).
     const math::Vec3 hint = s.bend_known ? math::Vec3(upper_rotation * s.bend_normal_in_upper)
                                          : math::Vec3(w_upper.block<3, 1>(0, 0).normalized());
-    const solve::TwoBoneIk ik = solve::solve_two_bone_ik(hip, knee, foot, target, hint, s.bend_known ? kBendKnownSin : 0.0);
+    const double hint_below_sin = s.bend_known ? kBendKnownSin * std::min(1.0, offset / kHintOffsetM) : 0.0;
+    const solve::TwoBoneIk ik = solve::solve_two_bone_ik(hip, knee, foot, target, hint, hint_below_sin);
     // World rotations after the solve, then back to local: parent_from_joint = parent⁻¹ · world.
     const math::Quat upper_world = ik.upper_delta * rotation_of(w_upper);
     const math::Quat lower_world = ik.lower_delta * ik.upper_delta * rotation_of(w_lower);

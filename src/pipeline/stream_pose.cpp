@@ -200,8 +200,9 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   }
   // Towards the target along one path for shift and tilt (the same fraction of each), so that
   // the subject — the foot points' centroid p, which a tilt about the tracker's origin moves by
-  // about angle · |p| — moves by at most level_speed_mps. The lever is measured only while the
-  // tilt still moves (a settled level, the usual frame, needs no centroid).
+  // about angle · |p| — moves by at most level_speed_mps (level_settle_speed_mps while settling).
+  // The lever is measured only while the tilt still moves (a settled level, the usual frame, needs
+  // no centroid).
   math::Transform& applied = levelled_from_tracker_;
   const math::Transform& target = levelled_from_tracker_target_;
   const double angle = applied.rotation.angularDistance(target.rotation);

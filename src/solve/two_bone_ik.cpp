@@ -41,7 +41,7 @@ TwoBoneIk solve_two_bone_ik(const math::Vec3& a, const math::Vec3& b, const math
   hint.normalize();
   if (sin_bend < 1e-6) {
     n = hint;
-  } else if (sin_bend < hint_below_sin) {
+  } else if (sin_bend < hint_below_sin && upper.dot(lower) > 0.0) {  // nearly straight, not folded
     n /= n.norm();
     if (n.dot(hint) < 0.0) n = -n;  // the hint's side: a knee does not bend backwards
     const double t = sin_bend / hint_below_sin, w = t * t * (3.0 - 2.0 * t);

@@ -98,7 +98,8 @@ TEST(Npy, BadArraysGiveOneClearError) {
       {npy("<f8", "-1, 17, 3", v), ErrorCode::Format, "non-negative integers"},
       {npy("<f8", "2.5, 17, 3", v), ErrorCode::Format, "non-negative integers"},
       {npy("<f8", "2, , 3", v), ErrorCode::Format, "non-negative integers"},
-      {npy("<f8", "2, 17, 3L", v), ErrorCode::Format, "non-negative integers"},
+      {npy("<f8", "2, 17, 3LL", v), ErrorCode::Format, "non-negative integers"},
+      {npy("<f8", ",", v), ErrorCode::Format, "non-negative integers"},
   };
   for (const auto& c : cases) {
     auto r = io::read_npy_keypoints_from_memory(c.bytes, "bad.npy");
@@ -109,9 +110,9 @@ TEST(Npy, BadArraysGiveOneClearError) {
   }
 }
 
-TEST(Npy, ShapesWithATrailingCommaOrSpacesAreRead) {
+TEST(Npy, ShapesWithATrailingCommaSpacesOrPython2LongsAreRead) {
   const std::vector<double> v(2 * 17 * 3, 0.5);
-  for (const char* shape : {"2, 17, 3", "2,17,3", " 2 , 17 , 3 ", "2, 17, 3,"}) {
+  for (const char* shape : {"2, 17, 3", "2,17,3", " 2 , 17 , 3 ", "2, 17, 3,", "2L, 17L, 3L"}) {  // the last: Python 2
     auto r = io::read_npy_keypoints_from_memory(npy("<f8", shape, v), "ok.npy");
     ASSERT_TRUE(r) << shape << ": " << r.error().to_string();
     EXPECT_EQ(r->frame_count(), 2) << shape;

@@ -84,11 +84,20 @@ TEST(TwoBoneIk, ANearlyStraightChainBendsOnTheHintsSide) {
   }
   EXPECT_LT((knees[0] - knees[1]).norm(), 1e-9);
   EXPECT_GT(knees[0].z(), 0.2);  // in front, as the hint says
-  // Clearly bent (30°), the chain keeps its own plane and side whatever the hint says.
+  // Clearly bent (about 58°), the chain keeps its own plane (XY, normal ∓Z) and side whatever the
+  // hint says: here the normal of a knee bent to −X.
   const Vec3 b(0.25, 0.55, 0.0), c(0, 0.1, 0);
-  const TwoBoneIk bent = solve_two_bone_ik(a, b, c, Vec3(0, 0.3, 0), hint, 0.34);
-  EXPECT_LT(std::abs(bent.b_new.z()), 1e-9);
-  EXPECT_GT(bent.b_new.x(), 0.1);
+  for (const Vec3& other : {Vec3(0, 0, 1), Vec3(0, 0, -1)}) {
+    const TwoBoneIk bent = solve_two_bone_ik(a, b, c, Vec3(0, 0.3, 0), other, 0.34);
+    EXPECT_LT(std::abs(bent.b_new.z()), 1e-9);
+    EXPECT_GT(bent.b_new.x(), 0.1);
+  }
+  // Folded past 90° (sin falls again: 160° gives 0.34), the chain's own plane is kept too.
+  const Vec3 fb(0, 0.5, 0), fc = fb + 0.5 * Vec3(0, std::cos(20.0 * 3.14159265358979 / 180.0),
+                                                  std::sin(20.0 * 3.14159265358979 / 180.0));  // back up, 20° forward
+  const TwoBoneIk folded = solve_two_bone_ik(a, fb + Vec3(0, 0, 0), fc, Vec3(0, 0.8, 0.1), Vec3(-1, 0, 0), 0.34);
+  const TwoBoneIk own = solve_two_bone_ik(a, fb, fc, Vec3(0, 0.8, 0.1), Vec3(-1, 0, 0));
+  EXPECT_LT((folded.b_new - own.b_new).norm(), 1e-12);
 }
 
 }  // namespace

@@ -145,12 +145,17 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
 
   // Every frame is kept in memory and copied into the sheet (3 bytes per pixel, twice): a sheet of
   // 90 frames of 4096 × 4096 took 14 GB and crashed. 2^28 pixels is a 16384 × 16384 sheet.
+  // The sheet's grid as render::contact_sheet lays it out (empty cells count: 16 frames in 15
+  // columns take two rows).
   constexpr double kMaxSheetPixels = 268435456.0;
-  const double sheet_pixels = static_cast<double>(frames.size()) * a.width * a.height;
+  const double n = static_cast<double>(frames.size());
+  const double cols = a.columns > 0 ? std::min(static_cast<double>(a.columns), n) : std::ceil(std::sqrt(n));
+  const double cells = frames.size() == 1 ? 1.0 : cols * std::ceil(n / cols);
+  const double sheet_pixels = cells * a.width * a.height;
   if (sheet_pixels > kMaxSheetPixels)
     return report(make_error(ErrorCode::InvalidArgument,
                              std::to_string(frames.size()) + " frames of " + std::to_string(a.width) + "x" +
-                                 std::to_string(a.height) + " are " + std::to_string(std::llround(sheet_pixels / 1e6)) +
+                                 std::to_string(a.height) + " make a sheet of " + std::to_string(std::llround(sheet_pixels / 1e6)) +
                                  " million pixels, more than the 268 million a sheet may have: render fewer frames or smaller",
                              "--frames"));
   auto renderer = render::OffscreenRenderer::create(a.width, a.height);

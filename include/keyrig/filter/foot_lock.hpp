@@ -103,6 +103,7 @@ class FootLocker {
     bool bend_known = false;
   };
   static constexpr double kBendKnownSin = 0.34;  // sin 20°
+  static constexpr double kHintOffsetM = 0.01;   // the IK offset over which the kept plane takes over
   int fade_frames(double distance_m) const;  // frames of a fade over this distance (release_frames or more)
 
   const skeleton::Skeleton* skel_;

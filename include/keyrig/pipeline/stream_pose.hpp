@@ -81,8 +81,9 @@ struct StreamPoseConfig {
   double level_speed_mps = 0.05;
   // Over the stream's first level_settle_s (seconds at the nominal frame time) the floor is refitted
   // every quarter more frames (not at each doubling) and approached at up to
-  // level_settle_speed_mps: a walk under a pitched camera was still leaning 8.4° after 3 s with
-  // the slow approach alone (docs/feet-and-depth.md). 0 s: always level_speed_mps.
+  // level_settle_speed_mps: a walk under a pitched camera (±10°) was still leaning 9.3° in its
+  // third second with the slow approach alone, 3.9° now (docs/feet-and-depth.md). 0 s: always
+  // level_speed_mps.
   double level_settle_s = 10.0;
   double level_settle_speed_mps = 0.3;
   // Root motion from the feet between the cleaning and the depth stage (filter/root_from_feet.hpp; PoseOptions::

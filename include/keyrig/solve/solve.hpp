@@ -219,7 +219,8 @@ Result<SolvedClip> solve_clip(const skeleton::Skeleton& skel, const SolvePlan& p
 // Flips each frame's rotation of every channel to the hemisphere of the previous frame's (q and
 // −q are the same rotation): interpolating consecutive keys component-wise, as Blender's importer
 // does per F-curve, then takes the short arc. One serial pass from frame 0; solve_clip's output
-// is already so, and every stage that rewrites rotations after it calls this again.
+// is already so, and pose_clip (after its post-processing: foot lock, leveller) and the stream
+// call it once more.
 void keep_sign_continuity(SolvedClip& solved);
 
 // The pose of frame `frame` of a solved clip (rest pose with the solved values applied).

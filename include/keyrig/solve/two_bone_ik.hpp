@@ -19,7 +19,7 @@ struct TwoBoneIk {
 };
 
 // `bend_hint`: the bend plane's normal to use when the chain is straight (e.g. the rig's knee
-// hinge axis in this frame). With `hint_below_sin` > 0, a chain bent by θ with sin θ below it
+// hinge axis in this frame). With `hint_below_sin` > 0, a chain bent by θ < 90° with sin θ below it
 // takes a normal blended from its own towards the hint (weight smoothstep(sin θ / hint_below_sin)
 // on its own, the hint's side kept): a nearly straight chain's own plane is noise (a knee 2° off
 // the hip–ankle line), and following it swung the knee about that line from frame to frame.

@@ -42,7 +42,7 @@ Result<NpyArray> parse_npy_header(std::span<const std::byte> bytes, const std::s
     return fail(ErrorCode::Parse, "the .npy header has no 'shape'");
   NpyArray a;
   // A tuple of non-negative integers, "(900, 17, 3)" or "(900,)": every comma-separated entry is
-  // digits only, but for one empty entry after the last comma (a "-1" or "900.5" used to be read
+  // digits only (Python 2 wrote "900L"), but for one empty entry after the last comma (a "-1" or "900.5" used to be read
   // as 1, or as 900 and 5).
   const std::string dims = m[1];
   std::vector<std::string> entries;
@@ -53,9 +53,10 @@ Result<NpyArray> parse_npy_header(std::span<const std::byte> bytes, const std::s
     if (end == dims.size()) break;
     begin = end + 1;
   }
-  if (entries.size() > 1 && entries.back().empty()) entries.pop_back();  // "(900,)"
   if (entries.size() == 1 && entries[0].empty()) entries.clear();        // "()"
-  for (const std::string& d : entries) {
+  if (entries.size() > 1 && entries.back().empty()) entries.pop_back();  // "(900,)"; "(,)" stays bad
+  for (std::string d : entries) {
+    if (d.size() > 1 && d.back() == 'L') d.pop_back();  // Python 2's long integers: (900L, 17L, 3L)
     if (d.empty() || d.find_first_not_of("0123456789") != std::string::npos)
       return fail(ErrorCode::Format, "the .npy shape '(" + dims + ")' is not a tuple of non-negative integers");
     if (d.size() > 12) return fail(ErrorCode::Limit, "array dimension too large");
