@@ -181,7 +181,7 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
     const double hint_below_sin = s.bend_known ? kBendKnownSin * std::min(1.0, offset / kHintOffsetM) : 0.0;
     const solve::TwoBoneIk ik = solve::solve_two_bone_ik(hip, knee, foot, target, hint, hint_below_sin);
     // World rotations after the solve, then back to local: parent_from_joint = parent⁻¹ · world.
-    const math::Quat upper_world = ik.upper_delta * rotation_of(w_upper);
+    const math::Quat upper_world = ik.upper_delta * upper_rotation;
     const math::Quat lower_world = ik.lower_delta * ik.upper_delta * rotation_of(w_lower);
     const math::Quat foot_world = rotation_of(w_foot);  // the foot keeps its orientation
     const int hip_parent = skel_->parent(leg.upper);

@@ -141,10 +141,9 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
                              have_previous_ ? std::span<const math::Vec3>(previous_points_) : std::span<const math::Vec3>{});
   std::copy(points.begin(), points.end(), previous_points_.begin());
   have_previous_ = true;
-  // The floor from the repaired frames so far, refitted each time their number doubles (a quarter
-  // more while settling; causal,
-  // linear time overall); levelled as offline only when a tilt was fitted, later refits approached
-  // at level_speed_mps (StreamPoseConfig) instead of jumped to. Once memory_frames_
+  // The floor from the repaired frames so far, refitted each time their number doubles (grows by
+  // a quarter while settling; causal, linear time overall); levelled as offline only when a tilt
+  // was fitted, later refits approached at level_speed_mps (StreamPoseConfig) instead of jumped to. Once memory_frames_
   // are held, the older half is dropped after each fit, so later fits (every memory_frames_ / 2)
   // see the last memory_frames_.
   if (feet_in_clip_.empty()) return;
@@ -217,8 +216,10 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
     if (counted > 0) level_lever_ = (centroid / counted).norm();  // else the last one seen
   }
   const double distance = (target.translation - applied.translation).norm() + angle * level_lever_;
-  const double wanted = settling ? std::max(config_.level_speed_mps, config_.level_settle_speed_mps) : config_.level_speed_mps;
-  const double speed = wanted > 0.0 ? wanted : 0.0;  // NaN too
+  // level_speed_mps ≤ 0 (or NaN) keeps the floor, settling or not.
+  const double speed = !(config_.level_speed_mps > 0.0) ? 0.0
+                       : settling ? std::max(config_.level_speed_mps, config_.level_settle_speed_mps)
+                                  : config_.level_speed_mps;
   const double s = distance > 0.0 ? speed * config_.frame_time_s / distance : 1.0;
   if (s >= 1.0) {
     applied = target;

@@ -411,13 +411,17 @@ Image OffscreenRenderer::chart(const std::vector<double>& times_s,
   return read_back(im.width, im.height, im.rgba);
 }
 
+SheetGrid sheet_grid(int count, int columns) {
+  if (count <= 0) return {};
+  const int cols = columns > 0 ? std::min(columns, count) : static_cast<int>(std::ceil(std::sqrt(double(count))));
+  return {cols, (count + cols - 1) / cols};
+}
+
 Image contact_sheet(std::span<const Image> images, int columns) {
   Image sheet;
   if (images.empty()) return sheet;
   const int n = static_cast<int>(images.size());
-  const int cols =
-      columns > 0 ? std::min(columns, n) : static_cast<int>(std::ceil(std::sqrt(double(n))));
-  const int rows = (n + cols - 1) / cols;
+  const auto [cols, rows] = sheet_grid(n, columns);
   const int w = images[0].width, h = images[0].height;
   sheet.width = cols * w;
   sheet.height = rows * h;

@@ -623,14 +623,18 @@ TEST(FeetAndDepth, FootLockKeepsPlantedFeetWithinOneCentimetre) {
   EXPECT_LE(ts.locked_m, ts.free_m + 0.006);
 }
 
+// The Bandai Namco walk (30 fps, cm) as `keyrig pose` reads it for `rig`.
+Result<KeypointClip> bandai_walk(const skeleton::Skeleton& rig) {
+  pipeline::KeypointSourceOptions ko;
+  ko.units = "cm";
+  return pipeline::read_keypoint_source(test::require_data_file("bvh/bandai_namco/dataset-1_walk_normal_001.bvh"), ko, rig);
+}
+
 // Stream mode at 30 fps: the Bandai Namco walk (cm) as `keyrig pose` reads it, 1 cm noise, on
 // CesiumMan. One frame is 33 ms here, so a lock one frame late lets the foot slide ~1 cm.
 TEST(FeetAndDepth, StreamFootLockOnA30FpsWalk) {
   const io::GltfModel rig = cesium();
-  pipeline::KeypointSourceOptions ko;
-  ko.units = "cm";
-  auto read = pipeline::read_keypoint_source(test::require_data_file("bvh/bandai_namco/dataset-1_walk_normal_001.bvh"),
-                                             ko, rig.skeleton);
+  auto read = bandai_walk(rig.skeleton);
   ASSERT_TRUE(read.ok()) << read.error().to_string();
   const KeypointClip& clean = *read;
   const KeypointClip noisy = corrupt(clean, 1.0, 0.0, 0.01, 11);
@@ -669,10 +673,7 @@ TEST(FeetAndDepth, StreamFootLockOnA30FpsWalk) {
 // the hip-ankle line, not what bends), offline and streamed.
 TEST(FeetAndDepth, TheLockedKneeDoesNotSwingAboutTheLeg) {
   const io::GltfModel rig = cesium();
-  pipeline::KeypointSourceOptions ko;
-  ko.units = "cm";
-  auto clip = pipeline::read_keypoint_source(test::require_data_file("bvh/bandai_namco/dataset-1_walk_normal_001.bvh"),
-                                             ko, rig.skeleton);
+  auto clip = bandai_walk(rig.skeleton);
   ASSERT_TRUE(clip.ok()) << clip.error().to_string();
   const auto legs = filter::humanoid_legs(rig.skeleton, keypoints::match_humanoid(rig.skeleton));
   ASSERT_EQ(legs.size(), 2u);

@@ -148,10 +148,8 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
   // The sheet's grid as render::contact_sheet lays it out (empty cells count: 16 frames in 15
   // columns take two rows).
   constexpr double kMaxSheetPixels = 268435456.0;
-  const double n = static_cast<double>(frames.size());
-  const double cols = a.columns > 0 ? std::min(static_cast<double>(a.columns), n) : std::ceil(std::sqrt(n));
-  const double cells = frames.size() == 1 ? 1.0 : cols * std::ceil(n / cols);
-  const double sheet_pixels = cells * a.width * a.height;
+  const render::SheetGrid grid = render::sheet_grid(static_cast<int>(frames.size()), a.columns);
+  const double sheet_pixels = static_cast<double>(grid.columns) * grid.rows * a.width * a.height;
   if (sheet_pixels > kMaxSheetPixels)
     return report(make_error(ErrorCode::InvalidArgument,
                              std::to_string(frames.size()) + " frames of " + std::to_string(a.width) + "x" +

@@ -103,8 +103,15 @@ class OffscreenRenderer {
   std::unique_ptr<Impl> impl_;
 };
 
-// Tiles `images` (all the same size, asserted) in a grid of `columns` (0: ⌈√n⌉) on a background,
-// left to right, top to bottom.
+// The grid contact_sheet lays `count` images out in: `columns` (0: ⌈√count⌉, at most count)
+// columns and as many rows as they need (the last may be part empty). {0, 0} for no images.
+struct SheetGrid {
+  int columns = 0, rows = 0;
+};
+SheetGrid sheet_grid(int count, int columns = 0);
+
+// Tiles `images` (all the same size, asserted) in sheet_grid(n, columns) on a background, left to
+// right, top to bottom.
 Image contact_sheet(std::span<const Image> images, int columns = 0);
 
 // PNG encoding (stb_image_write) and an atomic write (io::write_file_atomic).
