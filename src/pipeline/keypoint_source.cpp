@@ -8,6 +8,7 @@
 #include "keyrig/io/npy_io.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
 #include "keyrig/keypoints/layouts.hpp"
+#include "keyrig/pipeline/bvh_rest.hpp"
 #include "keyrig/pipeline/bvh_units.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/pipeline/skeleton_source.hpp"
@@ -30,20 +31,56 @@ Result<double> parse_units(const std::string& units, double fallback) {
 Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units, const std::string& up,
                                       std::string* note) {
   io::BvhReadOptions bo;
-  bo.up = up;
+  bo.up = up.empty() ? "+y" : up;
+  std::optional<double> mpu;
   if (!units.empty()) {
-    auto mpu = parse_units(units, 0.01);
-    if (!mpu) return mpu.error();
+    auto u = parse_units(units, 0.01);
+    if (!u) return u.error();
+    mpu = *u;
+  }
+  if (mpu && !up.empty()) {
     bo.metres_per_unit = *mpu;
     return io::read_bvh(path, bo);
   }
+  // Something to guess: from the file read in its own units and axes.
   bo.metres_per_unit = 1.0;
+  bo.up = "+y";
   auto raw = io::read_bvh(path, bo);
   if (!raw) return raw.error();
-  const BvhUnitsGuess g = guess_bvh_units(raw->skeleton);
-  if (note) *note = path + ": BVH units not given (--units): " + g.reason;
-  bo.metres_per_unit = g.metres_per_unit;
+  std::string said;
+  auto say = [&](const std::string& line) { said += (said.empty() ? "" : "\n") + path + ": " + line; };
+  if (up.empty()) {
+    const BvhUpGuess g = guess_bvh_up(*raw);
+    bo.up = g.up;
+    if (g.up != "+y" || g.reason.find("at rest") == std::string::npos) say("BVH up axis not given (--up): " + g.reason);
+  } else {
+    bo.up = up;
+  }
+  if (mpu) {
+    bo.metres_per_unit = *mpu;
+  } else {
+    const BvhUnitsGuess g = guess_bvh_units(raw->skeleton);
+    bo.metres_per_unit = g.metres_per_unit;
+    say("BVH units not given (--units): " + g.reason);
+  }
+  if (note) *note = said;
+  if (bo.metres_per_unit == 1.0 && bo.up == "+y") {
+    raw->path = path;
+    return raw;
+  }
   return io::read_bvh(path, bo);
+}
+
+Result<io::BvhClip> read_bvh_rig(const std::string& path, const std::string& units, const std::string& up,
+                                 std::string* note) {
+  auto clip = read_bvh_in_units(path, units, up, note);
+  if (!clip) return clip;
+  std::string rest_note;
+  auto rig = bvh_rig_skeleton(*clip, &rest_note);
+  if (!rig) return rig.error();
+  clip->skeleton = std::move(*rig);
+  if (note && !rest_note.empty()) *note += (note->empty() ? "" : "\n") + rest_note;
+  return clip;
 }
 
 Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,
@@ -65,7 +102,7 @@ Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,
     return io::read_npy_keypoints(path, no);
   }
   if (ext == ".bvh") {
-    auto bvh = read_bvh_in_units(path, o.units, o.up.empty() ? "+y" : o.up, note);
+    auto bvh = read_bvh_in_units(path, o.units, o.up, note);
     if (!bvh) return bvh.error();
     if (o.fps) bvh->frame_time_s = 1.0 / *o.fps;
     keypoints::KeypointClip clip = io::bvh_to_keypoints(*bvh);

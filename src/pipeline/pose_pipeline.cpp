@@ -6,6 +6,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "keyrig/core/parallel.hpp"
 #include "keyrig/filter/depth_gain.hpp"
@@ -58,13 +59,21 @@ Result<MapChoice> choose_map(const skeleton::Skeleton& skel, const keypoints::Ke
   }
   const auto layout = keypoints::layout_from_id(clip.layout);
   if (layout && *layout != keypoints::Layout::Custom) {
-    if (!c.match.is_humanoid())
+    if (!c.match.is_humanoid()) {
+      const std::string why =
+          c.match.has_core_bones()
+              ? "the model was not recognised as a humanoid: its humanoid bones were found (" +
+                    std::to_string(c.match.found_count()) + " of " + std::to_string(keypoints::kHumanBoneCount) +
+                    ") but its rest pose does not stand (the spine does not rise along +Y: a Z-up model, or a "
+                    "quadruped)"
+              : "the model was not recognised as a humanoid (" + std::to_string(c.match.found_count()) + " of " +
+                    std::to_string(keypoints::kHumanBoneCount) +
+                    " humanoid bones found; hips, both upper legs and upper arms and a neck or head are needed)";
       return make_error(ErrorCode::NotFound,
-                        "the rig was not recognised as a humanoid (found " + std::to_string(c.match.found_count()) +
-                            " of " + std::to_string(keypoints::kHumanBoneCount) +
-                            " humanoid bones), so the built-in " + clip.layout +
-                            " map cannot be applied; write a map (start from `keyrig map MODEL`) and pass --map",
-                        clip.source);
+                        why + ", so the built-in " + clip.layout + " map for " + clip.source +
+                            " cannot be applied; write a map (start from `keyrig map MODEL`) and pass --map",
+                        "");
+    }
     c.map = keypoints::humanoid_map(skel, c.match, *layout);
     c.builtin_humanoid = true;
     c.description = "built-in " + clip.layout + " humanoid map (" + std::to_string(c.match.found_count()) + " of " +
@@ -424,7 +433,28 @@ GroundMode resolve_ground(GroundMode requested, const skeleton::Skeleton& skel, 
 
 std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes) {
   const std::vector<filter::LegChain> legs = filter::humanoid_legs(skel, keypoints::match_humanoid(skel));
-  if (legs.empty() || meshes.empty()) return std::nullopt;
+  if (legs.empty()) return std::nullopt;
+  if (meshes.empty()) {
+    // No skin: the toes (joints below a foot) stand on the floor; not their bone ends, a leaf's
+    // is a guess (Bandai's toes end in an End Site of zero length). A foot without toes (CMU's
+    // ankles in video2bvh's skeleton) stands kAnkleHeightOfLeg of its leg above the floor.
+    constexpr double kAnkleHeightOfLeg = 0.08;  // ankle 0.039 of stature, hip to ankle 0.49 (Drillis & Contini)
+    auto y = [&](int j) { return math::translation_of(skel.rest_world()[static_cast<size_t>(j)]).y(); };
+    const std::vector<bool> feet = filter::foot_joints(skel, legs);
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const filter::LegChain& l : legs) {
+      double toes = std::numeric_limits<double>::infinity();
+      for (int j = l.foot + 1; j < skel.joint_count(); ++j)  // parents first: descendants follow
+        for (int p = skel.parent(j); p >= 0 && feet[static_cast<size_t>(j)]; p = skel.parent(p))
+          if (p == l.foot) {
+            toes = std::min(toes, y(j));
+            break;
+          }
+      lowest = std::min(lowest, std::isfinite(toes) ? toes : y(l.foot) - kAnkleHeightOfLeg * (y(l.upper) - y(l.foot)));
+    }
+    if (std::isfinite(lowest)) return lowest;
+    return std::nullopt;
+  }
   if (auto soles = skin::lowest_vertex_height(skel, meshes, skel.rest_world(), filter::foot_joints(skel, legs)))
     return soles;
   return skin::lowest_vertex_height(skel, meshes, skel.rest_world());

@@ -13,7 +13,7 @@ Result<RigFile> read_rig_file(const std::string& path, const RigFileOptions& opt
   RigFile out;
   out.path = path;
   if (io::file_extension(path) == ".bvh") {
-    auto b = read_bvh_in_units(path, options.bvh_units, options.bvh_up, &out.note);
+    auto b = read_bvh_rig(path, options.bvh_units, options.bvh_up, &out.note);
     if (!b) return b.error();
     out.is_bvh = true;
     out.skeleton = std::move(b->skeleton);

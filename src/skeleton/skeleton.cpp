@@ -1,5 +1,6 @@
 #include "keyrig/skeleton/skeleton.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -114,27 +115,43 @@ Result<Skeleton> build_skeleton(const SkeletonDesc& desc) {
     const math::Mat4 above = p < 0 ? s.world_from_root_parent_[k] : s.rest_world_[static_cast<size_t>(p)];
     s.rest_world_[k] = above * s.rest_local_[k].to_matrix();
   }
+  // Lengths below `eps` count as zero: a child at its parent's origin (CMU's LeftFingerBase and
+  // LThumb at the hand's origin) or an End Site of OFFSET 0 0 0 (CMU's head, Bandai's hands)
+  // gives no bone direction.
+  double extent = 0.0;
+  for (size_t k = 0; k < n; ++k)
+    extent = std::max(extent, (math::translation_of(s.rest_world_[k]) - math::translation_of(s.rest_world_[0])).norm());
+  const double eps = std::max(1e-9, 1e-5 * extent);
   for (size_t k = 0; k < n; ++k) {
     const JointDesc& j = desc.joints[order[k]];
-    const math::Mat4& world_from_joint = s.rest_world_[k];
-    s.joint_from_bind_[k] = j.joint_from_bind ? *j.joint_from_bind : math::Mat4(world_from_joint.inverse());
-    if (j.tail_local) {
+    s.joint_from_bind_[k] = j.joint_from_bind ? *j.joint_from_bind : math::Mat4(s.rest_world_[k].inverse());
+  }
+  // Children before parents: a child at this joint's origin lends its own tail.
+  for (size_t k = n; k-- > 0;) {
+    const JointDesc& j = desc.joints[order[k]];
+    if (j.tail_local && j.tail_local->norm() >= eps) {
       s.tail_local_[k] = *j.tail_local;
       continue;
     }
     const auto& ch = s.children_[k];
-    if (!ch.empty()) {
-      math::Vec3 sum = math::Vec3::Zero();
-      for (int c : ch) sum += s.rest_local_[static_cast<size_t>(c)].translation;
+    math::Vec3 sum = math::Vec3::Zero();
+    for (int c : ch) {
+      const auto uc = static_cast<size_t>(c);
+      const math::Vec3& origin = s.rest_local_[uc].translation;
+      sum += origin.norm() >= eps ? origin : math::transform_point(s.rest_local_[uc].to_matrix(), s.tail_local_[uc]);
+    }
+    if (!ch.empty() && sum.norm() >= eps * static_cast<double>(ch.size())) {
       s.tail_local_[k] = sum / static_cast<double>(ch.size());
       continue;
     }
-    // Leaf: continue the parent bone's direction for half its length, in this joint's frame.
-    const int p = s.parents_[k];
+    // Leaf (or children that give no direction): continue the nearest ancestor bone of non-zero
+    // length for half its length, in this joint's frame.
+    const math::Mat4& world_from_joint = s.rest_world_[k];
     math::Vec3 dir_world = math::Vec3::Zero();
-    if (p >= 0)
-      dir_world = math::translation_of(world_from_joint) - math::translation_of(s.rest_world_[static_cast<size_t>(p)]);
-    if (dir_world.norm() < 1e-9) dir_world = math::transform_vector(world_from_joint, math::Vec3(0, 0.1, 0));
+    for (int q = static_cast<int>(k), p = s.parents_[k]; p >= 0 && dir_world.norm() < eps; q = p, p = s.parents_[static_cast<size_t>(p)])
+      dir_world = math::translation_of(s.rest_world_[static_cast<size_t>(q)]) -
+                  math::translation_of(s.rest_world_[static_cast<size_t>(p)]);
+    if (dir_world.norm() < eps) dir_world = math::transform_vector(world_from_joint, math::Vec3(0, 0.1, 0));
     const math::Vec3 tail_world = math::translation_of(world_from_joint) + 0.5 * dir_world;
     s.tail_local_[k] = math::transform_point(math::Mat4(world_from_joint.inverse()), tail_world);
   }

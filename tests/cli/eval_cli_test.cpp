@@ -206,7 +206,7 @@ TEST(CliEval, Video2bvhDanceKeyrigAgainstVideo2bvhsOwnSolve) {
                     theirs_json = dir + "/v2b.json";
   const test::CliResult p = test::run_cli(
       {"pose", bvh, npy, "--units", "mm", "--up", "+z", "--model-up", "+z", "--filter", "none", "--depth", "none",
-       "--feet", "free", "-o", ours});
+       "--feet", "free", "--ground", "keep", "-o", ours});
   ASSERT_EQ(p.exit_code, 0) << p.output;
   const test::CliResult a =
       test::run_cli({"eval", bvh, bvh, npy, "--units", "mm", "--up", "+z", "--model-units", "mm",

@@ -404,3 +404,40 @@ TEST(CliPose, TrcPelvisClusterTranslatesTheRoot) {
     EXPECT_NEAR(root[f].z() - root[f - 1].z(), 0.0, 1e-5) << f;
   }
 }
+
+// README: `keyrig pose CLIP.bvh KEYPOINTS -o OUT.bvh`, with no flag, on real BVH files: CMU (its
+// hands and head end in zero-length bones), Bandai Namco (its rest pose lies flat) and video2bvh
+// (Z-up, mm). The result stands on the floor, head up, left hand on the subject's left.
+TEST(CliPose, RealBvhSkeletonsAreRigsWithNoFlag) {
+  const std::string dir = test::scratch_dir("bvh_rigs");
+  const std::string kp = dir + "/wave.json";
+  const keypoints::KeypointClip clip = demo::synthesize_mediapipe_clip();
+  ASSERT_TRUE(io::write_file_atomic(kp, demo::to_mediapipe_world_json(clip)));
+  for (const char* rel : {"bvh/cmu/02_01.bvh", "bvh/bandai_namco/dataset-1_walk_normal_001.bvh",
+                          "keypoints/video2bvh_cxk/cxk.bvh"}) {
+    SCOPED_TRACE(rel);
+    const std::string out = dir + "/" + std::filesystem::path(rel).stem().string() + ".bvh";
+    const test::CliResult r = test::run_cli({"pose", test::require_data_file(rel), kp, "-o", out});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    auto b = io::read_bvh(out);  // centimetres, +Y up: the writer's
+    ASSERT_TRUE(b) << b.error().to_string();
+    ASSERT_EQ(b->frame_count, clip.frame_count());
+    const auto match = keypoints::match_humanoid(b->skeleton);
+    ASSERT_TRUE(match.is_humanoid());
+    using keypoints::HumanBone;
+    const auto poses = io::bvh_frame_poses(*b);
+    for (size_t f = 0; f < poses.size(); f += 10) {
+      const auto x = skeleton::joint_positions(b->skeleton, poses[f]);
+      auto at = [&](HumanBone h) { return x[static_cast<size_t>(match[h])]; };
+      double lowest = 1e9;
+      for (const auto& p : x) lowest = std::min(lowest, p.y());
+      // Toes on the floor; video2bvh's skeleton has none: its ankles stand 8% of the leg above it.
+      const bool toes = match[HumanBone::LeftToes] >= 0;
+      EXPECT_NEAR(lowest, toes ? 0.0 : 0.07, 0.03) << "frame " << f;
+      EXPECT_GT(at(HumanBone::Head).y() - at(HumanBone::Hips).y(), 0.35) << "frame " << f;
+      // The subject faces +Z with its left at +X (demo/synthetic_clip.hpp).
+      EXPECT_GT(at(HumanBone::LeftHand).x(), at(HumanBone::RightHand).x()) << "frame " << f;
+      EXPECT_GT(at(HumanBone::LeftUpperLeg).x(), at(HumanBone::RightUpperLeg).x()) << "frame " << f;
+    }
+  }
+}

@@ -59,6 +59,40 @@ TEST(Skeleton, BuildsParentsFirstAndComputesRestWorld) {
   EXPECT_LT((transform_point(s->rest_world()[2], s->tail_local(2)) - (pb + 0.5 * (pb - pa))).norm(), 1e-12);
 }
 
+TEST(Skeleton, BonesNeverEndAtTheirOwnOrigin) {
+  // CMU's hands: hand → finger base and thumb, both at the hand's origin; the finger base's child
+  // lies 0.07 further on. And an End Site of OFFSET 0 0 0 (CMU's head): an explicit zero tail.
+  SkeletonDesc d = small_desc();  // root → a → b, root → c
+  JointDesc base, thumb, tip;
+  base.name = "base";
+  base.parent = 2;  // at b's origin, rotated: its tail is turned into b's frame
+  base.rest_local.rotation = Quat(Eigen::AngleAxisd(0.7, Vec3(0, 0, 1)));
+  thumb.name = "thumb";
+  thumb.parent = 2;  // at b's origin, a leaf
+  tip.name = "tip";
+  tip.parent = 4;
+  tip.rest_local.translation = Vec3(0.07, 0, 0);
+  d.joints.push_back(base);
+  d.joints.push_back(thumb);
+  d.joints.push_back(tip);
+  d.joints[3].tail_local = Vec3::Zero();  // c: an End Site at its origin
+  auto s = build_skeleton(d);
+  ASSERT_TRUE(s) << s.error().to_string();
+  const auto world_tail = [&](const char* name) {
+    const int j = s->find(name);
+    return Vec3(transform_point(s->rest_world()[static_cast<size_t>(j)], s->tail_local(j)));
+  };
+  const auto origin = [&](const char* name) { return Vec3(translation_of(s->rest_world()[static_cast<size_t>(s->find(name))])); };
+  // The leaf thumb continues the nearest bone of non-zero length (a → b) by half.
+  const Vec3 ab = origin("b") - origin("a");
+  EXPECT_LT((world_tail("thumb") - (origin("b") + 0.5 * ab)).norm(), 1e-12);
+  // b's tail: the mean of what its two coincident children lend (the tip, the thumb's tail).
+  EXPECT_LT((world_tail("b") - 0.5 * (origin("tip") + world_tail("thumb"))).norm(), 1e-12);
+  EXPECT_GT((world_tail("b") - origin("b")).norm(), 0.03);
+  // c's zero End Site: the estimate (root → c continued by half).
+  EXPECT_LT((world_tail("c") - (origin("c") + 0.5 * (origin("c") - origin("root")))).norm(), 1e-12);
+}
+
 TEST(Skeleton, ReordersChildrenBeforeParents) {
   SkeletonDesc d = small_desc();
   // Put b first: b's parent (a) comes later in the list.

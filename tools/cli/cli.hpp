@@ -50,14 +50,16 @@ class Progress {
   bool printed_ = false;
 };
 
-// pipeline::read_bvh_in_units with its unit guess (when --units is empty) printed on stderr ("keyrig: FILE: BVH units not given (--units): ..."). `up`: the
-// file's up axis, "+y" or "+z" (io::BvhReadOptions::up).
 // pipeline::read_rig_file for a MODEL/ANIMATED argument: a bad unit is reported as --model-units
 // and the BVH unit guess, if one was made, is printed on stderr.
 Result<pipeline::RigFile> read_model_file(const std::string& path, const pipeline::RigFileOptions& options);
 
-Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units,
-                                      const std::string& up = "+y");
+// pipeline::read_bvh_rig for a .bvh MODEL, its guesses (units when `units` is empty, the up axis
+// when `up` is empty, a rest pose from frame 0) printed on stderr.
+Result<io::BvhClip> read_bvh_model(const std::string& path, const std::string& units, const std::string& up = {});
+
+// Each line of a reader's note on stderr, as "keyrig: LINE".
+void print_notes(const std::string& notes);
 
 struct PoseArgs {
   std::string model, keypoints, output, map;
@@ -68,8 +70,8 @@ struct PoseArgs {
   std::string layout = "h36m17";
   std::string units;
   std::string up;
-  std::string model_up = "+y";  // up axis of a .bvh MODEL
-  std::string model_units;      // units of a .bvh MODEL; empty: --units when given, else guessed
+  std::string model_up;         // up axis of a .bvh MODEL; empty: guessed
+  std::string model_units;      // units of a .bvh MODEL; empty: guessed (never --units)
   // Empty: the default for the input (docs/feet-and-depth.md).
   std::string depth;  // auto | none | SCALE
   std::string feet;   // lock | free
@@ -112,7 +114,7 @@ struct BatchArgs {
 };
 int run_batch(const BatchArgs& a);
 
-int run_info(const std::string& model);
+int run_info(const std::string& model, const std::string& bvh_units = {}, const std::string& bvh_up = {});
 
 struct ExplainArgs {
   std::string model, animated, joint;
@@ -135,7 +137,7 @@ struct EvalArgs {
   std::optional<double> fps;
   double confidence = 0.5;
   std::string layout = "h36m17", units, up;  // the keypoint file, as for `keyrig pose`
-  std::string model_units, model_up = "+y";  // MODEL/ANIMATED when .bvh (default: guessed units, +y)
+  std::string model_units, model_up;  // MODEL/ANIMATED when .bvh (default: guessed)
   std::string root_motion;                    // auto | feet | keep, as for `keyrig pose`
   std::string depth;                          // auto | none | SCALE, as given to `keyrig pose`
 };
@@ -146,7 +148,7 @@ struct RenderArgs {
   int width = 640, height = 640, columns = 0;
   double confidence = 0.5;
   std::string layout = "h36m17", units, up, map;
-  std::string model_units, model_up = "+y";
+  std::string model_units, model_up;  // MODEL/ANIMATED when .bvh (default: guessed)
 };
 int run_render(const RenderArgs& a);
 

@@ -53,15 +53,25 @@ Result<pipeline::RigFile> read_model_file(const std::string& path, const pipelin
   if (auto mpu = pipeline::parse_units(options.bvh_units, 0.01); !mpu)
     return make_error(mpu.error().code, mpu.error().message, "--model-units");
   auto model = pipeline::read_rig_file(path, options);
-  if (model && !model->note.empty()) std::fprintf(stderr, "keyrig: %s\n", model->note.c_str());
+  if (model) print_notes(model->note);
   return model;
 }
 
-Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units, const std::string& up) {
+Result<io::BvhClip> read_bvh_model(const std::string& path, const std::string& units, const std::string& up) {
   std::string note;
-  auto clip = pipeline::read_bvh_in_units(path, units, up, &note);
-  if (!note.empty()) std::fprintf(stderr, "keyrig: %s\n", note.c_str());
+  auto clip = pipeline::read_bvh_rig(path, units, up, &note);
+  print_notes(note);
   return clip;
+}
+
+void print_notes(const std::string& notes) {
+  size_t begin = 0;
+  while (begin < notes.size()) {
+    size_t end = notes.find('\n', begin);
+    if (end == std::string::npos) end = notes.size();
+    std::fprintf(stderr, "keyrig: %.*s\n", static_cast<int>(end - begin), notes.c_str() + begin);
+    begin = end + 1;
+  }
 }
 
 Status parse_depth_flag(const std::string& flag, const std::string& keypoints, pipeline::DepthMode& mode,

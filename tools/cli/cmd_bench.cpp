@@ -33,8 +33,7 @@ Result<skeleton::Skeleton> load_rig(const BenchArgs& a) {
   if (a.pose.model.empty()) return skeleton::build_skeleton(demo::build_humanoid_desc());
   if (io::file_extension(a.pose.model) == ".bvh") {
     // As `keyrig pose` reads a BVH rig.
-    auto b = read_bvh_in_units(a.pose.model, a.pose.model_units.empty() ? a.pose.units : a.pose.model_units,
-                               a.pose.model_up);
+    auto b = read_bvh_model(a.pose.model, a.pose.model_units, a.pose.model_up);
     if (!b) return b.error();
     return std::move(b->skeleton);
   }

@@ -131,7 +131,7 @@ int run_eval(const EvalArgs& a) {
   std::string kp_note;
   auto clip = pipeline::read_keypoint_source(a.keypoints, ko, model->skeleton, &kp_note);
   if (!clip) return report(clip.error());
-  if (!kp_note.empty()) std::fprintf(stderr, "keyrig: %s\n", kp_note.c_str());
+  print_notes(kp_note);
   if (clip->frame_count() == 0)
     return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
 

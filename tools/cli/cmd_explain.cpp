@@ -1,6 +1,7 @@
 #include <cstdio>
 
 #include "cli.hpp"
+#include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/pipeline/explain.hpp"
 #include "keyrig/skeleton/fk.hpp"
@@ -8,6 +9,10 @@
 namespace keyrig::cli {
 
 int run_explain(const ExplainArgs& a) {
+  for (const std::string* f : {&a.model, &a.animated})
+    if (io::file_extension(*f) == ".bvh")
+      return report(make_error(ErrorCode::Unsupported,
+                               "explain reads glTF files; a BVH joint's rotation is its channels, in the file", *f));
   auto model = io::load_gltf(a.model);
   if (!model) return report(model.error());
   const std::string animated_path = a.animated.empty() ? a.model : a.animated;
@@ -17,6 +22,10 @@ int run_explain(const ExplainArgs& a) {
   const int joint = skel.find(a.joint);
   if (joint < 0)
     return report(make_error(ErrorCode::NotFound, "no joint named '" + a.joint + "' (see `keyrig info`)", a.model));
+  if (animated->skeleton.find(a.joint) < 0)
+    return report(make_error(ErrorCode::NotFound,
+                             "no joint named '" + a.joint + "': ANIMATED must be MODEL or a file written from it",
+                             animated_path));
   if (animated->animations.empty())
     return report(make_error(ErrorCode::NotFound, "the file has no animation", animated_path));
   // The last animation, with its channels moved onto MODEL's joints by name.

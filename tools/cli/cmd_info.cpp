@@ -1,19 +1,15 @@
 #include <cstdio>
 
 #include "cli.hpp"
+#include "keyrig/io/file.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/keypoints/humanoid.hpp"
 
 namespace keyrig::cli {
 
-int run_info(const std::string& path) {
-  auto model = io::load_gltf(path);
-  if (!model) return report(model.error());
-  const auto& skel = model->skeleton;
-  std::printf("%s: skin %d, %d joints, %zu skinned primitives, %zu animations\n", path.c_str(), model->skin_index,
-              skel.joint_count(), model->meshes.size(), model->animation_names.size());
-  for (size_t i = 0; i < model->animation_names.size(); ++i)
-    std::printf("  animation %zu: %s\n", i, model->animation_names[i].c_str());
+namespace {
+
+void print_skeleton(const skeleton::Skeleton& skel) {
   std::printf("\nskeleton (world rest position in metres; bone = direction and length from the joint to its bone end):\n");
   for (int j = 0; j < skel.joint_count(); ++j) {
     int depth = 0;
@@ -38,6 +34,27 @@ int run_info(const std::string& path) {
   for (const keypoints::DetachedBone& d : keypoints::detached_leg_bones(skel, m))
     std::printf("  %s is not below %s (an IK target?): keyrig pose moves it with %s\n", skel.name(d.joint).c_str(),
                 skel.name(d.follows).c_str(), skel.name(d.follows).c_str());
+}
+
+}  // namespace
+
+int run_info(const std::string& path, const std::string& units, const std::string& up) {
+  if (io::file_extension(path) == ".bvh") {
+    auto bvh = read_bvh_model(path, units, up);
+    if (!bvh) return report(bvh.error());
+    std::printf("%s: BVH, %d joints, %d frames at %.3f fps (%.2f s)\n", path.c_str(), bvh->skeleton.joint_count(),
+                bvh->frame_count, bvh->fps(), bvh->frame_count * bvh->frame_time_s);
+    print_skeleton(bvh->skeleton);
+    return kExitOk;
+  }
+  auto model = io::load_gltf(path);
+  if (!model) return report(model.error());
+  const auto& skel = model->skeleton;
+  std::printf("%s: skin %d, %d joints, %zu skinned primitives, %zu animations\n", path.c_str(), model->skin_index,
+              skel.joint_count(), model->meshes.size(), model->animation_names.size());
+  for (size_t i = 0; i < model->animation_names.size(); ++i)
+    std::printf("  animation %zu: %s\n", i, model->animation_names[i].c_str());
+  print_skeleton(skel);
   return kExitOk;
 }
 

@@ -12,7 +12,7 @@ int run_map(const std::string& path, const std::string& layout, const std::strin
   // The rig: a glTF skin, or a BVH file's skeleton (in metres, so rig lengths in the map are).
   skeleton::Skeleton skel;
   if (io::file_extension(path) == ".bvh") {
-    auto bvh = read_bvh_in_units(path, units);
+    auto bvh = read_bvh_model(path, units);
     if (!bvh) return report(bvh.error());
     skel = std::move(bvh->skeleton);
   } else {

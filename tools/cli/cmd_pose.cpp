@@ -58,7 +58,7 @@ Result<keypoints::KeypointClip> read_pose_clip(const PoseArgs& a, const skeleton
   o.fps = a.fps;
   std::string note;
   auto clip = pipeline::read_keypoint_source(a.keypoints, o, rig, &note);
-  if (!note.empty()) std::fprintf(stderr, "keyrig: %s\n", note.c_str());
+  print_notes(note);
   return clip;
 }
 
@@ -81,7 +81,7 @@ int run_pose(const PoseArgs& a) {
   if (io::file_extension(a.model) == ".bvh") {
     if (out_ext != ".bvh")
       return report(make_error(ErrorCode::InvalidArgument, "a BVH model can only be written as .bvh", a.output));
-    auto b = read_bvh_in_units(a.model, a.model_units.empty() ? a.units : a.model_units, a.model_up);
+    auto b = read_bvh_model(a.model, a.model_units, a.model_up);
     if (!b) return report(b.error());
     bvh_rig = std::move(b->skeleton);
   } else {
@@ -90,7 +90,7 @@ int run_pose(const PoseArgs& a) {
     gltf = std::move(*m);
   }
   const skeleton::Skeleton& rig = gltf ? gltf->skeleton : *bvh_rig;
-  if (gltf) options->rest_sole_height_m = pipeline::rest_sole_height(rig, gltf->meshes);
+  options->rest_sole_height_m = pipeline::rest_sole_height(rig, gltf ? std::span<const skin::SkinnedMesh>(gltf->meshes) : std::span<const skin::SkinnedMesh>());
   auto clip = read_pose_clip(a, rig);
   if (!clip) return report(clip.error());
   // 2D image points: a .npy file, MediaPipe JSON image landmarks (--image-points FILE.json), or

@@ -93,7 +93,7 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
     std::string kp_note;
     auto c = pipeline::read_keypoint_source(a.keypoints, ko, rig, &kp_note);
     if (!c) return report(c.error());
-    if (!kp_note.empty()) std::fprintf(stderr, "keyrig: %s\n", kp_note.c_str());
+    print_notes(kp_note);
     if (c->frame_count() == 0)
       return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
     solve::SolveParams sp;

@@ -27,11 +27,12 @@ int main(int argc, char** argv) {
   p->add_option("--units", pose.units,
                 "Units of a .npy/.csv (default m) or .bvh file (default: guessed from its leg length, "
                 "printed): m, cm, mm or metres per unit");
-  p->add_option("--up", pose.up, "Up axis of a .npy, .csv or .trc file (default +y) or a .c3d lab (default +z)")
+  p->add_option("--up", pose.up, "Up axis of a .npy, .csv or .trc file (default +y), a .c3d lab (default +z) or a .bvh file (default: guessed from its spine)")
       ->check(CLI::IsMember({"+y", "+z"}));
-  p->add_option("--model-up", pose.model_up, "Up axis of a .bvh MODEL")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  p->add_option("--model-up", pose.model_up, "Up axis of a .bvh MODEL (default: guessed from its spine)")
+      ->check(CLI::IsMember({"+y", "+z"}));
   p->add_option("--model-units", pose.model_units,
-                "Units of a .bvh MODEL (default: --units when given, else guessed from its leg length and printed)");
+                "Units of a .bvh MODEL (default: guessed from its leg length and printed; --units is the keypoints')");
   p->add_option("--depth", pose.depth,
                 "Monocular depth: auto (bone lengths restored where the depth is clear, measured depth kept near the "
                 "camera plane, the tracker's compression undone; the floor levelled), none, or a factor "
@@ -70,7 +71,7 @@ int main(int argc, char** argv) {
     sub->add_option("--units", args.units,
                     "Units of a .npy/.csv (default m) or .bvh file (default: guessed from its leg length, "
                     "printed): m, cm, mm or metres per unit");
-    sub->add_option("--up", args.up, "Up axis of a .npy, .csv or .trc file (default +y) or a .c3d lab (default +z)")
+    sub->add_option("--up", args.up, "Up axis of a .npy, .csv or .trc file (default +y), a .c3d lab (default +z) or a .bvh file (default: guessed from its spine)")
         ->check(CLI::IsMember({"+y", "+z"}));
   };
 
@@ -103,13 +104,16 @@ int main(int argc, char** argv) {
   bt->add_option("--joint-limits", batch.options.joint_limits, "Joint limits, as for pose")
       ->check(CLI::IsMember({"hinges", "all", "off"}));
 
-  std::string info_model;
+  std::string info_model, info_units, info_up;
   auto* i = app.add_subcommand("info", "Print the skeleton tree, rest bone directions and the humanoid bones found");
-  i->add_option("model", info_model, "Rigged model (.glb/.gltf)")->required();
+  i->add_option("model", info_model, "Rigged model (.glb/.gltf), or a .bvh whose skeleton is the rig")->required();
+  i->add_option("--units", info_units, "Units of a .bvh model: m, cm, mm or metres per unit (default: guessed, printed)");
+  i->add_option("--up", info_up, "Up axis of a .bvh model (default: guessed from its spine)")
+      ->check(CLI::IsMember({"+y", "+z"}));
 
   ExplainArgs ex;
   auto* e = app.add_subcommand("explain", "Explain one joint's motion at one frame as a matrix and in words");
-  e->add_option("model", ex.model, "Rigged model giving the rest pose")->required();
+  e->add_option("model", ex.model, "Rigged model giving the rest pose (.glb/.gltf)")->required();
   e->add_option("animated", ex.animated, "Animated file (default: MODEL); its last animation is used");
   e->add_option("--joint", ex.joint, "Joint name")->required();
   e->add_option("--frame", ex.frame, "Frame index (keyframe of the animation)")->capture_default_str();
@@ -145,7 +149,8 @@ int main(int argc, char** argv) {
   v->add_option("--up", ev.up, "Up axis of the keypoint file, as for `keyrig pose` (also a .bvh keypoint file)")
       ->check(CLI::IsMember({"+y", "+z"}));
   v->add_option("--model-units", ev.model_units, "Units of a .bvh MODEL/ANIMATED (default: guessed, printed)");
-  v->add_option("--model-up", ev.model_up, "Up axis of a .bvh MODEL/ANIMATED")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  v->add_option("--model-up", ev.model_up, "Up axis of a .bvh MODEL/ANIMATED (default: guessed from its spine)")
+      ->check(CLI::IsMember({"+y", "+z"}));
 
   RenderArgs rd;
   auto* r = app.add_subcommand("render", "Offscreen picture of the skinned rig, its skeleton and keypoints (PNG, OSMesa)");
@@ -165,7 +170,8 @@ int main(int argc, char** argv) {
   r->add_option("--up", rd.up, "Up axis of the keypoint file, as for `keyrig pose` (also a .bvh keypoint file)")
       ->check(CLI::IsMember({"+y", "+z"}));
   r->add_option("--model-units", rd.model_units, "Units of a .bvh MODEL/ANIMATED (default: guessed, printed)");
-  r->add_option("--model-up", rd.model_up, "Up axis of a .bvh MODEL/ANIMATED")->check(CLI::IsMember({"+y", "+z"}))->capture_default_str();
+  r->add_option("--model-up", rd.model_up, "Up axis of a .bvh MODEL/ANIMATED (default: guessed from its spine)")
+      ->check(CLI::IsMember({"+y", "+z"}));
 
   try {
     app.parse(argc, argv);
@@ -179,7 +185,7 @@ int main(int argc, char** argv) {
   }
   int code = kExitUsage;
   if (*p) code = run_pose(pose);
-  else if (*i) code = run_info(info_model);
+  else if (*i) code = run_info(info_model, info_units, info_up);
   else if (*e) code = run_explain(ex);
   else if (*d) code = run_demo(demo_dir);
   else if (*m) code = run_map(map_model, map_layout, map_units);

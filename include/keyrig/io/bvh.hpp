@@ -14,7 +14,9 @@
 //
 // Skeleton built by the reader: one joint per ROOT/JOINT, in file order (parents first;
 // Skeleton::source_index(i) = i). rest_local: translation = OFFSET in metres, rotation identity,
-// scale 1. End Site blocks are not joints: their OFFSET becomes the leaf's tail_local.
+// scale 1. End Site blocks are not joints: their OFFSET becomes the leaf's tail_local
+// (an OFFSET of 0 0 0, as in CMU's head and Bandai's hands, gives no direction: build_skeleton's
+// estimate is used).
 #pragma once
 
 #include <cstddef>

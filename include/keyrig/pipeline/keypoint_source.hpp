@@ -19,7 +19,7 @@ namespace keyrig::pipeline {
 struct KeypointSourceOptions {
   std::string layout = "h36m17";  // .npy: h36m17, coco17 or mediapipe33
   std::string units;  // m, cm, mm or metres per unit; empty: m (.npy/.csv), guessed (.bvh)
-  std::string up;     // "+y" or "+z"; empty: the format's default (+y; .c3d +z), .bvh too
+  std::string up;     // "+y" or "+z"; empty: the format's default (+y; .c3d +z; .bvh guessed)
   std::optional<double> fps;      // overrides the file's frame rate
 };
 
@@ -27,10 +27,18 @@ struct KeypointSourceOptions {
 // (`where` = "--units") for anything but m, cm, mm or a positive number.
 Result<double> parse_units(const std::string& units, double fallback);
 
-// A BVH file in `units` (as parse_units); when empty, in the unit pipeline::guess_bvh_units picks
-// from its skeleton, described in `*note` (when given) for the caller to print. `up`: "+y"/"+z".
+// A BVH file in `units` (as parse_units) with `up` ("+y"/"+z"). Empty units: the unit
+// pipeline::guess_bvh_units picks from its skeleton; empty up: pipeline::guess_bvh_up's. Each
+// guess is described in `*note` (when given; one line per guess, '\n'-separated, each starting
+// with `path`) for the caller to print; an up guess of +y read from the rest pose is not said.
 Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units,
                                       const std::string& up = "+y", std::string* note = nullptr);
+
+// A BVH file as a rig: read_bvh_in_units, then its skeleton given a standing rest pose where its
+// own does not stand (pipeline::bvh_rig_skeleton; said in `*note` too). For `keyrig pose` and
+// friends when MODEL is a .bvh.
+Result<io::BvhClip> read_bvh_rig(const std::string& path, const std::string& units, const std::string& up = {},
+                                 std::string* note = nullptr);
 
 // `*note` (when given) receives the BVH unit guess, if one was made, for the caller to print.
 // Reads `path` (see above); `rig` decides between BVH joint names and Human3.6M-17 points.

@@ -200,7 +200,8 @@ FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const 
 // PoseOptions::rest_sole_height_m for a rig: the lowest rest-pose vertex of its feet (vertices
 // whose largest weight is on a humanoid leg's foot joint or below it, skin::lowest_vertex_height),
 // so that a cape, tail or prop below the feet does not count; the whole mesh's when no vertex is
-// on a foot; empty without legs or meshes. World y, metres.
+// on a foot. Without meshes (a BVH rig): the lowest rest origin of those joints (its toes stand
+// on the floor). Empty without legs. World y, metres.
 std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes);
 // Per leg: whether the foot lock keeps its foot level (filter/foot_level.hpp): a foot the plan does
 // not drive (no heel or toe points: BVH and Human3.6M-17 clips end at the ankle) that stands in the

@@ -2,7 +2,8 @@
 // model (.glb/.gltf, with meshes and animations) or a BVH clip (skeleton + its one animation, no
 // mesh). Used by `keyrig eval` and `keyrig render`.
 // Frames and units: keyrig's internal frame (metres, +Y up); BVH lengths are scaled by
-// `bvh_metres_per_unit` and z-up BVH files are turned upright by `bvh_up` (io/bvh.hpp).
+// `bvh_units` and z-up BVH files are turned upright by `bvh_up` (io/bvh.hpp); a BVH
+// whose rest pose does not stand gets frame 0 as its rest pose (pipeline::read_bvh_rig).
 #pragma once
 
 #include <span>
@@ -28,7 +29,7 @@ struct RigFile {
 
 struct RigFileOptions {
   std::string bvh_units;              // as pipeline::parse_units; empty: guessed (pipeline/bvh_units.hpp)
-  std::string bvh_up = "+y";          // "+y" or "+z"
+  std::string bvh_up;                 // "+y" or "+z"; empty: guessed (pipeline/bvh_rest.hpp)
 };
 
 // Reads by extension (.bvh, else glTF). Errors: those of io::read_bvh / io::load_gltf.

@@ -16,4 +16,11 @@ struct Pose {
 // The rest pose of `skel` (copies rest_local).
 Pose rest_pose(const Skeleton& skel);
 
+// `skel` with `pose` as its rest pose: the same joints, names, order, source indices, scene
+// transforms above the roots and bone tails (each in its joint's frame, so they move with their
+// bones); inverse binds are those of the new rest pose (nothing is bound to a skeleton that gets
+// a new rest pose: BVH). Errors: those of build_skeleton (a pose with non-uniform scale, NaN).
+// `pose` must have skel.joint_count() transforms (asserted).
+Result<Skeleton> with_rest_pose(const Skeleton& skel, const Pose& pose);
+
 }  // namespace keyrig::skeleton

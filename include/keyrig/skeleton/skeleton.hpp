@@ -10,9 +10,12 @@
 //                             (identity for non-roots). Lets a rig sit under e.g. a Z_UP node.
 //  * joint_from_bind[i]       the inverse bind matrix (glTF inverseBindMatrices).
 //  * tail_local[i]            the end of the bone that starts at joint i, in joint i's frame:
-//                             the mean of its children's origins, or for a leaf bone an estimate
+//                             the mean of its children's origins (a child at joint i's own
+//                             origin lends its tail instead), or for a leaf bone an estimate
 //                             (readers may pass the skin-weight centroid; the default continues
-//                             the parent bone's direction for half its length).
+//                             the nearest ancestor bone of non-zero length for half its length).
+//                             Never of zero length: lengths below 1e-5 of the rest pose's extent
+//                             count as zero.
 //  * Joint scale must be uniform and positive; build_skeleton rejects anything else.
 #pragma once
 
@@ -34,8 +37,9 @@ struct JointDesc {
   std::optional<math::Mat4> joint_from_bind;
   // Only used for roots: the transform of the scene nodes above this joint.
   math::Mat4 world_from_root_parent = math::Mat4::Identity();
-  // Bone end in this joint's frame. Absent: computed by build_skeleton (children's mean; for a
-  // leaf, the parent bone's direction continued for half its length).
+  // Bone end in this joint's frame. Absent or of zero length: computed by build_skeleton
+  // (children's mean; for a leaf, the nearest ancestor bone's direction continued for half its
+  // length).
   std::optional<math::Vec3> tail_local;
   // Index of the source object (e.g. glTF node index) this joint came from; -1 if none.
   int source_index = -1;
