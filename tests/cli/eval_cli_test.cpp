@@ -91,6 +91,7 @@ TEST(CliEval, SelfRetargetHasNearZeroErrorAndTheJsonMatchesTheLibrary) {
   EXPECT_NE(r.output.find("Direction error per map reference"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("all references, all frames"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("MPJPE"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
 
   const nlohmann::json j = nlohmann::json::parse(slurp(json_path));
   EXPECT_EQ(j["format"], "keyrig.eval");
@@ -156,6 +157,8 @@ TEST(CliEval, AWrongAnimationHasLargeErrors) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json j = nlohmann::json::parse(slurp(json_path));
   EXPECT_EQ(j["inputs"]["animation"], "Run");
+  // The Fox's Run is shorter than its Walk: said, not silently measured past its end.
+  EXPECT_NE(r.output.find("was it posed from this clip?"), std::string::npos) << r.output;
   EXPECT_GT(j["summary"]["direction_error_deg"]["mean"].get<double>(), 5.0);
   EXPECT_GT(j["summary"]["mpjpe_m"].get<double>(), 0.01);
 }

@@ -135,6 +135,19 @@ int run_eval(const EvalArgs& a) {
   if (clip->frame_count() == 0)
     return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
 
+  // `keyrig pose` writes one key per keypoint frame from time 0: another length is another clip.
+  if (!animated->animations.empty()) {
+    const std::vector<double> keys = animated->animations.back().key_times();
+    const double anim_s = keys.empty() ? 0.0 : keys.back() - keys.front();
+    const double clip_s = clip->times_s.back() - clip->times_s.front();
+    const double frame_s = clip->fps > 0 ? 1.0 / clip->fps : 0.0;
+    if (std::abs(anim_s - clip_s) > 1.5 * frame_s)
+      std::fprintf(stderr,
+                   "keyrig: warning: %s: its animation '%s' lasts %.3f s but %s lasts %.3f s (%d frames): "
+                   "was it posed from this clip? Frames past its end hold its last pose\n",
+                   a.animated.c_str(), animated->animations.back().name.c_str(), anim_s, a.keypoints.c_str(), clip_s,
+                   clip->frame_count());
+  }
   auto poses = pipeline::sample_last_animation(model->skeleton, *animated, clip->times_s,
                                                clip->times_s.front());
   if (!poses) return report(poses.error());
