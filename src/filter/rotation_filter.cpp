@@ -1,5 +1,6 @@
 #include "keyrig/filter/rotation_filter.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <numbers>
@@ -7,6 +8,7 @@
 #include "keyrig/core/parallel.hpp"
 #include "keyrig/filter/zero_phase.hpp"
 #include "keyrig/keypoints/frame_rate.hpp"
+#include "keyrig/math/conventions.hpp"
 
 namespace keyrig::filter {
 
@@ -53,6 +55,8 @@ Status RotationFilterParams::validate() const {
       return make_error(ErrorCode::InvalidArgument,
                         "RotationFilterParams::strength of '" + name + "': expected a finite value ≥ 0");
   if (threads < 0) return make_error(ErrorCode::InvalidArgument, "RotationFilterParams::threads: expected a value ≥ 0");
+  if (!(stream_max_twist_speed_dps > 0.0))  // NaN too; +inf: no limit
+    return make_error(ErrorCode::InvalidArgument, "RotationFilterParams::stream_max_twist_speed_dps: expected a value > 0");
   return Ok{};
 }
 
@@ -123,7 +127,8 @@ void RotationFilter::filter(double t_s, std::span<math::Quat> rotations) {
     const double dtw = (raw - s.twist) / dt;
     s.dtwist += smoothing_alpha(pt.derivative_cutoff_hz * inv, dt) * (dtw - s.dtwist);
     const double fc_twist = (pt.min_cutoff_hz + pt.beta * std::abs(s.dtwist)) * inv;
-    s.twist += smoothing_alpha(fc_twist, dt) * (raw - s.twist);
+    const double max_step = math::rad_from_deg(params_.stream_max_twist_speed_dps) * dt;
+    s.twist += std::clamp(smoothing_alpha(fc_twist, dt) * (raw - s.twist), -max_step, max_step);
     s.raw_twist = raw;
     s.previous = q;
     s.t_s = t_s;

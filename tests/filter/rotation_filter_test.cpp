@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <string>
@@ -120,6 +121,53 @@ TEST(RotationFilter, TwistUnwrapsThroughHalfTurns) {
   for (size_t i = 5; i + 5 < rot.size(); ++i) EXPECT_LT(math::angle_of(off[i] * rot[i].conjugate()), 1e-3) << i;
 }
 
+TEST(RotationFilter, StreamTwistTurnsAtMostItsSpeedLimit) {
+  // A twist the references cannot pin down jumps: 150° about the bone in one frame at 30 fps
+  // (video2bvh's elbow plane flips so). The filtered twist turns at most 720°/s (24° a frame) and
+  // then arrives; a swing step of the same size is not limited; a 360°/s twist is not held back.
+  const skeleton::Skeleton skel = chain();
+  const double dt = 1.0 / 30.0;
+  const double limit = math::rad_from_deg(720.0) * dt;  // the default
+  RotationFilter twist(skel, {0}), swing(skel, {0});
+  std::vector<Quat> tw, sw;
+  for (int i = 0; i < 40; ++i) {
+    const double angle = i < 10 ? 0.0 : math::rad_from_deg(150.0);
+    Quat a = about(Vec3::UnitX(), angle), b = about(Vec3::UnitZ(), angle);
+    twist.filter(i * dt, std::span<Quat>(&a, 1));
+    swing.filter(i * dt, std::span<Quat>(&b, 1));
+    tw.push_back(a);
+    sw.push_back(b);
+  }
+  double twist_step = 0.0, swing_step = 0.0;
+  for (size_t i = 1; i < tw.size(); ++i) {
+    twist_step = std::max(twist_step, math::angle_of(tw[i] * tw[i - 1].conjugate()));
+    swing_step = std::max(swing_step, math::angle_of(sw[i] * sw[i - 1].conjugate()));
+  }
+  EXPECT_LE(twist_step, limit + 1e-9);
+  EXPECT_GT(swing_step, 2.0 * limit);  // the swing's One Euro filter follows a step in a few frames
+  EXPECT_LT(math::angle_of(tw.back() * about(Vec3::UnitX(), math::rad_from_deg(150.0)).conjugate()), 0.01);
+
+  RotationFilter steady(skel, {0});
+  double lag = 0.0;
+  for (int i = 0; i < 60; ++i) {
+    const Quat target = about(Vec3::UnitX(), math::rad_from_deg(360.0) * i * dt);
+    Quat q = target;
+    steady.filter(i * dt, std::span<Quat>(&q, 1));
+    if (i >= 30) lag = std::max(lag, math::angle_of(q * target.conjugate()));
+  }
+  RotationFilterParams unlimited;
+  unlimited.stream_max_twist_speed_dps = std::numeric_limits<double>::infinity();
+  RotationFilter free(skel, {0}, unlimited);
+  double free_lag = 0.0;
+  for (int i = 0; i < 60; ++i) {
+    const Quat target = about(Vec3::UnitX(), math::rad_from_deg(360.0) * i * dt);
+    Quat q = target;
+    free.filter(i * dt, std::span<Quat>(&q, 1));
+    if (i >= 30) free_lag = std::max(free_lag, math::angle_of(q * target.conjugate()));
+  }
+  EXPECT_NEAR(lag, free_lag, 1e-9);
+}
+
 // Rigs whose joints have large, non-symmetric rest local rotations (a leg hanging from a body
 // bone pointing up is a half-turn away from its parent): three limbs under a root, with the
 // given rest rotations and bone ends in arbitrary joint-frame directions (glTF-style) or along +Y
@@ -229,6 +277,11 @@ TEST(RotationFilter, ValidateAndSizes) {
   EXPECT_FALSE(smooth_rotations_zero_phase(skel, std::vector<int>{0, 1}, t, r, p));
   p = {};
   p.strength = {{"lower", -1.0}};
+  EXPECT_FALSE(p.validate());
+  p = {};
+  p.stream_max_twist_speed_dps = 0.0;
+  EXPECT_FALSE(p.validate());
+  p.stream_max_twist_speed_dps = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(p.validate());
   std::vector<Quat> wrong(3, Quat::Identity());
   auto s = smooth_rotations_zero_phase(skel, std::vector<int>{0, 1}, t, wrong);

@@ -6,8 +6,11 @@
 #include <cstdio>
 #include <random>
 
+#include "keyrig/demo/humanoid_character.hpp"
+#include "keyrig/demo/synthetic_clip.hpp"
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/io/gltf.hpp"
+#include "keyrig/math/conventions.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/pipeline/skeleton_source.hpp"
 #include "keyrig/pipeline/stream_pose.hpp"
@@ -183,6 +186,34 @@ TEST(StreamPose, OpenStreamFromAHeaderPosesLikeTheFile) {
   auto imaged = pipeline::open_stream(rig->skeleton, header, {}, "", with_images);
   ASSERT_FALSE(imaged.ok());
   EXPECT_NE(imaged.error().to_string().find("image points"), std::string::npos) << imaged.error().to_string();
+}
+
+// The built-in demo streamed: the right elbow straightens to 5° at frame 60, just past the bend
+// the upper arm's twist is read from, and that twist jumped 86° in one frame (66° through the
+// rotation filter). The stream's twist speed limit (720°/s) holds every joint to ≤ 30° a frame.
+TEST(StreamPose, NoJointTurnsFasterThanItsTwistLimitAllowsInTheDemo) {
+  auto rig = skeleton::build_skeleton(demo::build_humanoid_desc());
+  ASSERT_TRUE(rig);
+  const auto clip = demo::synthesize_mediapipe_clip();
+  pipeline::PoseOptions o;
+  o.filter = filter::FilterMode::Stream;
+  auto posed = pipeline::pose_clip(*rig, clip, {}, {}, {}, o);
+  ASSERT_TRUE(posed) << posed.error().to_string();
+  const auto& s = posed->solved;
+  skeleton::Pose a, b;
+  double worst = 0.0;
+  std::string at;
+  for (size_t f = 1; f < s.times_s.size(); ++f) {
+    solve::pose_at(*rig, s, static_cast<int>(f - 1), a);
+    solve::pose_at(*rig, s, static_cast<int>(f), b);
+    for (int j : s.rotation_joints) {
+      const auto uj = static_cast<size_t>(j);
+      const double d = math::deg_from_rad(a.local[uj].rotation.angularDistance(b.local[uj].rotation));
+      if (d > worst) worst = d, at = rig->name(j) + " at frame " + std::to_string(f);
+    }
+  }
+  std::printf("[stream] demo: fastest joint turn %.1f deg/frame (%s)\n", worst, at.c_str());
+  EXPECT_LE(worst, 30.0) << at;
 }
 
 }  // namespace

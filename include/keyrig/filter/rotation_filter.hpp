@@ -42,6 +42,12 @@ struct RotationFilterParams {
   // swing is only lightly touched (every causal stage adds lag); twist gets more.
   OneEuroParams stream_swing{8.0, 2.0, 1.0, 0.0};
   OneEuroParams stream_twist{3.0, 2.0, 1.0, 0.0};
+  // Streaming: the filtered twist turns at most this fast (degrees per second; default 720, two
+  // turns a second, 24° a frame at 30 fps; +inf: no limit). A twist the references cannot pin
+  // down (an elbow just past straight, a lifter's elbow plane that flips) jumps 60–180° in one
+  // frame, and the One Euro filter, fast when the input is, passes most of it; a limb turns about
+  // itself that fast only in a throw.
+  double stream_max_twist_speed_dps = 720.0;
   // Offline (zero-phase Butterworth, filter/zero_phase.hpp).
   double offline_swing_hz = 6.0;
   double offline_twist_hz = 3.0;
@@ -52,7 +58,8 @@ struct RotationFilterParams {
   int threads = 1;
 
   double strength_of(const std::string& joint_name) const;
-  // InvalidArgument naming the field (cut-offs finite > 0, strengths finite ≥ 0, threads ≥ 0).
+  // InvalidArgument naming the field (cut-offs finite > 0, strengths finite ≥ 0, threads ≥ 0,
+  // twist speed > 0).
   [[nodiscard]] Status validate() const;
 };
 
