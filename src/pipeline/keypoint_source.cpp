@@ -52,7 +52,7 @@ Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string
   if (up.empty()) {
     const BvhUpGuess g = guess_bvh_up(*raw);
     bo.up = g.up;
-    if (g.up != "+y" || g.reason.find("at rest") == std::string::npos) say("BVH up axis not given (--up): " + g.reason);
+    if (g.up != "+y" || !g.from_rest) say("BVH up axis not given (--up): " + g.reason);
   } else {
     bo.up = up;
   }

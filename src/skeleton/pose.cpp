@@ -1,13 +1,16 @@
 #include "keyrig/skeleton/pose.hpp"
 
-#include <cassert>
+#include <string>
 
 namespace keyrig::skeleton {
 
 Pose rest_pose(const Skeleton& skel) { return Pose{skel.rest_locals()}; }
 
 Result<Skeleton> with_rest_pose(const Skeleton& skel, const Pose& pose) {
-  assert(pose.local.size() == static_cast<size_t>(skel.joint_count()));
+  if (pose.local.size() != static_cast<size_t>(skel.joint_count()))
+    return make_error(ErrorCode::InvalidArgument, "with_rest_pose: the pose has " + std::to_string(pose.local.size()) +
+                                                      " transforms for " + std::to_string(skel.joint_count()) +
+                                                      " joints");
   SkeletonDesc desc;
   desc.where = "rest pose";
   desc.joints.reserve(pose.local.size());

@@ -120,6 +120,30 @@ TEST(CliMap, Body25LayoutUsesOpenPosePointNames) {
   EXPECT_EQ(bad.exit_code, 64) << bad.output;
 }
 
+// info reads a BVH as the rig it would be (it printed a tinygltf JSON error); explain refuses one
+// and an ANIMATED without the joint (it exited 0).
+TEST(CliInfo, BvhSkeletonsAndExplainsRefusals) {
+  const std::string cxk = test::require_data_file("keypoints/video2bvh_cxk/cxk.bvh");
+  const test::CliResult r = test::run_cli({"info", cxk});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("BVH, 22 joints, 900 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("reading as +z up"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("recognised as a humanoid"), std::string::npos) << r.output;
+  const std::string bandai = test::require_data_file("bvh/bandai_namco/dataset-1_bow_normal_001.bvh");
+  const test::CliResult b = test::run_cli({"info", bandai});
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_NE(b.output.find("the rig's rest pose takes frame"), std::string::npos) << b.output;
+
+  const test::CliResult e = test::run_cli({"explain", cxk, "--joint", "Hips"});
+  EXPECT_EQ(e.exit_code, 69) << e.output;
+  EXPECT_NE(e.output.find("explain reads glTF files"), std::string::npos) << e.output;
+  const std::string fox = test::require_data_file("models/gltf/Fox.glb");
+  const std::string cesium = test::require_data_file("models/gltf/CesiumMan.glb");
+  const test::CliResult other = test::run_cli({"explain", fox, cesium, "--joint", "b_Hip_01"});
+  EXPECT_EQ(other.exit_code, 65) << other.output;
+  EXPECT_NE(other.output.find("ANIMATED must be MODEL or a file written from it"), std::string::npos) << other.output;
+}
+
 TEST(CliMap, BvhModelInGuessedOrGivenUnits) {
   const std::string bvh = test::require_data_file("bvh/cmu/02_01.bvh");
   const test::CliResult r = test::run_cli({"map", bvh, "--layout", "h36m17"});

@@ -55,20 +55,27 @@ TEST(BvhRigSkeleton, AFlatRestPoseIsReplacedByAStandingFrame) {
     const math::Vec3 f = pos(left ? HumanBone::LeftFoot : HumanBone::RightFoot);
     EXPECT_GT((f - u).norm() / ((k - u).norm() + (f - k).norm()), 0.98) << note;
   }
-  // The same joints on the same offsets, turned as in that frame (not moved with it: its hips are
-  // metres from the origin there); the animation's frames keep their meaning (the same FK).
+  // The same joints on the same offsets (not moved with the frame: its hips are metres from the
+  // origin there), turned as in that frame up to one turn about +Y that makes the rig face +Z; the
+  // animation's frames keep their meaning (the same FK).
   ASSERT_EQ(rig->names(), bandai->skeleton.names());
   ASSERT_EQ(rig->parents(), bandai->skeleton.parents());
-  const auto frame0 = io::bvh_frame_poses(*bandai)[static_cast<size_t>(frame)];
-  const auto world0 = skeleton::compute_world(bandai->skeleton, frame0);
-  const auto on_rig = skeleton::compute_world(*rig, frame0);
+  const auto chosen = io::bvh_frame_poses(*bandai)[static_cast<size_t>(frame)];
+  const auto world_at = skeleton::compute_world(bandai->skeleton, chosen);
+  const auto on_rig = skeleton::compute_world(*rig, chosen);
+  const math::Quat yaw = math::rotation_of(rig->rest_world()[0]) * math::rotation_of(world_at[0]).conjugate();
+  EXPECT_LT((yaw * math::Vec3::UnitY() - math::Vec3::UnitY()).norm(), 1e-9);  // a turn about +Y
   for (int j = 0; j < rig->joint_count(); ++j) {
     const auto uj = static_cast<size_t>(j);
-    EXPECT_LT((rig->rest_local(j).translation - bandai->skeleton.rest_local(j).translation).norm(), 1e-12);
-    EXPECT_LT(math::rotation_of(rig->rest_world()[uj]).angularDistance(math::rotation_of(world0[uj])), 1e-9)
+    const math::Vec3 offset = bandai->skeleton.rest_local(j).translation;  // a root's turns with it
+    EXPECT_LT((rig->rest_local(j).translation - (j == 0 ? math::Vec3(yaw * offset) : offset)).norm(), 1e-12);
+    EXPECT_LT(math::rotation_of(rig->rest_world()[uj]).angularDistance(yaw * math::rotation_of(world_at[uj])), 1e-9)
         << rig->name(j);
-    EXPECT_TRUE(on_rig[uj].isApprox(world0[uj], 1e-12)) << rig->name(j);
+    EXPECT_TRUE(on_rig[uj].isApprox(world_at[uj], 1e-12)) << rig->name(j);
   }
+  const auto axes = keypoints::humanoid_body_axes(*rig, match);
+  ASSERT_TRUE(axes);
+  EXPECT_GT(axes->col(2).z(), 0.99);  // forward
   const double hips_z = math::translation_of(rig->rest_world()[static_cast<size_t>(rig->find("Hips"))]).z();
   EXPECT_LT(std::abs(hips_z), 0.1);
 
@@ -81,4 +88,56 @@ TEST(BvhRigSkeleton, AFlatRestPoseIsReplacedByAStandingFrame) {
   EXPECT_TRUE(note.empty()) << note;
   for (int j = 0; j < same->joint_count(); ++j)
     EXPECT_TRUE(same->rest_world()[static_cast<size_t>(j)].isApprox(cmu->skeleton.rest_world()[static_cast<size_t>(j)]));
+}
+
+namespace {
+
+// A minimal humanoid-named BVH: the spine (Hips → Spine → Neck) along `spine`, each leg along
+// `leg`, arms sideways along X; one frame of zero rotations.
+io::BvhClip tiny(const math::Vec3& spine, const math::Vec3& leg) {
+  auto v = [](const math::Vec3& d) {
+    return std::to_string(d.x()) + " " + std::to_string(d.y()) + " " + std::to_string(d.z());
+  };
+  std::string s = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+  s += "JOINT Spine\n{\nOFFSET " + v(spine * 20) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+  s += "JOINT Neck\n{\nOFFSET " + v(spine * 25) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+  s += "JOINT Head\n{\nOFFSET " + v(spine * 10) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET " +
+       v(spine * 10) + "\n}\n}\n";
+  for (const char* side : {"Left", "Right"}) {
+    const double x = side[0] == 'L' ? 1.0 : -1.0;
+    s += std::string("JOINT ") + side + "Arm\n{\nOFFSET " + v(math::Vec3(15 * x, 0, 0)) +
+         "\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT " + side + "ForeArm\n{\nOFFSET " + v(math::Vec3(25 * x, 0, 0)) +
+         "\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET " + v(math::Vec3(20 * x, 0, 0)) + "\n}\n}\n}\n";
+  }
+  s += "}\n}\n";  // Neck, Spine
+  for (const char* side : {"Left", "Right"}) {
+    const double x = side[0] == 'L' ? 1.0 : -1.0;
+    s += std::string("JOINT ") + side + "UpLeg\n{\nOFFSET " + v(math::Vec3(10 * x, 0, 0)) +
+         "\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT " + side + "Leg\n{\nOFFSET " + v(leg * 40) +
+         "\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT " + side + "Foot\n{\nOFFSET " + v(leg * 40) +
+         "\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET 0 0 10\n}\n}\n}\n}\n";
+  }
+  s += "}\nMOTION\nFrames: 1\nFrame Time: 0.033333\n";
+  for (int c = 0; c < 6 + 3 * 3 + 3 * 4 + 3 * 6; ++c) s += "0 ";
+  s += "\n";
+  const auto* b = reinterpret_cast<const std::byte*>(s.data());
+  io::BvhReadOptions o;
+  o.metres_per_unit = 1.0;
+  auto clip = io::read_bvh_from_memory(std::span<const std::byte>(b, s.size()), "tiny.bvh", o);
+  EXPECT_TRUE(clip) << clip.error().to_string();
+  return clip ? std::move(*clip) : io::BvhClip{};
+}
+
+}  // namespace
+
+TEST(BvhUp, TheLegsMustHangAgainstTheSpine) {
+  const math::Vec3 Y = math::Vec3::UnitY(), Z = math::Vec3::UnitZ();
+  EXPECT_EQ(pipeline::guess_bvh_up(tiny(Y, -Y)).up, "+y");
+  const auto zup = pipeline::guess_bvh_up(tiny(Z, -Z));
+  EXPECT_EQ(zup.up, "+z") << zup.reason;
+  EXPECT_TRUE(zup.from_rest);
+  // A Y-up quadruped facing +Z: its spine runs along +Z but its legs hang down -Y: not Z-up.
+  const auto quad = pipeline::guess_bvh_up(tiny(Z, -Y));
+  EXPECT_EQ(quad.up, "+y") << quad.reason;
+  EXPECT_FALSE(quad.from_rest) << quad.reason;
 }

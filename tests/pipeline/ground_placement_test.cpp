@@ -795,3 +795,42 @@ TEST(GroundPlacement, StreamFromHipCentredLandmarksStandsFromTheStart) {
 
 }  // namespace
 }  // namespace keyrig
+
+namespace keyrig {
+
+// A rig without a mesh (a BVH skeleton) stands on its toes' joints; a foot without toes 8% of its
+// leg above the floor (before 2026-12-21 there was no sole at all: the root height was kept and
+// the feet of BVH rigs floated 0.19-0.28 m).
+TEST(GroundPlacement, AMeshlessRigStandsOnItsToesElseItsAnklesEightPercentOfTheLegUp) {
+  auto skel = skeleton::build_skeleton(demo::build_humanoid_desc());
+  ASSERT_TRUE(skel);
+  auto y = [&](const skeleton::Skeleton& s, const char* name) {
+    return math::translation_of(s.rest_world()[static_cast<size_t>(s.find(name))]).y();
+  };
+  const auto with_toes = pipeline::rest_sole_height(*skel, {});
+  ASSERT_TRUE(with_toes);
+  EXPECT_DOUBLE_EQ(*with_toes, std::min(y(*skel, "LeftToes"), y(*skel, "RightToes")));
+
+  const skeleton::SkeletonDesc full = demo::build_humanoid_desc();
+  skeleton::SkeletonDesc desc;
+  std::vector<int> index(full.joints.size(), -1);
+  for (size_t i = 0; i < full.joints.size(); ++i) {
+    if (full.joints[i].name.find("Toes") != std::string::npos) continue;  // leaves: nothing hangs below
+    index[i] = static_cast<int>(desc.joints.size());
+    desc.joints.push_back(full.joints[i]);
+    if (full.joints[i].parent >= 0) desc.joints.back().parent = index[static_cast<size_t>(full.joints[i].parent)];
+  }
+  auto no_toes = skeleton::build_skeleton(desc);
+  ASSERT_TRUE(no_toes) << no_toes.error().to_string();
+  const auto ankles = pipeline::rest_sole_height(*no_toes, {});
+  ASSERT_TRUE(ankles);
+  double expected = 1e9;
+  for (const char* side : {"Left", "Right"}) {
+    const double foot = y(*no_toes, (std::string(side) + "Foot").c_str());
+    expected = std::min(expected, foot - 0.08 * (y(*no_toes, (std::string(side) + "UpperLeg").c_str()) - foot));
+  }
+  EXPECT_DOUBLE_EQ(*ankles, expected);
+  EXPECT_LT(*ankles, *with_toes);  // the demo's toe joints sit 3.5 cm up; ankles 8% of 0.8 m
+}
+
+}  // namespace keyrig

@@ -51,11 +51,11 @@ class Progress {
 };
 
 // pipeline::read_rig_file for a MODEL/ANIMATED argument: a bad unit is reported as --model-units
-// and the BVH unit guess, if one was made, is printed on stderr.
+// and the BVH guesses, if any were made, are printed on stderr (print_notes).
 Result<pipeline::RigFile> read_model_file(const std::string& path, const pipeline::RigFileOptions& options);
 
 // pipeline::read_bvh_rig for a .bvh MODEL, its guesses (units when `units` is empty, the up axis
-// when `up` is empty, a rest pose from frame 0) printed on stderr.
+// when `up` is empty, a rest pose from its most standing frame) printed on stderr.
 Result<io::BvhClip> read_bvh_model(const std::string& path, const std::string& units, const std::string& up = {});
 
 // Each line of a reader's note on stderr, as "keyrig: LINE".

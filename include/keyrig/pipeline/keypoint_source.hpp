@@ -32,7 +32,7 @@ Result<double> parse_units(const std::string& units, double fallback);
 // guess is described in `*note` (when given; one line per guess, '\n'-separated, each starting
 // with `path`) for the caller to print; an up guess of +y read from the rest pose is not said.
 Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string& units,
-                                      const std::string& up = "+y", std::string* note = nullptr);
+                                      const std::string& up = {}, std::string* note = nullptr);
 
 // A BVH file as a rig: read_bvh_in_units, then its skeleton given a standing rest pose where its
 // own does not stand (pipeline::bvh_rig_skeleton; said in `*note` too). For `keyrig pose` and
@@ -40,7 +40,8 @@ Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string
 Result<io::BvhClip> read_bvh_rig(const std::string& path, const std::string& units, const std::string& up = {},
                                  std::string* note = nullptr);
 
-// `*note` (when given) receives the BVH unit guess, if one was made, for the caller to print.
+// `*note` (when given) receives the BVH guesses, if any were made (read_bvh_in_units' lines), for
+// the caller to print.
 // Reads `path` (see above); `rig` decides between BVH joint names and Human3.6M-17 points.
 // Errors: those of the readers and parse_units.
 Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,

@@ -61,11 +61,12 @@ enum class FeetMode {
 // Root height (filter/ground_placement.hpp, docs/feet-and-depth.md "Ground placement").
 enum class GroundMode {
   Default,  // Place for keypoints and mocap retargeted through a built-in humanoid map onto a rig
-            // with humanoid legs and a known sole height (PoseOptions::rest_sole_height_m: a
-            // mesh), depth auto included (the gravity prior puts the subject on its floor, not the
-            // rig on its own; the demo character floated 6.7 cm), streams too (a running offset:
-            // StreamPoseConfig::place_feet); Keep otherwise: a rig without a mesh (no sole to put
-            // on the floor), the identity map (the rig's own motion is on its floor), map files
+            // with humanoid legs and a known sole height (PoseOptions::rest_sole_height_m: a mesh,
+            // or a BVH skeleton's toes, rest_sole_height), depth auto included (the gravity prior
+            // puts the subject on its floor, not the rig on its own; the demo character floated
+            // 6.7 cm), streams too (a running offset: StreamPoseConfig::place_feet); Keep
+            // otherwise: no sole height given, the identity map (the rig's own motion is on its
+            // floor), map files
   Keep,     // the subject's root height, scaled by the root scale
   Place,    // one vertical offset of the root (a stream: a running one) puts the rig's standing
             // foot at its standing height; a source held in 3D (filter::HeldCentre::Full) is placed
@@ -200,8 +201,10 @@ FeetMode resolve_feet(FeetMode requested, const skeleton::Skeleton& skel, const 
 // PoseOptions::rest_sole_height_m for a rig: the lowest rest-pose vertex of its feet (vertices
 // whose largest weight is on a humanoid leg's foot joint or below it, skin::lowest_vertex_height),
 // so that a cape, tail or prop below the feet does not count; the whole mesh's when no vertex is
-// on a foot. Without meshes (a BVH rig): the lowest rest origin of those joints (its toes stand
-// on the floor). Empty without legs. World y, metres.
+// on a foot. Without meshes (a BVH rig, or a glTF rig without a skinned mesh; empty before
+// 2026-12-21): per leg, the lowest rest origin of the joints below its foot joint (its toes stand
+// on the floor), or for a foot without toes its foot joint's height less 8% of the leg (the rest
+// hip-to-ankle height: an ankle's height is 0.039 of stature, hip to ankle 0.49); the lower leg's. Empty without legs. World y, metres.
 std::optional<double> rest_sole_height(const skeleton::Skeleton& skel, std::span<const skin::SkinnedMesh> meshes);
 // Per leg: whether the foot lock keeps its foot level (filter/foot_level.hpp): a foot the plan does
 // not drive (no heel or toe points: BVH and Human3.6M-17 clips end at the ankle) that stands in the

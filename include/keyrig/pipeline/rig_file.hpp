@@ -3,7 +3,8 @@
 // mesh). Used by `keyrig eval` and `keyrig render`.
 // Frames and units: keyrig's internal frame (metres, +Y up); BVH lengths are scaled by
 // `bvh_units` and z-up BVH files are turned upright by `bvh_up` (io/bvh.hpp); a BVH
-// whose rest pose does not stand gets frame 0 as its rest pose (pipeline::read_bvh_rig).
+// whose rest pose does not stand gets its most standing frame's rotations as its rest pose
+// (pipeline::read_bvh_rig; pipeline/bvh_rest.hpp).
 #pragma once
 
 #include <span>
@@ -24,7 +25,7 @@ struct RigFile {
   skeleton::Skeleton skeleton;
   std::vector<skin::SkinnedMesh> meshes;        // empty for BVH
   std::vector<skeleton::Animation> animations;  // channels that target the skeleton's joints
-  std::string note;  // BVH: how the unit was guessed (empty when given)
+  std::string note;  // BVH: the guesses made (units, up axis, rest pose), '\n'-separated lines; empty when none
 };
 
 struct RigFileOptions {

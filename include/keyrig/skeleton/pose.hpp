@@ -19,8 +19,8 @@ Pose rest_pose(const Skeleton& skel);
 // `skel` with `pose` as its rest pose: the same joints, names, order, source indices, scene
 // transforms above the roots and bone tails (each in its joint's frame, so they move with their
 // bones); inverse binds are those of the new rest pose (nothing is bound to a skeleton that gets
-// a new rest pose: BVH). Errors: those of build_skeleton (a pose with non-uniform scale, NaN).
-// `pose` must have skel.joint_count() transforms (asserted).
+// a new rest pose: BVH). Errors: InvalidArgument when `pose` has not skel.joint_count()
+// transforms; those of build_skeleton (a pose with non-uniform scale, NaN).
 Result<Skeleton> with_rest_pose(const Skeleton& skel, const Pose& pose);
 
 }  // namespace keyrig::skeleton
