@@ -10,6 +10,7 @@
 #include "keyrig/keypoints/layouts.hpp"
 #include "keyrig/pipeline/bvh_rest.hpp"
 #include "keyrig/pipeline/bvh_units.hpp"
+#include "keyrig/pipeline/keypoint_guess.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/pipeline/skeleton_source.hpp"
 
@@ -99,6 +100,26 @@ Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,
     no.metres_per_unit = *mpu;
     no.up = o.up.empty() ? "+y" : o.up;
     no.fps = o.fps.value_or(30.0);
+    if (!o.units.empty() && !o.up.empty()) return io::read_npy_keypoints(path, no);
+    // The format does not say its unit or up axis: guessed from the points in the file's own
+    // (pipeline/keypoint_guess.hpp), then read in them.
+    io::NpyKeypointOptions raw_options = no;
+    raw_options.metres_per_unit = 1.0;
+    raw_options.up = "+y";
+    auto raw = io::read_npy_keypoints(path, raw_options);
+    if (!raw) return raw;
+    const KeypointFrameGuess g = guess_keypoint_frame(*raw);
+    std::string said;
+    if (o.units.empty()) {
+      no.metres_per_unit = g.metres_per_unit;
+      said = path + ": units not given (--units): " + g.units_reason;
+    }
+    if (o.up.empty()) {
+      no.up = g.up;
+      if (g.up != "+y" || !g.up_from_data) said += (said.empty() ? "" : "\n") + path + ": up axis not given (--up): " + g.up_reason;
+    }
+    if (note) *note = said;
+    if (no.metres_per_unit == 1.0 && no.up == "+y") return raw;
     return io::read_npy_keypoints(path, no);
   }
   if (ext == ".bvh") {

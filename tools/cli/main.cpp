@@ -25,9 +25,9 @@ int main(int argc, char** argv) {
   p->add_option("--layout", pose.layout, "Point layout of a .npy file")
       ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();
   p->add_option("--units", pose.units,
-                "Units of a .npy/.csv (default m) or .bvh file (default: guessed from its leg length, "
+                "Units of a .csv (default m), .npy or .bvh file (default: guessed from its leg length, "
                 "printed): m, cm, mm or metres per unit");
-  p->add_option("--up", pose.up, "Up axis of a .npy, .csv or .trc file (default +y), a .c3d lab (default +z) or a .bvh file (default: guessed from its spine)")
+  p->add_option("--up", pose.up, "Up axis of a .csv or .trc file (default +y), a .c3d lab (default +z), a .npy or .bvh file (default: guessed from its spine)")
       ->check(CLI::IsMember({"+y", "+z"}));
   p->add_option("--model-up", pose.model_up, "Up axis of a .bvh MODEL (default: guessed from its spine)")
       ->check(CLI::IsMember({"+y", "+z"}));
@@ -69,9 +69,9 @@ int main(int argc, char** argv) {
     sub->add_option("--layout", args.layout, "Point layout of a .npy file")
         ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();
     sub->add_option("--units", args.units,
-                    "Units of a .npy/.csv (default m) or .bvh file (default: guessed from its leg length, "
+                    "Units of a .csv (default m), .npy or .bvh file (default: guessed from its leg length, "
                     "printed): m, cm, mm or metres per unit");
-    sub->add_option("--up", args.up, "Up axis of a .npy, .csv or .trc file (default +y), a .c3d lab (default +z) or a .bvh file (default: guessed from its spine)")
+    sub->add_option("--up", args.up, "Up axis of a .csv or .trc file (default +y), a .c3d lab (default +z), a .npy or .bvh file (default: guessed from its spine)")
         ->check(CLI::IsMember({"+y", "+z"}));
   };
 

@@ -1,6 +1,6 @@
 // keyrig/pipeline/keypoint_source.hpp — a keypoint clip from any file `keyrig pose` accepts:
-// keyrig JSON, MediaPipe world landmarks (JSON/JSONL), wide CSV, .npy (layout, units and up axis
-// given by the caller) or a .bvh clip (its joints by name when they match the rig, else a
+// keyrig JSON, MediaPipe world landmarks (JSON/JSONL), wide CSV, .npy (layout given by the
+// caller; units and up axis given, else guessed: pipeline/keypoint_guess.hpp) or a .bvh clip (its joints by name when they match the rig, else a
 // humanoid's joints as Human3.6M-17 points: pipeline::humanoid_as_h36m).
 // Frames and units: converted by each reader to keyrig's frame (metres, +Y up).
 // (The same rules as tools/cli/cmd_pose.cpp's reader, shared here by `keyrig eval`/`render`.)
@@ -18,8 +18,8 @@ namespace keyrig::pipeline {
 
 struct KeypointSourceOptions {
   std::string layout = "h36m17";  // .npy: h36m17, coco17 or mediapipe33
-  std::string units;  // m, cm, mm or metres per unit; empty: m (.npy/.csv), guessed (.bvh)
-  std::string up;     // "+y" or "+z"; empty: the format's default (+y; .c3d +z; .bvh guessed)
+  std::string units;  // m, cm, mm or metres per unit; empty: m (.csv), guessed (.npy, .bvh)
+  std::string up;     // "+y" or "+z"; empty: the format's default (+y; .c3d +z), guessed (.npy, .bvh)
   std::optional<double> fps;      // overrides the file's frame rate
 };
 
