@@ -100,6 +100,10 @@ Status PoseOptions::validate() const {
   if (depth == DepthMode::Scale && (!(depth_scale > 0.0) || !std::isfinite(depth_scale)))
     return make_error(ErrorCode::InvalidArgument,
                       "depth scale must be a positive number, got " + std::to_string(depth_scale), "--depth");
+  if (image_points && depth != DepthMode::Auto && depth != DepthMode::Default)
+    return make_error(ErrorCode::InvalidArgument,
+                      "image points repair depth (--depth auto); with --depth none or a scale they would be ignored",
+                      "--image-points");
   if (image_points && filter == filter::FilterMode::Stream)
     return make_error(ErrorCode::InvalidArgument,
                       "image points need the whole clip to fit the camera: use --filter offline or none", "--image-points");

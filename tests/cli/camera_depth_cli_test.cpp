@@ -36,7 +36,8 @@ TEST(CliCameraDepth, ImagePointsSwitchDepthAutoToTheCamera) {
        {std::vector<std::string>{"--image-points", npy2d},                                   // no size
         std::vector<std::string>{"--image-points", npy2d, "--image-size", "1920"},           // bad size
         std::vector<std::string>{"--image-points", npy, "--image-size", "1920x1080"},        // 3D, not 2D
-        std::vector<std::string>{"--image-points", npy2d, "--image-size", "1920x1080", "--filter", "stream"}}) {
+        std::vector<std::string>{"--image-points", npy2d, "--image-size", "1920x1080", "--filter", "stream"},
+        std::vector<std::string>{"--image-points", npy2d, "--image-size", "1920x1080", "--depth", "none"}}) {
     const test::CliResult b = with(bad, "bad.bvh");
     EXPECT_TRUE(b.exit_code == 64 || b.exit_code == 65) << b.exit_code << ": " << b.output;  // usage or input
     EXPECT_TRUE(b.output.find("--image-size") != std::string::npos || b.output.find("2d_pose.npy") != std::string::npos ||
@@ -44,4 +45,10 @@ TEST(CliCameraDepth, ImagePointsSwitchDepthAutoToTheCamera) {
         << b.output;
     EXPECT_FALSE(std::filesystem::exists(out));
   }
+  // Said plainly: 3D keypoints given as image points; image points that --depth none would ignore.
+  EXPECT_NE(with({"--image-points", npy, "--image-size", "1920x1080"}, "bad.bvh").output.find("3D keypoints go as KEYPOINTS"),
+            std::string::npos);
+  EXPECT_NE(with({"--image-points", npy2d, "--image-size", "1920x1080", "--depth", "none"}, "bad.bvh")
+                .output.find("would be ignored"),
+            std::string::npos);
 }
