@@ -66,6 +66,47 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+Result<std::optional<KeypointClip>> keypoints_as_posed(const skeleton::Skeleton& rig,
+                                                       std::span<const skeleton::Pose> poses,
+                                                       const KeypointClip& input, int root_joint,
+                                                       const EvaluateOptions& options) {
+  const solve::SolveParams& params = options.params;
+  bool move_keypoints = options.root_motion == RootMotion::Feet;
+  if (options.root_motion == RootMotion::Default && rig.joint_count() > 0 && !poses.empty()) {
+    // Does the animation move across the floor? Its root-most joint, from where it starts.
+    const size_t root = root_joint >= 0 ? static_cast<size_t>(root_joint) : 0;
+    std::vector<math::Mat4> world(static_cast<size_t>(rig.joint_count()));
+    skeleton::compute_world(rig, poses.front().local, world);
+    const math::Vec3 start = math::translation_of(world[root]);
+    for (const skeleton::Pose& pose : poses) {
+      skeleton::compute_world(rig, pose.local, world);
+      const math::Vec3 d = math::translation_of(world[root]) - start;
+      if (std::hypot(d.x(), d.z()) > 0.01) {
+        move_keypoints = true;
+        break;
+      }
+    }
+  }
+  if (!move_keypoints) return std::optional<KeypointClip>{};
+  KeypointClip moved = input;
+  {
+    // Steps along the depth axis scaled as pose_clip scales them (the gain measured here on the
+    // keypoints as read, pose_clip on the cleaned ones).
+    const DepthMode depth = resolve_depth(options.depth, input.layout);
+    double depth_gain = depth == DepthMode::Scale ? options.depth_scale : 1.0;
+    const std::vector<int> parents = layout_point_tree(input);
+    if (depth == DepthMode::Auto && !parents.empty()) {
+      auto model = filter::calibrate_depth_model(input, parents, {.min_confidence = params.min_confidence, .quantile = 0.6});
+      if (!model) return model.error();
+      depth_gain = filter::estimate_depth_gain(input, *model, math::Vec3::UnitZ(), params.min_confidence);
+    }
+    auto travel = filter::add_root_from_feet(moved, {.min_confidence = params.min_confidence},
+                                             options.root_motion == RootMotion::Feet, depth_gain);
+    if (!travel) return travel.error();
+  }
+  return std::optional<KeypointClip>(std::move(moved));
+}
+
 Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig,
                                         std::span<const skeleton::Pose> poses,
                                         const KeypointClip& input, const EvaluateOptions& options) {
@@ -82,40 +123,9 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig,
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
   auto plan = solve::compile_plan(rig, choice->map, input.names, axes);
   if (!plan) return plan.error();
-  bool move_keypoints = options.root_motion == RootMotion::Feet;
-  if (options.root_motion == RootMotion::Default && rig.joint_count() > 0 && !poses.empty()) {
-    // Does the animation move across the floor? Its root-most joint, from where it starts.
-    const size_t root = plan->root_joint >= 0 ? static_cast<size_t>(plan->root_joint) : 0;
-    std::vector<math::Mat4> world(static_cast<size_t>(rig.joint_count()));
-    skeleton::compute_world(rig, poses.front().local, world);
-    const math::Vec3 start = math::translation_of(world[root]);
-    for (const skeleton::Pose& pose : poses) {
-      skeleton::compute_world(rig, pose.local, world);
-      const math::Vec3 d = math::translation_of(world[root]) - start;
-      if (std::hypot(d.x(), d.z()) > 0.01) {
-        move_keypoints = true;
-        break;
-      }
-    }
-  }
-  KeypointClip moved;
-  if (move_keypoints) {
-    moved = input;
-    // Steps along the depth axis scaled as pose_clip scales them (the gain measured here on the
-    // keypoints as read, pose_clip on the cleaned ones).
-    const DepthMode depth = resolve_depth(options.depth, input.layout);
-    double depth_gain = depth == DepthMode::Scale ? options.depth_scale : 1.0;
-    const std::vector<int> parents = layout_point_tree(input);
-    if (depth == DepthMode::Auto && !parents.empty()) {
-      auto model = filter::calibrate_depth_model(input, parents, {.min_confidence = params.min_confidence, .quantile = 0.6});
-      if (!model) return model.error();
-      depth_gain = filter::estimate_depth_gain(input, *model, math::Vec3::UnitZ(), params.min_confidence);
-    }
-    auto travel = filter::add_root_from_feet(moved, {.min_confidence = params.min_confidence},
-                                             options.root_motion == RootMotion::Feet, depth_gain);
-    if (!travel) return travel.error();
-  }
-  const KeypointClip& clip = move_keypoints ? moved : input;
+  auto moved = keypoints_as_posed(rig, poses, input, plan->root_joint, options);
+  if (!moved) return moved.error();
+  const KeypointClip& clip = *moved ? **moved : input;
   const double min_conf = params.min_confidence;
 
   eval::EvaluationReport r;
@@ -305,13 +315,14 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig,
 }
 
 Result<double> keypoint_root_scale(const skeleton::Skeleton& rig, const KeypointClip& clip,
-                                   const solve::SolveParams& params, const std::string& map_path) {
+                                   const solve::SolveParams& params, const std::string& map_path, int* root_joint) {
   KEYRIG_TRY_STATUS(params.validate());
   auto choice = choose_map(rig, clip, map_path);
   if (!choice) return choice.error();
   const math::Mat3* axes = choice->body_axes ? &*choice->body_axes : nullptr;
   auto plan = solve::compile_plan(rig, choice->map, clip.names, axes);
   if (!plan) return plan.error();
+  if (root_joint) *root_joint = plan->root_joint;
   return solve::estimate_root_scale(*plan, clip, params);
 }
 

@@ -52,6 +52,29 @@ TEST(CliRender, OneFrameAndAContactSheet) {
   }
 }
 
+// The keypoints are drawn where `keyrig pose` put the subject: a lifter's hips are held in place
+// and pose moved them by their feet, so render moves them too (they were 0.5-1 m off the rig late
+// in the dance); --root-motion keep draws them as given.
+TEST(CliRender, KeypointsMoveAsPoseMovedThem) {
+  const std::string cesium = test::require_data_file("models/gltf/CesiumMan.glb");
+  const std::string npy = test::require_data_file("keypoints/video2bvh_cxk/3d_pose.npy");
+  const std::string dir = test::scratch_dir("render_cli");
+  const std::string posed = dir + "/dance.glb", sheet = dir + "/dance.png";
+  const test::CliResult p = test::run_cli({"pose", cesium, npy, "--units", "mm", "--up", "+z", "-o", posed});
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  ASSERT_NE(p.output.find("by its feet"), std::string::npos) << p.output;
+  const std::vector<std::string> base = {"render", cesium, posed, "--keypoints", npy, "--units", "mm", "--up", "+z",
+                                         "--frames", "0,450,899", "--width", "64", "--height", "64", "-o", sheet};
+  const test::CliResult moved = test::run_cli(base);
+  ASSERT_EQ(moved.exit_code, 0) << moved.output;
+  EXPECT_NE(moved.output.find("keypoints moved by their feet"), std::string::npos) << moved.output;
+  std::vector<std::string> keep = base;
+  keep.insert(keep.end(), {"--root-motion", "keep"});
+  const test::CliResult kept = test::run_cli(keep);
+  ASSERT_EQ(kept.exit_code, 0) << kept.output;
+  EXPECT_EQ(kept.output.find("keypoints moved"), std::string::npos) << kept.output;
+}
+
 TEST(CliRender, BadOptionsFailWithClearErrors) {
   const std::string cesium = test::require_data_file("models/gltf/CesiumMan.glb");
   const std::string dir = test::scratch_dir("render_cli");

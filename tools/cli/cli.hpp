@@ -149,6 +149,7 @@ struct RenderArgs {
   double confidence = 0.5;
   std::string layout = "h36m17", units, up, map;
   std::string model_units, model_up;  // MODEL/ANIMATED when .bvh (default: guessed)
+  std::string root_motion, depth;     // as given to `keyrig pose` (the keypoints move as it moved them)
 };
 int run_render(const RenderArgs& a);
 

@@ -85,6 +85,7 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
   // Frame times: the keypoints' when given, else the animation's keys, else the rest pose.
   std::optional<keypoints::KeypointClip> clip;
   double root_scale = 1.0;
+  int root_joint = -1;
   if (!a.keypoints.empty()) {
     pipeline::KeypointSourceOptions ko;
     ko.layout = a.layout;
@@ -98,7 +99,7 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
       return report(make_error(ErrorCode::Format, "the keypoint clip has no frames", a.keypoints));
     solve::SolveParams sp;
     sp.min_confidence = a.confidence;
-    auto s = pipeline::keypoint_root_scale(rig, *c, sp, a.map);
+    auto s = pipeline::keypoint_root_scale(rig, *c, sp, a.map, &root_joint);
     if (!s) return report(s.error());
     root_scale = *s;
     clip = std::move(*c);
@@ -131,6 +132,21 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
     auto p = pipeline::sample_last_animation(rig, *animated, frame_times, offset);
     if (!p) return report(p.error());
     poses = std::move(*p);
+  }
+  // The keypoints where `keyrig pose` put them: moved by their feet when it moved the subject
+  // (MediaPipe, lifters: hips held in place), so that they stand on the animated rig.
+  if (clip && animated) {
+    pipeline::EvaluateOptions eo;
+    eo.params.min_confidence = a.confidence;
+    if (a.root_motion == "feet") eo.root_motion = pipeline::RootMotion::Feet;
+    if (a.root_motion == "keep") eo.root_motion = pipeline::RootMotion::Keep;
+    if (auto s = parse_depth_flag(a.depth, a.keypoints, eo.depth, eo.depth_scale); !s) return report(s.error());
+    auto moved = pipeline::keypoints_as_posed(rig, poses, *clip, root_joint, eo);
+    if (!moved) return report(moved.error());
+    if (*moved) {
+      clip = std::move(**moved);
+      std::printf("keyrig: keypoints moved by their feet, as `keyrig pose` moved the subject (--root-motion keep: as given)\n");
+    }
   }
   std::vector<std::vector<math::Vec3>> points(frames.size());
   std::vector<std::vector<float>> conf(frames.size());

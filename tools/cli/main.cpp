@@ -163,6 +163,11 @@ int main(int argc, char** argv) {
   r->add_option("--height", rd.height, "Height of one frame in pixels")->check(CLI::Range(16, 4096))->capture_default_str();
   r->add_option("--columns", rd.columns, "Contact sheet columns (default: about a square)")->check(CLI::NonNegativeNumber);
   r->add_option("--map", rd.map, "Map file (JSON), as given to `keyrig pose` (scales the keypoints)");
+  r->add_option("--root-motion", rd.root_motion,
+                "Keypoints without root motion moved by their feet, as given to `keyrig pose` (default auto: when the "
+                "animation's root travels)")
+      ->check(CLI::IsMember({"auto", "feet", "keep"}));
+  r->add_option("--depth", rd.depth, "The --depth given to `keyrig pose` (auto, none or a factor; default as pose's)");
   r->add_option("--confidence", rd.confidence, "Keypoints below this confidence are drawn grey")->capture_default_str();
   r->add_option("--layout", rd.layout, "Point layout of a .npy file")
       ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();

@@ -5,6 +5,7 @@
 // Frames and units: keyrig's internal frame (metres, +Y up); see eval/evaluation_report.hpp.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 
@@ -47,12 +48,22 @@ Result<eval::EvaluationReport> evaluate(const skeleton::Skeleton& rig,
                                         const keypoints::KeypointClip& clip,
                                         const EvaluateOptions& options);
 
+// The keypoints as `keyrig pose` moved them by their feet (EvaluateOptions::root_motion, depth,
+// depth_scale; params.min_confidence), for comparing with an animation: empty when they stay as
+// given. `poses`: the animation's poses (any subset of frames: Default moves the keypoints when
+// `root_joint`, else joint 0, travels more than 1 cm across the floor in them). Used by evaluate
+// and `keyrig render --keypoints`. Errors: those of the depth model and add_root_from_feet.
+Result<std::optional<keypoints::KeypointClip>> keypoints_as_posed(const skeleton::Skeleton& rig,
+                                                                  std::span<const skeleton::Pose> poses,
+                                                                  const keypoints::KeypointClip& input,
+                                                                  int root_joint, const EvaluateOptions& options);
+
 // The factor from keypoint metres to rig metres that the solver would use for this clip (the map
-// chosen as by `keyrig pose`; params.root_scale when > 0). Errors: those of choose_map and
-// compile_plan.
+// chosen as by `keyrig pose`; params.root_scale when > 0), and in `*root_joint` (when given) the
+// plan's root joint (-1: none). Errors: those of choose_map and compile_plan.
 Result<double> keypoint_root_scale(const skeleton::Skeleton& rig,
                                    const keypoints::KeypointClip& clip,
                                    const solve::SolveParams& params,
-                                   const std::string& map_path = {});
+                                   const std::string& map_path = {}, int* root_joint = nullptr);
 
 }  // namespace keyrig::pipeline
