@@ -1,5 +1,6 @@
 #include "keyrig/pipeline/keypoint_source.hpp"
 
+#include <cmath>
 #include <cstdlib>
 
 #include "keyrig/io/bvh.hpp"
@@ -23,7 +24,7 @@ Result<double> parse_units(const std::string& units, double fallback) {
   if (units == "mm") return 0.001;
   char* end = nullptr;
   const double v = std::strtod(units.c_str(), &end);
-  if (end == units.c_str() || *end != '\0' || !(v > 0.0))
+  if (end == units.c_str() || *end != '\0' || !(v > 0.0) || !std::isfinite(v))
     return make_error(ErrorCode::InvalidArgument,
                       "expected m, cm, mm or a positive number, got '" + units + "'", "--units");
   return v;

@@ -198,6 +198,10 @@ TEST(CliErrors, BadInputsFailWithOneLineAndTheirExitCode) {
         test::fixture("bad/map/unknown_joint.map.json")}, 65, "b_Tail99"},
       {{"pose", fox, dir + "/missing.json", "-o", dir + "/o.glb"}, 66, "missing.json"},
       {{"pose", cesium, good_kp, "-o", dir + "/o.fbx"}, 64, ".fbx"},
+      // Out of range, said in words (CLI11's own check printed a bound of 309 digits; an infinite
+      // unit reached BvhReadOptions's field name).
+      {{"pose", cesium, good_kp, "--fps", "1e400", "-o", dir + "/o.glb"}, 64, "expected a finite number > 0, got '1e400'"},
+      {{"pose", cesium, good_kp, "--units", "1e400", "-o", dir + "/o.glb"}, 64, "--units: expected m, cm, mm"},
       {{"pose", cesium, good_kp, "-o", dir + "/o.glb", "--confidence", "2"}, 64, "confidence"},
       {{"pose", cesium, good_kp, "-o", dir + "/no/such/dir/o.glb"}, 73, "o.glb"},
       // MediaPipe landmarks onto a quadruped: no built-in map applies.

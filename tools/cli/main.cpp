@@ -1,9 +1,25 @@
 // keyrig — pose a character's armature from tracked 3D keypoints.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "cli.hpp"
+
+namespace {
+
+// A finite number > 0 (CLI::PositiveNumber's message prints DBL_MAX's 309 digits).
+const CLI::Validator kFinitePositive(
+    [](std::string& text) -> std::string {
+      double v = 0.0;
+      if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || !(v > 0.0))
+        return "expected a finite number > 0, got '" + text + "'";
+      return {};
+    },
+    "POSITIVE");
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace keyrig::cli;
@@ -19,7 +35,7 @@ int main(int argc, char** argv) {
                 "or mocap markers (.c3d, .trc; these need --map)")->required();
   p->add_option("-o,--output", pose.output, "Output .glb, .gltf or .bvh (written atomically)")->required();
   p->add_option("--map", pose.map, "Map file (JSON); default: identity or the built-in humanoid map");
-  p->add_option("--fps", pose.fps, "Override the clip's frame rate (frames per second)")->check(CLI::PositiveNumber);
+  p->add_option("--fps", pose.fps, "Override the clip's frame rate (frames per second)")->check(kFinitePositive);
   p->add_option("--confidence", pose.confidence, "Points below this confidence do not drive bones [0, 1]")
       ->capture_default_str();
   p->add_option("--layout", pose.layout, "Point layout of a .npy file")
@@ -63,7 +79,7 @@ int main(int argc, char** argv) {
   // Options `bench` and `batch` share with `pose`: how to read the keypoints and the map.
   auto add_reading_options = [](CLI::App* sub, PoseArgs& args) {
     sub->add_option("--map", args.map, "Map file (JSON); default: identity or the built-in humanoid map");
-    sub->add_option("--fps", args.fps, "Override the clip's frame rate (frames per second)")->check(CLI::PositiveNumber);
+    sub->add_option("--fps", args.fps, "Override the clip's frame rate (frames per second)")->check(kFinitePositive);
     sub->add_option("--confidence", args.confidence, "Points below this confidence do not drive bones [0, 1]")
         ->capture_default_str();
     sub->add_option("--layout", args.layout, "Point layout of a .npy file")
@@ -141,7 +157,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "feet", "keep"}));
   v->add_option("--depth", ev.depth, "The --depth given to `keyrig pose` (auto, none or a factor; default as pose's): "
                                      "moving the keypoints by their feet undoes the same depth compression");
-  v->add_option("--fps", ev.fps, "Override the keypoints' frame rate")->check(CLI::PositiveNumber);
+  v->add_option("--fps", ev.fps, "Override the keypoints' frame rate")->check(kFinitePositive);
   v->add_option("--confidence", ev.confidence, "Points below this confidence are not measured [0, 1]")->capture_default_str();
   v->add_option("--layout", ev.layout, "Point layout of a .npy file")
       ->check(CLI::IsMember({"h36m17", "coco17", "body25", "mediapipe33"}))->capture_default_str();
@@ -185,7 +201,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& err) {
     return app.exit(err);
   } catch (const CLI::ParseError& err) {
-    app.exit(err);
+    // One line, as every other error: "keyrig: --fps: expected ... (see --help)".
+    std::fprintf(stderr, "keyrig: %s (see --help)\n", err.what());
     return kExitUsage;
   }
   int code = kExitUsage;
