@@ -124,10 +124,15 @@ void RotationFilter::filter(double t_s, std::span<math::Quat> rotations) {
     s.swing += smoothing_alpha(fc_swing, dt) * (swing - s.swing);
     s.swing.normalize();
     const OneEuroParams& pt = params_.stream_twist;
-    const double dtw = (raw - s.twist) / dt;
+    // The speed limit keeps the filtered twist behind a jump: measured from it, the raw twist may
+    // be more than a half-turn away, the short way round lies the other way, and the gap is no
+    // speed of the input. Re-based (the same rotation) and with its speed capped at the limit.
+    s.twist = unwrap(s.twist, raw);
+    const double max_speed = math::rad_from_deg(params_.stream_max_twist_speed_dps);
+    const double dtw = std::clamp((raw - s.twist) / dt, -max_speed, max_speed);
     s.dtwist += smoothing_alpha(pt.derivative_cutoff_hz * inv, dt) * (dtw - s.dtwist);
     const double fc_twist = (pt.min_cutoff_hz + pt.beta * std::abs(s.dtwist)) * inv;
-    const double max_step = math::rad_from_deg(params_.stream_max_twist_speed_dps) * dt;
+    const double max_step = max_speed * dt;
     s.twist += std::clamp(smoothing_alpha(fc_twist, dt) * (raw - s.twist), -max_step, max_step);
     s.raw_twist = raw;
     s.previous = q;

@@ -102,7 +102,8 @@ Status PoseOptions::validate() const {
                       "depth scale must be a positive number, got " + std::to_string(depth_scale), "--depth");
   if (image_points && depth != DepthMode::Auto && depth != DepthMode::Default)
     return make_error(ErrorCode::InvalidArgument,
-                      "image points repair depth (--depth auto); with --depth none or a scale they would be ignored",
+                      "image points repair depth (--depth auto); with depth none (--depth none, the default for .bvh "
+                      "clips and markers) or a depth scale they would be ignored",
                       "--image-points");
   if (image_points && filter == filter::FilterMode::Stream)
     return make_error(ErrorCode::InvalidArgument,
@@ -511,6 +512,13 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   const DepthMode depth = resolve_depth(options.depth, cleaned_clip.layout);
   const std::vector<int> parents = layout_point_tree(cleaned_clip);
   const bool tree = !parents.empty();
+  // Image points only repair depth on a monocular layout's bone tree: never ignored silently.
+  if (options.image_points && (depth != DepthMode::Auto || !tree))
+    return make_error(ErrorCode::InvalidArgument,
+                      "image points repair the depth of MediaPipe, Human3.6M, COCO or BODY_25 keypoints (depth "
+                      "auto); " + cleaned_clip.source + " has layout '" + cleaned_clip.layout +
+                          "' and would not use them",
+                      "--image-points");
   // The tracker's depth noise against its across noise, on its jitter before the cleaning smooths it.
   filter::TrackerDepth tracker;
   if (depth == DepthMode::Auto && tree)

@@ -68,6 +68,12 @@ TEST(CliRender, KeypointsMoveAsPoseMovedThem) {
   const test::CliResult moved = test::run_cli(base);
   ASSERT_EQ(moved.exit_code, 0) << moved.output;
   EXPECT_NE(moved.output.find("keypoints moved by their feet"), std::string::npos) << moved.output;
+  // One drawn frame decides nothing: the whole clip does (the last frame alone used to keep them).
+  std::vector<std::string> last = base;
+  last[10] = "899";
+  const test::CliResult one = test::run_cli(last);
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  EXPECT_NE(one.output.find("keypoints moved by their feet"), std::string::npos) << one.output;
   std::vector<std::string> keep = base;
   keep.insert(keep.end(), {"--root-motion", "keep"});
   const test::CliResult kept = test::run_cli(keep);

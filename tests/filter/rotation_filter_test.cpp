@@ -147,6 +147,21 @@ TEST(RotationFilter, StreamTwistTurnsAtMostItsSpeedLimit) {
   EXPECT_GT(swing_step, 2.0 * limit);  // the swing's One Euro filter follows a step in a few frames
   EXPECT_LT(math::angle_of(tw.back() * about(Vec3::UnitX(), math::rad_from_deg(150.0)).conjugate()), 0.01);
 
+  // 0° → 150° → 300° (= −60°): the held-back twist goes back the short way (60°), not on through
+  // the half-turn (300°, 13 frames).
+  RotationFilter back(skel, {0});
+  std::vector<Quat> bw;
+  for (int i = 0; i < 40; ++i) {
+    const double angle = i < 10 ? 0.0 : i == 10 ? math::rad_from_deg(150.0) : math::rad_from_deg(300.0);
+    Quat a = about(Vec3::UnitX(), angle);
+    back.filter(i * dt, std::span<Quat>(&a, 1));
+    bw.push_back(a);
+  }
+  double travelled = 0.0;
+  for (size_t i = 1; i < bw.size(); ++i) travelled += math::angle_of(bw[i] * bw[i - 1].conjugate());
+  EXPECT_LT(travelled, math::rad_from_deg(60.0 + 2 * 24.0 + 1.0));
+  EXPECT_LT(math::angle_of(bw.back() * about(Vec3::UnitX(), math::rad_from_deg(300.0)).conjugate()), 0.01);
+
   RotationFilter steady(skel, {0});
   double lag = 0.0;
   for (int i = 0; i < 60; ++i) {

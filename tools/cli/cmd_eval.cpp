@@ -7,6 +7,7 @@
 #include "cli.hpp"
 #include "keyrig/io/eval_report_io.hpp"
 #include "keyrig/io/file.hpp"
+#include "keyrig/keypoints/frame_rate.hpp"
 #include "keyrig/pipeline/evaluate.hpp"
 #include "keyrig/pipeline/keypoint_source.hpp"
 #include "keyrig/pipeline/rig_file.hpp"
@@ -138,13 +139,14 @@ int run_eval(const EvalArgs& a) {
   // `keyrig pose` writes one key per keypoint frame from time 0: another length is another clip.
   if (!animated->animations.empty()) {
     const std::vector<double> keys = animated->animations.back().key_times();
-    const double anim_s = keys.empty() ? 0.0 : keys.back() - keys.front();
+    const double anim_s = keys.empty() ? 0.0 : keys.back();  // sampled from time 0
     const double clip_s = clip->times_s.back() - clip->times_s.front();
-    const double frame_s = clip->fps > 0 ? 1.0 / clip->fps : 0.0;
+    const double frame_s = keypoints::nominal_frame_time_s(*clip);
     if (std::abs(anim_s - clip_s) > 1.5 * frame_s)
       std::fprintf(stderr,
                    "keyrig: warning: %s: its animation '%s' lasts %.3f s but %s lasts %.3f s (%d frames): "
-                   "was it posed from this clip? Frames past its end hold its last pose\n",
+                   "was it posed from this clip? Frames past the shorter one's end are measured on its last "
+                   "pose or not at all\n",
                    a.animated.c_str(), animated->animations.back().name.c_str(), anim_s, a.keypoints.c_str(), clip_s,
                    clip->frame_count());
   }

@@ -82,6 +82,13 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
     animated = std::move(*an);
   }
 
+  // How `keyrig pose` moved the keypoints (checked whether or not they are drawn).
+  pipeline::EvaluateOptions eo;
+  eo.params.min_confidence = a.confidence;
+  if (a.root_motion == "feet") eo.root_motion = pipeline::RootMotion::Feet;
+  if (a.root_motion == "keep") eo.root_motion = pipeline::RootMotion::Keep;
+  if (auto s = parse_depth_flag(a.depth, a.keypoints, eo.depth, eo.depth_scale); !s) return report(s.error());
+
   // Frame times: the keypoints' when given, else the animation's keys, else the rest pose.
   std::optional<keypoints::KeypointClip> clip;
   double root_scale = 1.0;
@@ -136,12 +143,14 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
   // The keypoints where `keyrig pose` put them: moved by their feet when it moved the subject
   // (MediaPipe, lifters: hips held in place), so that they stand on the animated rig.
   if (clip && animated) {
-    pipeline::EvaluateOptions eo;
-    eo.params.min_confidence = a.confidence;
-    if (a.root_motion == "feet") eo.root_motion = pipeline::RootMotion::Feet;
-    if (a.root_motion == "keep") eo.root_motion = pipeline::RootMotion::Keep;
-    if (auto s = parse_depth_flag(a.depth, a.keypoints, eo.depth, eo.depth_scale); !s) return report(s.error());
-    auto moved = pipeline::keypoints_as_posed(rig, poses, *clip, root_joint, eo);
+    // Whether the animation travels is read over the whole clip (at most 2000 evenly spaced
+    // frames), not only the frames drawn: --frames must not decide where the keypoints are.
+    std::vector<double> decide_times;
+    const size_t step = (clip->times_s.size() + 1999) / 2000;
+    for (size_t f = 0; f < clip->times_s.size(); f += step) decide_times.push_back(clip->times_s[f]);
+    auto decide = pipeline::sample_last_animation(rig, *animated, decide_times, offset);
+    if (!decide) return report(decide.error());
+    auto moved = pipeline::keypoints_as_posed(rig, *decide, *clip, root_joint, eo);
     if (!moved) return report(moved.error());
     if (*moved) {
       clip = std::move(**moved);

@@ -46,7 +46,8 @@ struct RotationFilterParams {
   // turns a second, 24° a frame at 30 fps; +inf: no limit). A twist the references cannot pin
   // down (an elbow just past straight, a lifter's elbow plane that flips) jumps 60–180° in one
   // frame, and the One Euro filter, fast when the input is, passes most of it; a limb turns about
-  // itself that fast only in a throw.
+  // itself that fast only in a throw. Not divided by a bone's strength. The filtered twist then
+  // takes the short way round to the raw one, and the One Euro speed estimate is capped at it too.
   double stream_max_twist_speed_dps = 720.0;
   // Offline (zero-phase Butterworth, filter/zero_phase.hpp).
   double offline_swing_hz = 6.0;

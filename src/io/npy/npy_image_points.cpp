@@ -108,8 +108,9 @@ Result<keypoints::ImagePoints> read_npy_image_points_from_memory(std::span<const
       if (c < 0.0 || c > 1.0)
         return fail(ErrorCode::Format, "confidence " + std::to_string(c) + " outside [0, 1] at frame " +
                                            std::to_string(f) + ", point " + std::to_string(source[i]) +
-                                           " (a (frames, points, 3) file holds x, y and a confidence in pixels: "
-                                           "3D keypoints go as KEYPOINTS, not --image-points)");
+                                           (std::abs(c) > 2.0 ? " (a (frames, points, 3) file holds x, y in pixels and a "
+                                                                "confidence: 3D keypoints go as KEYPOINTS, not --image-points)"
+                                                              : ""));
       const size_t k = f * source.size() + i;
       out.pixels[k] = math::Vec2(x, y);
       out.confidence[k] = (x == 0.0 && y == 0.0) ? 0.0f : static_cast<float>(c);
