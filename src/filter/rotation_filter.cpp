@@ -79,7 +79,10 @@ SwingTwist swing_twist(const math::Quat& q, const math::Vec3& axis) {
 
 RotationFilter::RotationFilter(const skeleton::Skeleton& skel, std::vector<int> joints,
                                const RotationFilterParams& params)
-    : joints_(std::move(joints)), params_(params), state_(joints_.size()) {
+    : joints_(std::move(joints)),
+      params_(params),
+      max_twist_speed_radps_(math::rad_from_deg(params.stream_max_twist_speed_dps)),
+      state_(joints_.size()) {
   for (int j : joints_) {
     axes_.push_back(bone_axis(skel, j));
     rest_.push_back(rest_rotation(skel, j));
@@ -128,7 +131,7 @@ void RotationFilter::filter(double t_s, std::span<math::Quat> rotations) {
     // be more than a half-turn away, the short way round lies the other way, and the gap is no
     // speed of the input. Re-based (the same rotation) and with its speed capped at the limit.
     s.twist = unwrap(s.twist, raw);
-    const double max_speed = math::rad_from_deg(params_.stream_max_twist_speed_dps);
+    const double max_speed = max_twist_speed_radps_;
     const double dtw = std::clamp((raw - s.twist) / dt, -max_speed, max_speed);
     s.dtwist += smoothing_alpha(pt.derivative_cutoff_hz * inv, dt) * (dtw - s.dtwist);
     const double fc_twist = (pt.min_cutoff_hz + pt.beta * std::abs(s.dtwist)) * inv;

@@ -271,13 +271,19 @@ HumanoidMatch match_humanoid(const skeleton::Skeleton& skel) {
     set(m, HumanBone::Neck, neck);
   }
   // Upright at rest: the spine rises (a quadruped's runs along the ground).
-  const int top = m[HumanBone::Neck] >= 0 ? m[HumanBone::Neck] : m[HumanBone::Head];
-  if (hips >= 0 && top >= 0) {
-    const math::Vec3 d = math::translation_of(skel.rest_world()[static_cast<size_t>(top)]) -
-                         math::translation_of(skel.rest_world()[static_cast<size_t>(hips)]);
-    m.upright = d.norm() > 1e-9 && d.normalized().y() > 0.5;
-  }
+  std::vector<math::Vec3> rest(static_cast<size_t>(n));
+  for (int j = 0; j < n; ++j) rest[static_cast<size_t>(j)] = math::translation_of(skel.rest_world()[static_cast<size_t>(j)]);
+  const auto spine = spine_direction(m, rest);
+  m.upright = spine && spine->y() > 0.5;
   return m;
+}
+
+std::optional<math::Vec3> spine_direction(const HumanoidMatch& m, std::span<const math::Vec3> world) {
+  const int top = m[HumanBone::Neck] >= 0 ? m[HumanBone::Neck] : m[HumanBone::Head];
+  if (m[HumanBone::Hips] < 0 || top < 0) return std::nullopt;
+  const math::Vec3 d = world[static_cast<size_t>(top)] - world[static_cast<size_t>(m[HumanBone::Hips])];
+  if (!(d.norm() > 1e-9)) return std::nullopt;
+  return math::Vec3(d.normalized());
 }
 
 namespace {

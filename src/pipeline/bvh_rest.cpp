@@ -14,14 +14,7 @@ namespace {
 
 using keypoints::HumanBone;
 
-// Hips → neck (else head) in world coordinates, unit length; empty without those joints.
-std::optional<math::Vec3> spine_direction(const keypoints::HumanoidMatch& m, const std::vector<math::Vec3>& world) {
-  const int top = m[HumanBone::Neck] >= 0 ? m[HumanBone::Neck] : m[HumanBone::Head];
-  if (m[HumanBone::Hips] < 0 || top < 0) return std::nullopt;
-  const math::Vec3 d = world[static_cast<size_t>(top)] - world[static_cast<size_t>(m[HumanBone::Hips])];
-  if (!(d.norm() > 1e-9)) return std::nullopt;
-  return math::Vec3(d.normalized());
-}
+using keypoints::spine_direction;
 
 // Upper legs → their deepest found bone (foot, else lower leg), both sides summed, unit length;
 // empty without legs.

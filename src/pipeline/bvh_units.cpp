@@ -27,26 +27,24 @@ BvhUnitsGuess guess_bvh_units(const skeleton::Skeleton& raw) {
   }
   leg /= sides;
   g.leg_length_units = leg;
-  struct Unit {
-    const char* name;
-    double mpu;
-  };
-  constexpr Unit kUnits[] = {{"m", 1.0}, {"CMU units", 0.0254 / 0.45}, {"inches", 0.0254}, {"cm", 0.01}, {"mm", 0.001}};
   char buf[160];
-  for (const Unit& u : kUnits) {
-    const double metres = leg * u.mpu;
-    if (metres >= 0.6 && metres <= 1.2) {
-      g.metres_per_unit = u.mpu;
-      g.unit = u.name;
-      std::snprintf(buf, sizeof buf, "leg length %.4g units: assuming %s (%.6g m per unit, leg %.2f m)", leg, u.name,
-                    u.mpu, metres);
-      g.reason = buf;
-      return g;
-    }
+  if (const auto u = unit_for_leg(leg, kBvhLegUnits)) {
+    g.metres_per_unit = u->metres_per_unit;
+    g.unit = u->name;
+    std::snprintf(buf, sizeof buf, "leg length %.4g units: assuming %s (%.6g m per unit, leg %.2f m)", leg, u->name,
+                  u->metres_per_unit, leg * u->metres_per_unit);
+    g.reason = buf;
+    return g;
   }
   std::snprintf(buf, sizeof buf, "leg length %.4g units fits no usual unit: assuming centimetres", leg);
   g.reason = buf;
   return g;
+}
+
+std::optional<LegUnit> unit_for_leg(double leg_units, std::span<const LegUnit> units) {
+  for (const LegUnit& u : units)
+    if (leg_units * u.metres_per_unit >= 0.6 && leg_units * u.metres_per_unit <= 1.2) return u;
+  return std::nullopt;
 }
 
 }  // namespace keyrig::pipeline

@@ -1,5 +1,7 @@
 #include "keyrig/pipeline/keypoint_guess.hpp"
 
+#include "keyrig/pipeline/bvh_units.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <vector>
@@ -42,21 +44,13 @@ KeypointFrameGuess guess_keypoint_frame(const keypoints::KeypointClip& raw) {
     g.units_reason = "no confident hip, knee and ankle points to measure a leg: assuming metres";
   } else {
     leg /= sides;
-    struct Unit {
-      const char* name;
-      double mpu;
-    };
-    constexpr Unit kUnits[] = {{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}};
-    bool found = false;
-    for (const Unit& u : kUnits)
-      if (leg * u.mpu >= 0.6 && leg * u.mpu <= 1.2) {
-        g.metres_per_unit = u.mpu;
-        std::snprintf(buf, sizeof buf, "leg (hip to knee to ankle) %.4g units: assuming %s (leg %.2f m)", leg, u.name,
-                      leg * u.mpu);
-        found = true;
-        break;
-      }
-    if (!found) std::snprintf(buf, sizeof buf, "leg (hip to knee to ankle) %.4g units fits no usual unit: assuming metres", leg);
+    if (const auto u = unit_for_leg(leg, kMetricLegUnits)) {
+      g.metres_per_unit = u->metres_per_unit;
+      std::snprintf(buf, sizeof buf, "leg (hip to knee to ankle) %.4g units: assuming %s (leg %.2f m)", leg, u->name,
+                    leg * u->metres_per_unit);
+    } else {
+      std::snprintf(buf, sizeof buf, "leg (hip to knee to ankle) %.4g units fits no usual unit: assuming metres", leg);
+    }
     g.units_reason = buf;
   }
   // Up: hips' midpoint → shoulders' midpoint.

@@ -17,6 +17,13 @@
 
 namespace keyrig::pipeline {
 
+namespace {
+
+// Notes are '\n'-separated lines, each starting with its file.
+void add_note(std::string& notes, const std::string& line) { notes += (notes.empty() ? "" : "\n") + line; }
+
+}  // namespace
+
 Result<double> parse_units(const std::string& units, double fallback) {
   if (units.empty()) return fallback;
   if (units == "m") return 1.0;
@@ -50,7 +57,7 @@ Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string
   auto raw = io::read_bvh(path, bo);
   if (!raw) return raw.error();
   std::string said;
-  auto say = [&](const std::string& line) { said += (said.empty() ? "" : "\n") + path + ": " + line; };
+  auto say = [&](const std::string& line) { add_note(said, path + ": " + line); };
   if (up.empty()) {
     const BvhUpGuess g = guess_bvh_up(*raw);
     bo.up = g.up;
@@ -66,10 +73,7 @@ Result<io::BvhClip> read_bvh_in_units(const std::string& path, const std::string
     say("BVH units not given (--units): " + g.reason);
   }
   if (note) *note = said;
-  if (bo.metres_per_unit == 1.0 && bo.up == "+y") {
-    raw->path = path;
-    return raw;
-  }
+  if (bo.metres_per_unit == 1.0 && bo.up == "+y") return raw;
   return io::read_bvh(path, bo);
 }
 
@@ -81,7 +85,7 @@ Result<io::BvhClip> read_bvh_rig(const std::string& path, const std::string& uni
   auto rig = bvh_rig_skeleton(*clip, &rest_note);
   if (!rig) return rig.error();
   clip->skeleton = std::move(*rig);
-  if (note && !rest_note.empty()) *note += (note->empty() ? "" : "\n") + rest_note;
+  if (note && !rest_note.empty()) add_note(*note, rest_note);
   return clip;
 }
 
@@ -113,11 +117,11 @@ Result<keypoints::KeypointClip> read_keypoint_source(const std::string& path,
     std::string said;
     if (o.units.empty()) {
       no.metres_per_unit = g.metres_per_unit;
-      said = path + ": units not given (--units): " + g.units_reason;
+      add_note(said, path + ": units not given (--units): " + g.units_reason);
     }
     if (o.up.empty()) {
       no.up = g.up;
-      if (g.up != "+y" || !g.up_from_data) said += (said.empty() ? "" : "\n") + path + ": up axis not given (--up): " + g.up_reason;
+      if (g.up != "+y" || !g.up_from_data) add_note(said, path + ": up axis not given (--up): " + g.up_reason);
     }
     if (note) *note = said;
     if (no.metres_per_unit == 1.0 && no.up == "+y") return raw;

@@ -100,11 +100,6 @@ Status PoseOptions::validate() const {
   if (depth == DepthMode::Scale && (!(depth_scale > 0.0) || !std::isfinite(depth_scale)))
     return make_error(ErrorCode::InvalidArgument,
                       "depth scale must be a positive number, got " + std::to_string(depth_scale), "--depth");
-  if (image_points && depth != DepthMode::Auto && depth != DepthMode::Default)
-    return make_error(ErrorCode::InvalidArgument,
-                      "image points repair depth (--depth auto); with depth none (--depth none, the default for .bvh "
-                      "clips and markers) or a depth scale they would be ignored",
-                      "--image-points");
   if (image_points && filter == filter::FilterMode::Stream)
     return make_error(ErrorCode::InvalidArgument,
                       "image points need the whole clip to fit the camera: use --filter offline or none", "--image-points");
@@ -512,12 +507,14 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   const DepthMode depth = resolve_depth(options.depth, cleaned_clip.layout);
   const std::vector<int> parents = layout_point_tree(cleaned_clip);
   const bool tree = !parents.empty();
-  // Image points only repair depth on a monocular layout's bone tree: never ignored silently.
+  // Image points only repair depth (Auto) on a monocular layout's bone tree: never ignored silently.
   if (options.image_points && (depth != DepthMode::Auto || !tree))
     return make_error(ErrorCode::InvalidArgument,
-                      "image points repair the depth of MediaPipe, Human3.6M, COCO or BODY_25 keypoints (depth "
-                      "auto); " + cleaned_clip.source + " has layout '" + cleaned_clip.layout +
-                          "' and would not use them",
+                      "image points repair the depth (depth auto) of MediaPipe, Human3.6M, COCO or BODY_25 keypoints; " +
+                          (depth != DepthMode::Auto ? std::string("with depth none (--depth none, the default for .bvh "
+                                                                  "clips and markers) or a depth scale")
+                                                    : cleaned_clip.source + " (layout '" + cleaned_clip.layout + "')") +
+                          " they would be ignored",
                       "--image-points");
   // The tracker's depth noise against its across noise, on its jitter before the cleaning smooths it.
   filter::TrackerDepth tracker;

@@ -162,25 +162,21 @@ TEST(RotationFilter, StreamTwistTurnsAtMostItsSpeedLimit) {
   EXPECT_LT(travelled, math::rad_from_deg(60.0 + 2 * 24.0 + 1.0));
   EXPECT_LT(math::angle_of(bw.back() * about(Vec3::UnitX(), math::rad_from_deg(300.0)).conjugate()), 0.01);
 
-  RotationFilter steady(skel, {0});
-  double lag = 0.0;
-  for (int i = 0; i < 60; ++i) {
-    const Quat target = about(Vec3::UnitX(), math::rad_from_deg(360.0) * i * dt);
-    Quat q = target;
-    steady.filter(i * dt, std::span<Quat>(&q, 1));
-    if (i >= 30) lag = std::max(lag, math::angle_of(q * target.conjugate()));
-  }
+  // The largest lag behind a steady 360°/s twist in its second second.
+  auto steady_lag = [&](const RotationFilterParams& params) {
+    RotationFilter f(skel, {0}, params);
+    double lag = 0.0;
+    for (int i = 0; i < 60; ++i) {
+      const Quat target = about(Vec3::UnitX(), math::rad_from_deg(360.0) * i * dt);
+      Quat q = target;
+      f.filter(i * dt, std::span<Quat>(&q, 1));
+      if (i >= 30) lag = std::max(lag, math::angle_of(q * target.conjugate()));
+    }
+    return lag;
+  };
   RotationFilterParams unlimited;
   unlimited.stream_max_twist_speed_dps = std::numeric_limits<double>::infinity();
-  RotationFilter free(skel, {0}, unlimited);
-  double free_lag = 0.0;
-  for (int i = 0; i < 60; ++i) {
-    const Quat target = about(Vec3::UnitX(), math::rad_from_deg(360.0) * i * dt);
-    Quat q = target;
-    free.filter(i * dt, std::span<Quat>(&q, 1));
-    if (i >= 30) free_lag = std::max(free_lag, math::angle_of(q * target.conjugate()));
-  }
-  EXPECT_NEAR(lag, free_lag, 1e-9);
+  EXPECT_NEAR(steady_lag({}), steady_lag(unlimited), 1e-9);
 }
 
 // Rigs whose joints have large, non-symmetric rest local rotations (a leg hanging from a body

@@ -9,6 +9,7 @@
 #include "keyrig/core/result.hpp"
 #include "keyrig/io/bvh.hpp"
 #include "keyrig/keypoints/keypoint_clip.hpp"
+#include "keyrig/pipeline/evaluate.hpp"
 #include "keyrig/pipeline/pose_pipeline.hpp"
 #include "keyrig/pipeline/rig_file.hpp"
 #include "keyrig/skeleton/skeleton.hpp"
@@ -131,6 +132,11 @@ int run_map(const std::string& model, const std::string& layout, const std::stri
 // the layout's), auto, none or a positive factor. Errors: InvalidArgument naming --depth.
 Status parse_depth_flag(const std::string& flag, const std::string& keypoints, pipeline::DepthMode& mode,
                         double& scale);
+
+// How `keyrig pose` moved the keypoints, for eval and render: `--root-motion` (auto, feet, keep),
+// `--depth` (parse_depth_flag) and `--confidence`. Errors: those of parse_depth_flag.
+Result<pipeline::EvaluateOptions> keypoint_motion_options(const std::string& root_motion, const std::string& depth,
+                                                         const std::string& keypoints, double confidence);
 
 struct EvalArgs {
   std::string model, animated, keypoints, json, plot, map;

@@ -95,4 +95,14 @@ Status parse_depth_flag(const std::string& flag, const std::string& keypoints, p
   return Ok{};
 }
 
+Result<pipeline::EvaluateOptions> keypoint_motion_options(const std::string& root_motion, const std::string& depth,
+                                                         const std::string& keypoints, double confidence) {
+  pipeline::EvaluateOptions eo;
+  eo.params.min_confidence = confidence;
+  if (root_motion == "feet") eo.root_motion = pipeline::RootMotion::Feet;
+  if (root_motion == "keep") eo.root_motion = pipeline::RootMotion::Keep;
+  KEYRIG_TRY_STATUS(parse_depth_flag(depth, keypoints, eo.depth, eo.depth_scale));
+  return eo;
+}
+
 }  // namespace keyrig::cli

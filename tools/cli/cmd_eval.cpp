@@ -109,12 +109,10 @@ int run_eval(const EvalArgs& a) {
     if (!out.empty() && !dir.empty() && !std::filesystem::is_directory(dir, ec))
       return report(make_error(ErrorCode::Io, "no such folder: " + dir.string(), out), true);
   }
-  pipeline::EvaluateOptions eo;
-  eo.params.min_confidence = a.confidence;
+  auto motion = keypoint_motion_options(a.root_motion, a.depth, a.keypoints, a.confidence);
+  if (!motion) return report(motion.error());
+  pipeline::EvaluateOptions eo = std::move(*motion);
   eo.map_path = a.map;
-  if (a.root_motion == "feet") eo.root_motion = pipeline::RootMotion::Feet;
-  if (a.root_motion == "keep") eo.root_motion = pipeline::RootMotion::Keep;
-  if (auto s = parse_depth_flag(a.depth, a.keypoints, eo.depth, eo.depth_scale); !s) return report(s.error());
   if (auto s = eo.params.validate(); !s)
     return report(make_error(s.error().code, s.error().message, "--confidence"));
 

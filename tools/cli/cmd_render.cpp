@@ -83,11 +83,9 @@ int run_render([[maybe_unused]] const RenderArgs& a) {  // unused without the re
   }
 
   // How `keyrig pose` moved the keypoints (checked whether or not they are drawn).
-  pipeline::EvaluateOptions eo;
-  eo.params.min_confidence = a.confidence;
-  if (a.root_motion == "feet") eo.root_motion = pipeline::RootMotion::Feet;
-  if (a.root_motion == "keep") eo.root_motion = pipeline::RootMotion::Keep;
-  if (auto s = parse_depth_flag(a.depth, a.keypoints, eo.depth, eo.depth_scale); !s) return report(s.error());
+  auto motion = keypoint_motion_options(a.root_motion, a.depth, a.keypoints, a.confidence);
+  if (!motion) return report(motion.error());
+  const pipeline::EvaluateOptions& eo = *motion;
 
   // Frame times: the keypoints' when given, else the animation's keys, else the rest pose.
   std::optional<keypoints::KeypointClip> clip;

@@ -97,6 +97,7 @@ class RotationFilter {
   std::vector<math::Quat> rest_;
   std::vector<double> strength_;
   RotationFilterParams params_;
+  double max_twist_speed_radps_;  // params_.stream_max_twist_speed_dps in rad/s
   std::vector<State> state_;
 };
 

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -50,6 +51,11 @@ struct HumanoidMatch {
 
 // Finds the canonical bones on `skel`. Never fails; unmatched bones are -1.
 HumanoidMatch match_humanoid(const skeleton::Skeleton& skel);
+
+// Hips → neck (else head), unit length, from joint positions `world` (one per joint of the matched
+// skeleton, any frame and unit); empty without those bones or when they coincide. The rest pose's
+// is what HumanoidMatch::upright tests.
+std::optional<math::Vec3> spine_direction(const HumanoidMatch& match, std::span<const math::Vec3> world);
 
 // The built-in map from a keypoint layout (MediaPipe-33, Human3.6M-17, COCO-17 or OpenPose
 // BODY_25) onto the

@@ -9,6 +9,8 @@
 // centimetres, the Bandai Namco / Mixamo convention. Callers print the choice (never silent).
 #pragma once
 
+#include <optional>
+#include <span>
 #include <string>
 
 #include "keyrig/skeleton/skeleton.hpp"
@@ -24,5 +26,16 @@ struct BvhUnitsGuess {
 
 // `raw` is the skeleton read with metres_per_unit = 1 (file units).
 BvhUnitsGuess guess_bvh_units(const skeleton::Skeleton& raw);
+
+// The rule both guesses share (this one and pipeline/keypoint_guess.hpp's for .npy): the one unit
+// of `units` that makes a leg of `leg_units` file units 0.6–1.2 m long; empty when none does.
+struct LegUnit {
+  const char* name;
+  double metres_per_unit;
+};
+inline constexpr LegUnit kBvhLegUnits[] = {
+    {"m", 1.0}, {"CMU units", 0.0254 / 0.45}, {"inches", 0.0254}, {"cm", 0.01}, {"mm", 0.001}};
+inline constexpr LegUnit kMetricLegUnits[] = {{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}};
+std::optional<LegUnit> unit_for_leg(double leg_units, std::span<const LegUnit> units);
 
 }  // namespace keyrig::pipeline

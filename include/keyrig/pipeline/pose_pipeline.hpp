@@ -131,9 +131,9 @@ struct PoseOptions {
   // Stream only: how far back its running estimates look (StreamPoseConfig::memory_s), seconds.
   double stream_memory_s = 20.0;
   // Errors (InvalidArgument): depth_scale not a positive finite number (where "--depth"), threads
-  // negative, image_points with stream filtering or with depth None or Scale (they would be
-  // ignored; pose_clip also refuses them on a layout without a bone tree), stream_memory_s not a
-  // positive number; those of the nested validate()s.
+  // negative, image_points with stream filtering, stream_memory_s not a positive number; those of
+  // the nested validate()s. (pose_clip refuses image_points it would ignore: depth not Auto once
+  // resolved, or a layout without a bone tree.)
   [[nodiscard]] Status validate() const;
 };
 
