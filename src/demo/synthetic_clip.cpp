@@ -61,11 +61,12 @@ enum Landmark : int {
 // The subject's proportions as fractions of its height (anthropometric averages, rounded). They
 // differ on purpose from the demo character's (longer arms, lower hips, narrower shoulders).
 struct Subject {
-  double ankle_h, thigh, shin, heel_back, foot_fwd, hip_hw, torso, shoulder_hw, upper_arm,
+  double ankle_h, ankle_back, thigh, shin, heel_back, foot_fwd, hip_hw, torso, shoulder_hw, upper_arm,
       forearm, neck_to_head, scale;
 
   explicit Subject(double h)
       : ankle_h(0.039 * h),
+        ankle_back(0.029 * h),
         thigh(0.245 * h),
         shin(0.240 * h),
         heel_back(0.030 * h),
@@ -142,12 +143,13 @@ void pose_arm(const Subject& s, const Mat3& torso, const Vec3& shoulder, const A
 
 void pose_points(const Subject& s, const SubjectPose& p, std::array<Vec3, kLandmarkCount>& out) {
   const Vec3 fwd = Vec3::UnitZ();
-  // Legs: ankles planted under the hips at rest, knees by IK.
+  // Legs: ankles planted under and a little behind the hips (5 cm at 1.75 m: quiet standing keeps
+  // the centre of mass that far in front of the ankles, filter/balance.hpp), knees by IK.
   for (int side = 0; side < 2; ++side) {
     const double sx = side == 0 ? 1.0 : -1.0;
     const int o = side;  // left landmarks come first in each MediaPipe pair
     const Vec3 hip = p.pelvis + Vec3(sx * s.hip_hw, 0, 0);
-    const Vec3 ankle(sx * s.hip_hw, s.ankle_h, 0);
+    const Vec3 ankle(sx * s.hip_hw, s.ankle_h, -s.ankle_back);
     out[static_cast<size_t>(kLeftHip + o)] = hip;
     out[static_cast<size_t>(kLeftKnee + o)] = knee_position(hip, ankle, s.thigh, s.shin, fwd);
     out[static_cast<size_t>(kLeftAnkle + o)] = ankle;

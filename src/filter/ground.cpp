@@ -1,6 +1,7 @@
 #include "keyrig/filter/ground.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -9,7 +10,7 @@
 namespace keyrig::filter {
 
 Status GroundParams::validate() const {
-  if (!(max_speed_mps > 0.0) || !(inlier_m > 0.0) || !(prior_m >= 0.0) || !(max_tilt_rad >= 0.0) ||
+  if (!(max_speed_mps > 0.0) || !(inlier_m > 0.0) || !(prior_m >= 0.0) || !(coverage_m >= 0.0) || !(max_tilt_rad >= 0.0) ||
       !(min_confidence >= 0.0 && min_confidence <= 1.0))
     return make_error(ErrorCode::InvalidArgument,
                       "ground parameters: speeds and distances must be positive, confidence in [0, 1]",
@@ -31,9 +32,13 @@ struct Sample {
 
 // Height as a function of horizontal position, y = h_point + a·x + b·z, one intercept per foot
 // point (a left ankle that sits 1 cm higher than the right one must not read as a sideways
-// tilt), slopes by ridge regression shrunk towards level by `prior_m²` per sample, so that a
-// direction the feet hardly cover is not tilted by noise.
-PlaneFit fit_plane(const std::vector<Sample>& samples, double prior_m) {
+// tilt), slopes by ridge regression shrunk towards `prior_slope` (level, or the balance's) by
+// `prior_m²` per sample, so that a direction the feet hardly cover is not tilted by noise; a
+// direction they cover less than `coverage_m` (standard deviation about each point's mean) takes
+// the prior's slope: that spread is jitter, not travel, and its noise need not be independent of
+// the heights' (a depth repair ties them).
+PlaneFit fit_plane(const std::vector<Sample>& samples, double prior_m, double coverage_m,
+                   const Eigen::Vector2d& prior_slope) {
   PlaneFit fit;
   std::vector<std::pair<int, math::Vec3>> sums;  // (foot point, sum of its positions)
   std::vector<int> counts;
@@ -52,50 +57,80 @@ PlaneFit fit_plane(const std::vector<Sample>& samples, double prior_m) {
   }
   const double n = static_cast<double>(samples.size());
   fit.centroid /= n;
-  Eigen::Matrix2d A = Eigen::Matrix2d::Identity() * (prior_m * prior_m * n);
+  Eigen::Matrix2d spread = Eigen::Matrix2d::Zero();
   Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
   for (const Sample& s : samples) {
     const size_t g = group(s.point);
     const math::Vec3 d = s.p - sums[g].second / static_cast<double>(counts[g]);
     const Eigen::Vector2d h(d.x(), d.z());
-    A += h * h.transpose();
+    spread += h * h.transpose();
     rhs += h * d.y();
   }
-  Eigen::Vector2d slope = A.ldlt().solve(rhs);
-  if (!slope.allFinite()) slope.setZero();  // no horizontal spread and no prior: level
+  const Eigen::Matrix2d prior = Eigen::Matrix2d::Identity() * (prior_m * prior_m * n);
+  Eigen::Vector2d slope = (spread + prior).ldlt().solve(rhs + prior * prior_slope);
+  if (!slope.allFinite()) slope = prior_slope;  // no horizontal spread and no prior
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> directions(spread / n);
+  for (int k = 0; k < 2; ++k) {
+    if (directions.eigenvalues()(k) >= coverage_m * coverage_m) continue;
+    const Eigen::Vector2d v = directions.eigenvectors().col(k);
+    slope += v * v.dot(prior_slope - slope);
+  }
   fit.normal = math::Vec3(-slope(0), 1.0, -slope(1)).normalized();
   return fit;
+}
+
+// Balance frames needed before their tilt is believed.
+constexpr int kMinBalanceFrames = 10;
+
+double median(std::vector<double>& v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
 }
 
 }  // namespace
 
 Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<int>& foot_points,
-                       const GroundParams& params) {
+                       const GroundParams& params, std::span<const math::Vec3> balance) {
   Ground g;
   std::vector<Sample> samples;
+  std::vector<double> balance_x, balance_z;  // the balance's slopes (as fit_plane's a, b) on still frames
   const int n = clip.frame_count();
   for (int f = 0; f < n; ++f) {
     const int a = std::max(0, f - 2), b = std::min(n - 1, f + 2);
     const double dt = clip.times_s[static_cast<size_t>(b)] - clip.times_s[static_cast<size_t>(a)];
     if (!(dt > 0.0)) continue;
+    auto still = [&](int p) {
+      return clip.conf(a, p) >= params.min_confidence && clip.conf(b, p) >= params.min_confidence &&
+             (clip.position(b, p) - clip.position(a, p)).norm() / dt < params.max_speed_mps;
+    };
+    if (static_cast<size_t>(f) < balance.size() && balance[static_cast<size_t>(f)].allFinite() &&
+        std::all_of(foot_points.begin(), foot_points.end(), [&](int p) {
+          return clip.conf(f, p) < params.min_confidence || still(p);
+        })) {
+      const math::Vec3& up = balance[static_cast<size_t>(f)];
+      balance_x.push_back(-up.x() / up.y());
+      balance_z.push_back(-up.z() / up.y());
+    }
     int lowest = -1;
     for (int p : foot_points) {
       if (clip.conf(f, p) < params.min_confidence || !clip.position(f, p).allFinite()) continue;
       if (lowest < 0 || clip.position(f, p).y() < clip.position(f, lowest).y()) lowest = p;
     }
-    if (lowest < 0 || clip.conf(a, lowest) < params.min_confidence || clip.conf(b, lowest) < params.min_confidence)
-      continue;
-    const double speed = (clip.position(b, lowest) - clip.position(a, lowest)).norm() / dt;
-    if (speed < params.max_speed_mps) samples.push_back({clip.position(f, lowest), lowest});
+    if (lowest >= 0 && still(lowest)) samples.push_back({clip.position(f, lowest), lowest});
+  }
+  Eigen::Vector2d prior_slope = Eigen::Vector2d::Zero();
+  if (static_cast<int>(balance_x.size()) >= kMinBalanceFrames) {
+    prior_slope = Eigen::Vector2d(median(balance_x), median(balance_z));
+    g.balance_frames = static_cast<int>(balance_x.size());
+    g.balance_up = math::Vec3(-prior_slope(0), 1.0, -prior_slope(1)).normalized();
   }
   g.samples = static_cast<int>(samples.size());
   if (samples.empty()) return g;
   std::vector<double> heights;
   for (const Sample& s : samples) heights.push_back(s.p.y());
-  std::nth_element(heights.begin(), heights.begin() + static_cast<long>(heights.size() / 2), heights.end());
-  g.height_m = heights[heights.size() / 2];
+  g.height_m = median(heights);
   if (samples.size() < 10) return g;
-  PlaneFit fit = fit_plane(samples, params.prior_m);
+  PlaneFit fit = fit_plane(samples, params.prior_m, params.coverage_m, prior_slope);
   // Inliers: near the plane through their own foot point's mean height.
   std::vector<math::Vec3> mean(static_cast<size_t>(clip.point_count()), math::Vec3::Zero());
   std::vector<int> count(mean.size(), 0);
@@ -109,7 +144,7 @@ Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<in
     if (std::abs((s.p - m).dot(fit.normal)) < params.inlier_m) inliers.push_back(s);
   }
   if (inliers.size() < 10) return g;
-  fit = fit_plane(inliers, params.prior_m);
+  fit = fit_plane(inliers, params.prior_m, params.coverage_m, prior_slope);
   if (std::acos(std::clamp(fit.normal.y(), -1.0, 1.0)) > params.max_tilt_rad) return g;
   g.normal = fit.normal;
   g.height_m = fit.normal.dot(fit.centroid);

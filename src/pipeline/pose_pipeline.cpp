@@ -14,6 +14,7 @@
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/foot_lock.hpp"
+#include "keyrig/filter/balance.hpp"
 #include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/ground_placement.hpp"
 #include "keyrig/filter/joint_limits.hpp"
@@ -123,7 +124,7 @@ namespace {
 Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale, double min_confidence,
                      int threads, const PoseOptions& options, const std::optional<filter::DepthModel>& model,
                      const filter::TrackerDepth& tracker, std::optional<filter::PinholeCamera>& camera_out,
-                     filter::CameraRepairCounts& counts) {
+                     filter::CameraRepairCounts& counts, filter::Ground& floor) {
   const std::vector<int> parents = layout_point_tree(clip);
   if (mode == DepthMode::Scale) {
     auto scaled = filter::scale_depth(clip, parents, scale);
@@ -144,9 +145,9 @@ Status prepare_depth(keypoints::KeypointClip& clip, DepthMode mode, double scale
   } else if (model) {
     KEYRIG_TRY_STATUS(filter::repair_depth_in_place(clip, *model, tracker, {.min_confidence = min_confidence}));
   }
-  const filter::Ground ground =
-      filter::estimate_ground(clip, filter::layout_foot_points(clip), {.min_confidence = min_confidence});
-  if (ground.tilt_fitted) filter::level_ground_in_place(clip, ground);
+  floor = filter::estimate_ground(clip, filter::layout_foot_points(clip), {.min_confidence = min_confidence},
+                                  filter::balance_directions(clip, {.min_confidence = min_confidence}));
+  if (floor.tilt_fitted) filter::level_ground_in_place(clip, floor);
   return Ok{};
 }
 
@@ -559,8 +560,9 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   }
   std::optional<filter::PinholeCamera> camera;
   filter::CameraRepairCounts camera_counts;
+  filter::Ground floor;
   KEYRIG_TRY_STATUS(prepare_depth(cleaned_clip, depth, options.depth_scale, params.min_confidence, threads, options,
-                                  depth_model, tracker, camera, camera_counts));
+                                  depth_model, tracker, camera, camera_counts, floor));
   const keypoints::KeypointClip& clip = cleaned_clip;
   auto planned = plan_pose(skel, clip, map_path, params.min_confidence, options);
   if (!planned) return planned.error();
@@ -583,6 +585,7 @@ Result<PoseResult> pose_clip(const skeleton::Skeleton& skel, keypoints::Keypoint
   result.depth = depth;
   result.root_travel_m = root_travel_m;
   result.tracker_depth = tracker;
+  result.floor = floor;
   if (camera) {  // the camera repair measured its own along the optical axis
     result.tracker_depth.gain = camera_counts.depth_gain;
     result.tracker_depth.noise_ratio = camera_counts.noise_ratio;

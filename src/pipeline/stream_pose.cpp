@@ -55,6 +55,7 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
       ground_history_.names.push_back(config_.point_names[static_cast<size_t>(feet[k])]);
     }
     ground_history_.fps = config_.frame_time_s > 0.0 ? 1.0 / config_.frame_time_s : 0.0;
+    balance_points_ = filter::balance_points(config_.point_names);
   } else if (config_.depth == DepthMode::Auto) {
     config_.depth = DepthMode::None;  // no point tree: nothing to repair (as pose_clip)
   }
@@ -154,6 +155,8 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
     h.positions.push_back(points[static_cast<size_t>(fp)]);
     h.confidence.push_back(confidence[static_cast<size_t>(fp)]);
   }
+  balance_history_.push_back(filter::balance_direction(balance_points_, points, confidence,
+                                                       {.min_confidence = params_.min_confidence}));
   if (!levelling_) {
     // Until the first fit: the floor at the median height of each frame's lowest foot point, a
     // shift only (the fit's own fallback statistic), so that a tracker whose floor is a metre off
@@ -169,12 +172,13 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   }
   if (static_cast<long>(h.times_s.size()) >= next_ground_fit_) {
     const bool first_attempt = next_ground_fit_ == kFirstGroundFit;
-    ground_ = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence});
+    ground_ = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence}, balance_history_);
     // A refit that finds no tilt (too few standing foot samples in the window: running, feet out
     // of view) keeps the last fitted floor rather than sliding back to no levelling. Only the
     // first attempt is applied at once (start-up); a first floor found later is approached from
     // the provisional one like any refit.
     if (ground_.tilt_fitted) {
+      levelled_ground_ = ground_;
       levelled_from_tracker_target_ = filter::level_transform(ground_);
       if (!levelling_ && first_attempt) levelled_from_tracker_ = levelled_from_tracker_target_;
       levelling_ = true;
@@ -190,6 +194,7 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
       h.times_s.erase(h.times_s.begin(), h.times_s.begin() + drop);
       h.positions.erase(h.positions.begin(), h.positions.begin() + drop * per_frame);
       h.confidence.erase(h.confidence.begin(), h.confidence.begin() + drop * per_frame);
+      balance_history_.erase(balance_history_.begin(), balance_history_.begin() + drop);
     }
   }
   if (!levelling_) {
@@ -428,6 +433,7 @@ Result<PoseResult> pose_clip_stream(const skeleton::Skeleton& skel, const keypoi
   result.ground_offset_m = poser.ground_offset();
   result.root_travel_m = poser.root_travel();
   result.tracker_depth = poser.tracker_depth();
+  result.floor = poser.floor();
   if (feet == FeetMode::Lock) result.contact = std::move(contact);
   result.prepared = std::move(prepared);
   result.plan = std::move(session.planned.plan);  // last: the poser points at it

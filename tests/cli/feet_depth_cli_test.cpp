@@ -21,7 +21,10 @@ TEST(CliFeetDepth, DefaultsFollowTheInputAndFlagsOverrideThem) {
   const test::CliResult d = with({}, "default.glb");
   ASSERT_EQ(d.exit_code, 0) << d.output;
   EXPECT_NE(d.output.find("depth auto (the tracker's depth: gain "), std::string::npos) << d.output;
-  EXPECT_NE(d.output.find("x its noise across); feet locked ("), std::string::npos) << d.output;
+  // The floor the dance was levelled on, and from what (its feet travel; some frames stand still).
+  EXPECT_NE(d.output.find("x its noise across); floor levelled by "), std::string::npos) << d.output;
+  EXPECT_NE(d.output.find(" still foot samples, the balance of "), std::string::npos) << d.output;
+  EXPECT_NE(d.output.find(" standing frames); feet locked ("), std::string::npos) << d.output;
   EXPECT_NE(d.output.find("joint limits hinges"), std::string::npos) << d.output;  // knees and elbows by default
   const test::CliResult l = with({"--joint-limits", "all"}, "limits.glb");
   ASSERT_EQ(l.exit_code, 0) << l.output;

@@ -455,6 +455,53 @@ TEST(FeetAndDepth, AStandingSubjectWithoutRootMotionDoesNotWander) {
   }
 }
 
+// A subject who stands (the built-in MediaPipe motion: it squats and waves, its feet stay put),
+// hips at the origin as MediaPipe gives them, 1 cm of tracker noise, seen by a camera pitched by
+// ±10° (and one also rolled by 5°): standing feet cover no area of the floor, so the floor fit
+// saw no tilt and the whole body kept the camera's lean. The balance (filter/balance.hpp: the
+// centre of mass above the feet on straight-legged frames) shows it. Trunk (hips → shoulders)
+// direction error against the motion as made, mean over frames (stream: over the second half).
+TEST(FeetAndDepth, AStandingSubjectUnderAPitchedCameraIsLevelled) {
+  const io::GltfModel rig = cesium();
+  const KeypointClip made = demo::synthesize_mediapipe_clip({.duration_s = 20.0, .fps = 30.0});
+  const int l = made.find("left_hip"), r = made.find("right_hip"), ls = made.find("left_shoulder"),
+            rs = made.find("right_shoulder");
+  KeypointClip held = made;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (int f = 0; f < made.frame_count(); ++f) {
+    const Vec3 c = 0.5 * (made.position(f, l) + made.position(f, r));
+    for (int p = 0; p < made.point_count(); ++p)
+      held.positions[static_cast<size_t>(f * made.point_count() + p)] += Vec3(noise(rng), noise(rng), noise(rng)) - c;
+  }
+  auto trunk = [&](const KeypointClip& c, int f) {
+    return Vec3(0.5 * (c.position(f, ls) + c.position(f, rs)) - 0.5 * (c.position(f, l) + c.position(f, r))).normalized();
+  };
+  const struct {
+    double pitch_deg, roll_deg;
+  } cameras[] = {{10.0, 0.0}, {-10.0, 0.0}, {10.0, 5.0}, {0.0, 0.0}};
+  for (const auto& cam : cameras) {
+    const math::Quat turn = math::Quat(Eigen::AngleAxisd(cam.pitch_deg * std::numbers::pi / 180.0, Vec3::UnitX())) *
+                            math::Quat(Eigen::AngleAxisd(cam.roll_deg * std::numbers::pi / 180.0, Vec3::UnitZ()));
+    KeypointClip seen = held;
+    for (Vec3& p : seen.positions) p = turn * p;
+    for (const filter::FilterMode mode : {filter::FilterMode::Offline, filter::FilterMode::Stream}) {
+      auto posed = pipeline::pose_clip(rig.skeleton, seen, {}, {}, {}, {.filter = mode});
+      ASSERT_TRUE(posed.ok()) << posed.error().to_string();
+      const bool stream = mode == filter::FilterMode::Stream;
+      const int frames = made.frame_count(), from = stream ? frames / 2 : 0;
+      double sum = 0.0;
+      for (int f = from; f < frames; ++f)
+        sum += std::acos(std::clamp(trunk(posed->prepared, f).dot(trunk(made, f)), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+      const double lean = sum / (frames - from);
+      std::printf("[ground] built-in MediaPipe motion, hips at the origin, 1 cm noise, camera pitched %+.0f deg, rolled "
+                  "%.0f deg, %s: trunk lean error %.2f deg (mean over %s)\n", cam.pitch_deg, cam.roll_deg,
+                  stream ? "stream" : "offline", lean, stream ? "the second half" : "frames");
+      EXPECT_LT(lean, 2.0);
+    }
+  }
+}
+
 // A tracker whose depth is right (the built-in MediaPipe motion: exact world landmarks) with 1 cm
 // noise on every coordinate: --depth auto must not make it noisier or less accurate. Until
 // 2026-12-21 every bone shorter than its calibration got the whole depth its length asks for, and

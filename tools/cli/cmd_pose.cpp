@@ -1,6 +1,8 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numbers>
 #include <optional>
 
 #include "cli.hpp"
@@ -150,6 +152,12 @@ int run_pose(const PoseArgs& a) {
   if (result->depth == pipeline::DepthMode::Auto)
     std::printf(" (the tracker's depth: gain %.2f, noise %.2f x its noise across)", result->tracker_depth.gain,
                 result->tracker_depth.noise_ratio);
+  if (const filter::Ground& floor = result->floor; result->depth == pipeline::DepthMode::Auto && floor.tilt_fitted) {
+    std::printf("; floor levelled by %.1f deg", std::acos(std::clamp(floor.normal.y(), -1.0, 1.0)) * 180.0 / std::numbers::pi);
+    std::printf(" (%d still foot samples", floor.samples);
+    if (floor.balance_frames > 0) std::printf(", the balance of %d standing frames", floor.balance_frames);
+    std::printf(")");
+  }
   std::printf("; feet %s", result->feet == pipeline::FeetMode::Lock ? "locked" : "free");
   if (result->feet == pipeline::FeetMode::Lock)
     std::printf(" (%ld foot-frames in contact)", contact_frames);

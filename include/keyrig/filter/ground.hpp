@@ -6,10 +6,13 @@
 // `max_speed_mps`), fitted again on the points near the first plane. Each foot point has its own
 // height (ankle markers sit differently), so only their travel defines the tilt; slopes are shrunk towards
 // level (a gravity prior, `prior_m`) so that only directions the feet actually cover are tilted.
+// Level, or, where the subject stands still on straight legs (filter/balance.hpp), the tilt its
+// balance shows: the direction from its feet to its centre of mass is vertical.
 // level_ground rotates the clip about a horizontal axis so that the plane's normal becomes +Y,
 // and moves it so that the plane is at y = 0. Metres, keyrig frame (+Y up).
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include "keyrig/core/result.hpp"
@@ -26,6 +29,10 @@ struct GroundParams {
   // Ridge prior on the slopes (metres): directions the standing feet cover much less than this
   // stay level. Default 0.03 m.
   double prior_m = 0.03;
+  // Directions the standing feet cover less than this (metres: the standard deviation of their
+  // positions along it, each foot point about its own mean) are not read from them at all: that
+  // spread is jitter, not travel. Default 0.1 m.
+  double coverage_m = 0.1;
   // Tilts larger than this are not believed (the clip is only moved to the floor). Radians.
   double max_tilt_rad = 0.6;
   // Points below this confidence do not count.
@@ -38,11 +45,17 @@ struct Ground {
   double height_m = 0.0;                    // plane: normal · x = height_m
   int samples = 0;                          // foot points the fit used
   bool tilt_fitted = false;                 // false: too few samples or tilt not believed; normal = +Y
+  int balance_frames = 0;                   // standing frames whose balance the prior took (0: level)
+  math::Vec3 balance_up = math::Vec3::UnitY();  // their median up direction (unit; +Y without them)
 };
 
 // Fits the floor under the given foot points (indices into the clip, e.g. ankles, heels, toes).
+// `balance`: empty, or per frame of `clip` the direction from the feet to the centre of mass
+// (filter::balance_directions; NaN where the frame shows none); the slopes are shrunk towards the
+// median tilt of those frames where every foot point stands still, when there are at least 10
+// (else towards level).
 Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<int>& foot_points,
-                       const GroundParams& params = {});
+                       const GroundParams& params = {}, std::span<const math::Vec3> balance = {});
 
 // The rotation (about the horizontal axis normal × Y) and shift that put `ground` at y = 0, +Y up.
 math::Transform level_transform(const Ground& ground);

@@ -11,6 +11,7 @@
 #include "keyrig/core/result.hpp"
 #include "keyrig/filter/camera_depth.hpp"
 #include "keyrig/filter/depth_repair.hpp"
+#include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/cleanup.hpp"
 #include "keyrig/filter/foot_lock.hpp"
 #include "keyrig/filter/rotation_filter.hpp"
@@ -148,6 +149,7 @@ struct PoseResult {
   double ground_offset_m = 0.0;             // Place: the root's world height change (metres, +Y; a stream: on its last frame; placed per frame: the median)
   double root_travel_m = 0.0;               // how far the feet moved the subject (RootMotion; metres, keypoint scale)
   filter::TrackerDepth tracker_depth;       // Auto: the depth gain and noise ratio measured (a stream: so far)
+  filter::Ground floor;                     // Auto: the floor fitted (levelled when tilt_fitted; a stream: its last fit with a tilt)
   JointLimitMode joint_limits = JointLimitMode::Off;
   keypoints::KeypointClip prepared;         // the clip the solver saw (after cleaning and depth)
   std::optional<filter::PinholeCamera> camera;  // Auto with image points: the fitted camera

@@ -24,6 +24,7 @@
 #include <span>
 #include <vector>
 
+#include "keyrig/filter/balance.hpp"
 #include "keyrig/filter/cleanup.hpp"
 #include "keyrig/filter/depth_gain.hpp"
 #include "keyrig/filter/depth_noise.hpp"
@@ -114,6 +115,9 @@ class StreamPoser {
   // Depth Auto: the tracker's depth gain and noise ratio over all the frames so far (not only the
   // last memory_s: a tracker's depth does not change with the subject); Scale: the scale; else 1.
   filter::TrackerDepth tracker_depth() const;
+  // Depth Auto: the last floor fit that found a tilt, which the levelling approaches (tilt_fitted
+  // false before the first).
+  const filter::Ground& floor() const { return levelled_ground_; }
   // As constructed, with what the poser resolved (depth Auto without a point tree: None).
   const StreamPoseConfig& config() const { return config_; }
   const solve::FrameReport& totals() const { return totals_; }
@@ -146,7 +150,10 @@ class StreamPoser {
   keypoints::KeypointClip ground_history_;  // the foot points of the repaired frames so far
   std::vector<int> feet_in_clip_;  // foot points (indices into the frame)
   std::vector<int> foot_points_;   // the same, as indices into ground_history_
+  filter::BalancePoints balance_points_;
+  std::vector<math::Vec3> balance_history_;  // per frame of ground_history_: filter::balance_direction
   filter::Ground ground_;
+  filter::Ground levelled_ground_;
   // Depth Auto's levelling, levelled (floor y = 0) from the tracker's frame: the last fit that
   // found a tilt, and what is applied (approaching it at level_speed_mps).
   math::Transform levelled_from_tracker_target_;
