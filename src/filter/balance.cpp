@@ -17,6 +17,8 @@ int index_of(const std::vector<std::string>& names, const char* name) {
 // de Leva (1996), male: mass fractions, and each segment's centre as a fraction from its first end.
 constexpr double kHeadMass = 0.0694, kTrunkMass = 0.4346, kUpperArmMass = 0.0271, kForearmMass = 0.0162,
                  kHandMass = 0.0061, kThighMass = 0.1416, kShankMass = 0.0433, kFootMass = 0.0137;
+// The trunk's centre: 55 % of the way from the hips' midpoint up to the shoulders' (de Leva's
+// trunk, its upper end stood in for by the shoulders' midpoint).
 constexpr double kTrunkFromHips = 1.0 - 0.4486, kUpperArmAt = 0.5772, kForearmAt = 0.4574, kThighAt = 0.4095,
                  kShankAt = 0.4459, kFootFromHeel = 0.4415;
 // Quiet standing keeps the centre of mass about 5 cm in front of the ankles (a twentieth of the
@@ -60,7 +62,8 @@ math::Vec3 balance_direction(const BalancePoints& at, std::span<const math::Vec3
   if (!at.usable()) return kNone;
   const auto min_conf = static_cast<float>(params.min_confidence);
   auto seen = [&](int i) {
-    return i >= 0 && static_cast<size_t>(i) < points.size() && confidence[static_cast<size_t>(i)] >= min_conf &&
+    return i >= 0 && static_cast<size_t>(i) < points.size() && static_cast<size_t>(i) < confidence.size() &&
+           confidence[static_cast<size_t>(i)] >= min_conf &&
            points[static_cast<size_t>(i)].allFinite();
   };
   auto p = [&](int i) -> const math::Vec3& { return points[static_cast<size_t>(i)]; };

@@ -4,6 +4,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <numbers>
 
 #include "keyrig/keypoints/frame_rate.hpp"
 #include "keyrig/skeleton/fk.hpp"
@@ -35,6 +36,16 @@ math::Vec3 reachable_target(const math::Vec3& hip, double reach, const math::Vec
   math::Vec3 lifted = target;
   lifted.y() = hip.y() + (d.y() < 0.0 ? -1.0 : 1.0) * std::sqrt(reach * reach - horizontal2);
   return lifted;
+}
+
+// The knee's bend (radians, 0 = straight) that puts the foot `distance` from the hip on a leg of
+// bone lengths `a` (thigh) and `b` (shin), by the law of cosines; and the distance of a bend.
+double bend_for_distance(double a, double b, double distance) {
+  if (!(a > 0.0 && b > 0.0)) return 0.0;
+  return std::acos(std::clamp((distance * distance - a * a - b * b) / (2.0 * a * b), -1.0, 1.0));
+}
+double distance_for_bend(double a, double b, double bend) {
+  return std::sqrt(std::max(0.0, a * a + b * b + 2.0 * a * b * std::cos(bend)));
 }
 
 }  // namespace
@@ -85,15 +96,18 @@ Status FootLockParams::validate() const {
     return make_error(ErrorCode::InvalidArgument, "release_frames must be >= 0", "FootLockParams");
   if (!(max_release_speed_mps >= 0.0) || !std::isfinite(max_release_speed_mps))
     return make_error(ErrorCode::InvalidArgument, "max_release_speed_mps must be >= 0", "FootLockParams");
+  if (!(max_release_bend_speed_dps >= 0.0) || !std::isfinite(max_release_bend_speed_dps))
+    return make_error(ErrorCode::InvalidArgument, "max_release_bend_speed_dps must be >= 0", "FootLockParams");
   return Ok{};
 }
 
 FootLocker::FootLocker(const skeleton::Skeleton& skel, std::vector<LegChain> legs, int release_frames,
-                       double max_release_step_m)
+                       double max_release_step_m, double max_release_bend_step_rad)
     : skel_(&skel),
       legs_(std::move(legs)),
       release_frames_(release_frames),
       max_release_step_m_(max_release_step_m),
+      max_release_bend_step_rad_(max_release_bend_step_rad),
       state_(legs_.size()),
       floors_(legs_.size(), std::nan("")),
       world_(static_cast<size_t>(skel.joint_count())),
@@ -114,8 +128,10 @@ double FootLocker::Fade::advance() {
 int FootLocker::fade_frames(double distance_m) const {
   // Smoothstep's steepest slope is 1.5 per unit of t: over n + 1 steps a fade moves at most
   // 1.5·distance/(n + 1) per frame, so a long distance gets a longer fade (no pop).
-  if (max_release_step_m_ <= 0.0) return release_frames_;
-  return std::max(release_frames_, static_cast<int>(std::ceil(1.5 * distance_m / max_release_step_m_)) - 1);
+  int n = release_frames_;
+  if (max_release_step_m_ > 0.0)
+    n = std::max(n, static_cast<int>(std::ceil(1.5 * distance_m / max_release_step_m_)) - 1);
+  return n;
 }
 
 void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
@@ -123,7 +139,12 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
   for (size_t k = 0; k < legs_.size(); ++k) {
     const LegChain& leg = legs_[k];
     LegState& s = state_[k];
-    const math::Vec3 foot = origin_of(world_[static_cast<size_t>(leg.foot)]);
+    const math::Mat4& w_upper = world_[static_cast<size_t>(leg.upper)];
+    const math::Mat4& w_lower = world_[static_cast<size_t>(leg.lower)];
+    const math::Mat4& w_foot = world_[static_cast<size_t>(leg.foot)];
+    const math::Vec3 foot = origin_of(w_foot), hip = origin_of(w_upper), knee = origin_of(w_lower);
+    const double thigh_m = (knee - hip).norm(), shin_m = (foot - knee).norm();
+    const double solved_bend = bend_for_distance(thigh_m, shin_m, (foot - hip).norm());
     solved_feet_[k] = foot;
     math::Vec3 target = foot;
     if (contact[k]) {
@@ -133,6 +154,7 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
       }
       s.locked = true;
       s.release.active = false;
+      s.bend_catching = false;
       // The held height eases onto the floor, one smoothstep fade at a time: a floor that moves
       // during a fade (a stream's running estimate) or arrives after the lock began is taken up
       // by the next fade, so the held foot never moves faster than a fade allows.
@@ -149,15 +171,28 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
         s.locked = false;
         s.release_offset = s.applied - foot;  // what the foot last showed, not an out-of-reach target
         s.release.start(fade_frames(s.release_offset.norm()));
+        s.release_bend = s.applied_bend;
+        s.bend_catching = max_release_bend_step_rad_ > 0.0;
       }
-      if (s.release.active) target = foot + (1.0 - s.release.advance()) * s.release_offset;
+      const bool fading = s.release.active;
+      if (fading) target = foot + (1.0 - s.release.advance()) * s.release_offset;
+      if (s.bend_catching || (fading && max_release_bend_step_rad_ > 0.0)) {
+        // The knee's bend catches up with the solved leg's at most max_release_bend_step_rad_ a
+        // frame faster than the solved knee moves itself; the foot's distance from the hip is the
+        // one that bend asks for (near straight, a centimetre towards the hip is 15° of knee: a
+        // straight leg folded in two frames when its foot's position faded).
+        // Caught up, it follows the solved bend until the position fade ends too.
+        const double limit = std::abs(solved_bend - s.solved_bend) + max_release_bend_step_rad_;
+        s.release_bend += std::clamp(solved_bend - s.release_bend, -limit, limit);
+        s.bend_catching = std::abs(solved_bend - s.release_bend) > 1e-9;
+        if (const math::Vec3 away = target - hip; away.norm() > 0.0)
+          target = hip + away.normalized() * distance_for_bend(thigh_m, shin_m, s.release_bend);
+      }
     }
-    const math::Mat4& w_upper = world_[static_cast<size_t>(leg.upper)];
-    const math::Mat4& w_lower = world_[static_cast<size_t>(leg.lower)];
-    const math::Mat4& w_foot = world_[static_cast<size_t>(leg.foot)];
-    const math::Vec3 hip = origin_of(w_upper), knee = origin_of(w_lower);
-    target = reachable_target(hip, (knee - hip).norm() + (foot - knee).norm(), target);
+    s.solved_bend = solved_bend;
+    target = reachable_target(hip, thigh_m + shin_m, target);
     s.applied = target;
+    s.applied_bend = bend_for_distance(thigh_m, shin_m, (target - hip).norm());
     // The bend plane of the last frame whose leg was clearly bent, carried in the upper leg's
     // frame: the IK leans on it when the solved leg is nearly straight (late swing, stance), whose
     // own plane is noise (on CesiumMan <- the Bandai walk, streamed, the knee swung 15-18 cm about
@@ -240,7 +275,8 @@ Result<FootLockReport> lock_feet(const skeleton::Skeleton& skel, const std::vect
   }
   const double fps = keypoints::sample_fps(times_s, 0.0);  // the frames' own rate
   const double dt = fps > 0.0 ? 1.0 / fps : 0.0;
-  FootLocker locker(skel, legs, params.release_frames, params.max_release_speed_mps * dt);
+  FootLocker locker(skel, legs, params.release_frames, params.max_release_speed_mps * dt,
+                    params.max_release_bend_speed_dps * std::numbers::pi / 180.0 * dt);
   // Both feet stand on one floor: the lower of the feet's own floors (on CMU 02_01 the subject's
   // right ankle stands 1.4 cm above the left at CesiumMan's size; per-foot floors held the robot's
   // right foot 4 cm up).

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 #include "keyrig/math/rotation.hpp"
@@ -79,8 +80,10 @@ PlaneFit fit_plane(const std::vector<Sample>& samples, double prior_m, double co
   return fit;
 }
 
-// Balance frames needed before their tilt is believed.
+// Balance frames needed before their tilt is believed, and the spread of camera tilts (slope
+// per metre) their median is weighed against.
 constexpr int kMinBalanceFrames = 10;
+constexpr double kTiltSpread = 0.1;
 
 double median(std::vector<double>& v) {
   std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
@@ -90,11 +93,14 @@ double median(std::vector<double>& v) {
 }  // namespace
 
 Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<int>& foot_points,
-                       const GroundParams& params, std::span<const math::Vec3> balance) {
+                       const GroundParams& params, std::span<const math::Vec3> balance,
+                       const math::Vec3& fallback_up) {
   Ground g;
   std::vector<Sample> samples;
   std::vector<double> balance_x, balance_z;  // the balance's slopes (as fit_plane's a, b) on still frames
   const int n = clip.frame_count();
+  assert(balance.empty() || balance.size() == static_cast<size_t>(n));
+  const bool use_balance = balance.size() == static_cast<size_t>(n);
   for (int f = 0; f < n; ++f) {
     const int a = std::max(0, f - 2), b = std::min(n - 1, f + 2);
     const double dt = clip.times_s[static_cast<size_t>(b)] - clip.times_s[static_cast<size_t>(a)];
@@ -103,7 +109,7 @@ Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<in
       return clip.conf(a, p) >= params.min_confidence && clip.conf(b, p) >= params.min_confidence &&
              (clip.position(b, p) - clip.position(a, p)).norm() / dt < params.max_speed_mps;
     };
-    if (static_cast<size_t>(f) < balance.size() && balance[static_cast<size_t>(f)].allFinite() &&
+    if (use_balance && balance[static_cast<size_t>(f)].allFinite() && balance[static_cast<size_t>(f)].y() > 0.1 &&
         std::all_of(foot_points.begin(), foot_points.end(), [&](int p) {
           return clip.conf(f, p) < params.min_confidence || still(p);
         })) {
@@ -118,9 +124,22 @@ Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<in
     }
     if (lowest >= 0 && still(lowest)) samples.push_back({clip.position(f, lowest), lowest});
   }
-  Eigen::Vector2d prior_slope = Eigen::Vector2d::Zero();
+  Eigen::Vector2d prior_slope = fallback_up.y() > 0.1 ? Eigen::Vector2d(-fallback_up.x() / fallback_up.y(),
+                                                                         -fallback_up.z() / fallback_up.y())
+                                                       : Eigen::Vector2d::Zero();
+  g.balance_up = math::Vec3(-prior_slope(0), 1.0, -prior_slope(1)).normalized();
   if (static_cast<int>(balance_x.size()) >= kMinBalanceFrames) {
-    prior_slope = Eigen::Vector2d(median(balance_x), median(balance_z));
+    // The medians, shrunk towards level by their uncertainty (standard error of a median from the
+    // frames' spread, 1.25 × 1.4826 × MAD / √N) against kTiltSpread: a few frames that disagree
+    // say little; hundreds of standing frames say it all.
+    auto shrunk = [](std::vector<double>& v) {
+      const double m = median(v);
+      std::vector<double> deviation;
+      for (const double x : v) deviation.push_back(std::abs(x - m));
+      const double se = 1.25 * 1.4826 * median(deviation) / std::sqrt(static_cast<double>(v.size()));
+      return m * kTiltSpread * kTiltSpread / (kTiltSpread * kTiltSpread + se * se);
+    };
+    prior_slope = Eigen::Vector2d(shrunk(balance_x), shrunk(balance_z));
     g.balance_frames = static_cast<int>(balance_x.size());
     g.balance_up = math::Vec3(-prior_slope(0), 1.0, -prior_slope(1)).normalized();
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <numbers>
 #include <limits>
 
 #include "keyrig/filter/depth_repair.hpp"
@@ -75,7 +76,8 @@ StreamPoser::StreamPoser(const skeleton::Skeleton& skel, const solve::SolvePlan&
     floors_.assign(config_.legs.size(), std::nan(""));
     if (!config_.level_feet.empty()) leveller_.emplace(skel, config_.legs, config_.level_feet);
     locker_.emplace(skel, config_.legs, config_.lock.release_frames,
-                    config_.lock.max_release_speed_mps * config_.frame_time_s);
+                    config_.lock.max_release_speed_mps * config_.frame_time_s,
+                    config_.lock.max_release_bend_speed_dps * std::numbers::pi / 180.0 * config_.frame_time_s);
   }
   contact_.assign(config_.legs.size(), false);
   if (config_.root_from_feet) {
@@ -172,7 +174,8 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   }
   if (static_cast<long>(h.times_s.size()) >= next_ground_fit_) {
     const bool first_attempt = next_ground_fit_ == kFirstGroundFit;
-    ground_ = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence}, balance_history_);
+    ground_ = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence}, balance_history_,
+                                      levelled_ground_.balance_up);
     // A refit that finds no tilt (too few standing foot samples in the window: running, feet out
     // of view) keeps the last fitted floor rather than sliding back to no levelling. Only the
     // first attempt is applied at once (start-up); a first floor found later is approached from

@@ -500,6 +500,20 @@ TEST(FeetAndDepth, AStandingSubjectUnderAPitchedCameraIsLevelled) {
       EXPECT_LT(lean, 2.0);
     }
   }
+  // A stream that forgets (memory 5 s of the 20): the balance history is trimmed with the floor's.
+  KeypointClip seen = held;
+  const math::Quat pitch(Eigen::AngleAxisd(10.0 * std::numbers::pi / 180.0, Vec3::UnitX()));
+  for (Vec3& p : seen.positions) p = pitch * p;
+  auto posed = pipeline::pose_clip(rig.skeleton, seen, {}, {}, {}, {.filter = filter::FilterMode::Stream, .stream_memory_s = 5.0});
+  ASSERT_TRUE(posed.ok()) << posed.error().to_string();
+  const int frames = made.frame_count();
+  double sum = 0.0;
+  for (int f = frames / 2; f < frames; ++f)
+    sum += std::acos(std::clamp(trunk(posed->prepared, f).dot(trunk(made, f)), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  std::printf("[ground] the same, pitched +10 deg, stream with 5 s of memory: trunk lean error %.2f deg (second half)\n",
+              sum / (frames - frames / 2));
+  EXPECT_LT(sum / (frames - frames / 2), 2.0);
+  EXPECT_GT(posed->floor.balance_frames, 0);
 }
 
 // A tracker whose depth is right (the built-in MediaPipe motion: exact world landmarks) with 1 cm
@@ -751,6 +765,72 @@ TEST(FeetAndDepth, TheLockedKneeDoesNotSwingAboutTheLeg) {
                 "a frame\n", mode == filter::FilterMode::Stream ? "stream" : "offline", worst_deg);
     EXPECT_LT(worst_deg, 15.0);
   }
+}
+
+// At each release the lock hands a straight leg (held at its reach while the heel rose) back to
+// the solve, whose knee is already bending for the swing. A fade of the foot's position bent the
+// knee in a few frames: near straight, a centimetre of the foot's way towards the hip is 15° of
+// knee (0 -> 32 -> 53° in two frames at 30 fps streamed). The fade now blends the knee's bend
+// itself (FootLocker). Measured per release over frames [release - 1, release + 8] (or until the
+// next contact): the largest change of the knee's bend in a frame, locked against free (the
+// subject's own knee).
+TEST(FeetAndDepth, TheKneeBendsNoFasterAtReleaseThanTheSubjects) {
+  const io::GltfModel rig = cesium();
+  auto bandai = bandai_walk(rig.skeleton);
+  ASSERT_TRUE(bandai.ok()) << bandai.error().to_string();
+  const auto legs = filter::humanoid_legs(rig.skeleton, keypoints::match_humanoid(rig.skeleton));
+  ASSERT_EQ(legs.size(), 2u);
+  auto bends = [&](const pipeline::PoseResult& r) {
+    std::vector<std::array<double, 2>> out;
+    skeleton::Pose pose;
+    for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
+      solve::pose_at(rig.skeleton, r.solved, static_cast<int>(f), pose);
+      const auto world = skeleton::compute_world(rig.skeleton, pose);
+      auto at = [&](int j) { return math::translation_of(world[static_cast<size_t>(j)]); };
+      std::array<double, 2> b{};
+      for (size_t k = 0; k < 2; ++k) {
+        const Vec3 thigh = at(legs[k].lower) - at(legs[k].upper), shin = at(legs[k].foot) - at(legs[k].lower);
+        b[k] = std::acos(std::clamp(thigh.normalized().dot(shin.normalized()), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+      }
+      out.push_back(b);
+    }
+    return out;
+  };
+  const struct {
+    const char* name;
+    KeypointClip clip;
+  } clips[] = {{"Bandai walk 30 fps", *bandai}, {"CMU 02_01 120 fps", cmu_walk_h36m()}};
+  for (const auto& c : clips)
+    for (const filter::FilterMode mode : {filter::FilterMode::Stream, filter::FilterMode::Offline}) {
+      pipeline::PoseOptions o{.filter = mode, .depth = pipeline::DepthMode::None, .feet = pipeline::FeetMode::Lock};
+      auto locked = pipeline::pose_clip(rig.skeleton, c.clip, {}, {}, {}, o);
+      o.feet = pipeline::FeetMode::Free;
+      auto free_r = pipeline::pose_clip(rig.skeleton, c.clip, {}, {}, {}, o);
+      ASSERT_TRUE(locked.ok() && free_r.ok());
+      const auto bl = bends(*locked), bf = bends(*free_r);
+      const int frames = static_cast<int>(bl.size());
+      double worst_locked = 0.0, worst_free = 0.0;
+      int releases = 0;
+      for (size_t k = 0; k < 2; ++k) {
+        const std::vector<bool>& contact = locked->contact[k];
+        for (int f = 1; f < frames; ++f) {
+          if (!(contact[static_cast<size_t>(f - 1)] && !contact[static_cast<size_t>(f)])) continue;
+          ++releases;
+          // Until the next contact, if it comes sooner (where the lock takes hold again).
+          int end = f;
+          while (end < std::min(frames, f + 9) && !contact[static_cast<size_t>(end)]) ++end;
+          for (int g = std::max(1, f - 1); g < end; ++g) {
+            worst_locked = std::max(worst_locked, std::abs(bl[static_cast<size_t>(g)][k] - bl[static_cast<size_t>(g - 1)][k]));
+            worst_free = std::max(worst_free, std::abs(bf[static_cast<size_t>(g)][k] - bf[static_cast<size_t>(g - 1)][k]));
+          }
+        }
+      }
+      const bool stream = mode == filter::FilterMode::Stream;
+      std::printf("[feet] %s on CesiumMan, %s: over %d releases the knee bent at most %.1f deg in a frame locked, "
+                  "%.1f free\n", c.name, stream ? "stream" : "offline", releases, worst_locked, worst_free);
+      EXPECT_GT(releases, 3);
+      EXPECT_LT(worst_locked, 1.5 * worst_free + 2.0);
+    }
 }
 
 TEST(FeetAndDepth, JumpsStillLeaveTheGround) {

@@ -30,7 +30,7 @@ struct BalanceParams {
   double max_knee_bend_rad = 0.35;
   // Each leg (hip → ankle) must hang within this angle (radians) of the direction found.
   double max_leg_angle_rad = 0.35;
-  // And the direction must lie within this angle (radians) of the input's +Y: no camera is
+  // And the direction must lie within this angle (radians, below π/2) of the input's +Y: no camera is
   // tilted that far, and the legs a seated subject stretches out in front are straight and hang
   // along the direction from the feet to its centre of mass too.
   double max_tilt_rad = 0.6;
@@ -48,8 +48,8 @@ struct BalancePoints {
   [[nodiscard]] bool usable() const;
 };
 
-// [0] left, [1] right. MediaPipe-33, Human3.6M-17, COCO-17, BODY_25 and custom clips that use
-// their names.
+// [0] left, [1] right. MediaPipe-33, Human3.6M-17, COCO-17, BODY_25 (and any clip that uses
+// their names; the pipeline levels only the built-in layouts, which have a point tree).
 BalancePoints balance_points(const std::vector<std::string>& names);
 
 // The direction from the support to the centre of mass on one frame (`points`, `confidence`:

@@ -9,7 +9,10 @@
 // and lower leg rotate (knee on the leg's current bend plane) and the
 // foot keeps its world orientation. After release, the remaining offset to the locked position
 // fades out over `release_frames` frames or more (smoothstep, longer for a larger offset: at most
-// `max_release_step_m` added per frame), so the foot does not pop. A target out of
+// `max_release_step_m` added per frame), so the foot does not pop; and its distance from the hip
+// is the one the knee's bend asks for, the bend catching up from the held leg's with the solved
+// leg's at most `max_release_bend_step_rad` a frame faster than the solved knee moves, so that a
+// leg held straight does not fold in a few frames. A target out of
 // the straight leg's reach is lifted straight up (+Y) onto it, keeping its horizontal place (the
 // heel rising at push-off; when even that is out of reach, the straight leg points at it); the
 // foot then rises with the body, which is how jumps leave the ground.
@@ -49,6 +52,9 @@ struct FootLockParams {
   // Default 0.5 m/s: the fade after release adds at most this speed to the foot (a longer fade for
   // a larger offset, so the foot does not pop); 0 = always release_frames.
   double max_release_speed_mps = 0.5;
+  // Default 150°/s: after release the knee's bend catches up with the solved leg's at most this
+  // much faster than the solved knee bends itself; 0 = at once (the foot's position fade alone).
+  double max_release_bend_speed_dps = 150.0;
   [[nodiscard]] Status validate() const;
   // The defaults for a rig: the contact thresholds scaled by leg_length / kReferenceLegLengthM when
   // the rig's legs are longer than that (the retargeted motion is scaled with the rig: the
@@ -66,9 +72,11 @@ inline constexpr double kReferenceLegLengthM = 0.8;  // hip → ankle of an adul
 class FootLocker {
  public:
   // `max_release_step_m`: the most the release fade may add to the foot's step per frame (metres;
-  // lock_feet passes max_release_speed_mps × the frame time); 0 = fade over release_frames always.
+  // lock_feet passes max_release_speed_mps × the frame time); `max_release_bend_step_rad` the most
+  // it may add to the knee's bend per frame (radians; max_release_bend_speed_dps × the frame
+  // time). 0 = no such limit (fade over release_frames).
   FootLocker(const skeleton::Skeleton& skel, std::vector<LegChain> legs, int release_frames,
-             double max_release_step_m = 0.0);
+             double max_release_step_m = 0.0, double max_release_bend_step_rad = 0.0);
   // `contact` has one flag per leg (asserted); reuse it between frames to avoid allocating.
   void apply(const std::vector<bool>& contact, skeleton::Pose& pose);
   // The height (+Y, metres) a locked foot joint settles to on leg `leg`: lock_feet and the stream
@@ -95,8 +103,12 @@ class FootLocker {
     Fade settle;                              // the held height from settle_from onto settle_to
     double settle_from = 0.0, settle_to = 0.0;
     math::Vec3 applied = math::Vec3::Zero();  // the target actually given to the IK last frame
+    double applied_bend = 0.0;                // the knee's bend (radians) that target asks for
     Fade release;                             // the offset below fading out after release
     math::Vec3 release_offset = math::Vec3::Zero();
+    double release_bend = 0.0;                // after release: the bend catching up with the solved leg's
+    bool bend_catching = false;
+    double solved_bend = 0.0;                 // the solved leg's bend on the last frame
     // The solved leg's bend plane normal on the last frame it was bent by at least asin
     // kBendKnownSin, in the upper leg's frame (the IK's hint for a nearly straight leg).
     math::Vec3 bend_normal_in_upper = math::Vec3::Zero();
@@ -110,6 +122,7 @@ class FootLocker {
   std::vector<LegChain> legs_;
   int release_frames_;
   double max_release_step_m_ = 0.0;
+  double max_release_bend_step_rad_ = 0.0;
   std::vector<LegState> state_;
   std::vector<double> floors_;  // per leg, NaN = not known
   std::vector<math::Mat4> world_;

@@ -31,8 +31,9 @@ struct GroundParams {
   double prior_m = 0.03;
   // Directions the standing feet cover less than this (metres: the standard deviation of their
   // positions along it, each foot point about its own mean) are not read from them at all: that
-  // spread is jitter, not travel. Default 0.1 m.
-  double coverage_m = 0.1;
+  // spread is jitter, not travel (2.3 cm in depth on a standing subject with 1 cm tracker noise,
+  // docs/feet-and-depth.md). Default 0.05 m.
+  double coverage_m = 0.05;
   // Tilts larger than this are not believed (the clip is only moved to the floor). Radians.
   double max_tilt_rad = 0.6;
   // Points below this confidence do not count.
@@ -45,17 +46,21 @@ struct Ground {
   double height_m = 0.0;                    // plane: normal · x = height_m
   int samples = 0;                          // foot points the fit used
   bool tilt_fitted = false;                 // false: too few samples or tilt not believed; normal = +Y
-  int balance_frames = 0;                   // standing frames whose balance the prior took (0: level)
-  math::Vec3 balance_up = math::Vec3::UnitY();  // their median up direction (unit; +Y without them)
+  int balance_frames = 0;                   // standing frames whose balance the prior took (0: fallback_up)
+  math::Vec3 balance_up = math::Vec3::UnitY();  // the prior's up direction (unit): theirs, else fallback_up
 };
 
 // Fits the floor under the given foot points (indices into the clip, e.g. ankles, heels, toes).
 // `balance`: empty, or per frame of `clip` the direction from the feet to the centre of mass
-// (filter::balance_directions; NaN where the frame shows none); the slopes are shrunk towards the
-// median tilt of those frames where every foot point stands still, when there are at least 10
-// (else towards level).
+// (filter::balance_directions; NaN where the frame shows none; one per frame, asserted, else
+// ignored); the slopes are shrunk towards the median tilt of those frames where every foot point
+// seen stands still, when there are at least 10 (else towards level), itself shrunk towards level
+// by its standard error. `fallback_up`: the prior's up direction when those frames are too few
+// (unit, +Y default: level; a stream passes the balance_up of its last fit that had them, so that
+// a squat does not undo what the standing frames before it showed).
 Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<int>& foot_points,
-                       const GroundParams& params = {}, std::span<const math::Vec3> balance = {});
+                       const GroundParams& params = {}, std::span<const math::Vec3> balance = {},
+                       const math::Vec3& fallback_up = math::Vec3::UnitY());
 
 // The rotation (about the horizontal axis normal × Y) and shift that put `ground` at y = 0, +Y up.
 math::Transform level_transform(const Ground& ground);
