@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "keyrig/demo/humanoid_character.hpp"
@@ -144,6 +146,49 @@ TEST(FootLock, ReleaseOfALargeOffsetIsSpreadOverMoreFrames) {
   }
   EXPECT_GT(frames_off, 20);
   EXPECT_LT(frames_off, 40);
+}
+
+// A leg held straight (its foot out of reach behind the moving body) released onto a solved leg
+// whose knee is bent 50°: the knee's bend catches up at most max_release_bend_step_rad a frame
+// faster than the solved knee moves (here it does not move). Without the limit the position fade
+// folds it much faster.
+TEST(FootLock, TheKneeCatchesUpAtReleaseNoFasterThanItsLimit) {
+  const Rig r = demo_rig();
+  const double limit = 5.0 * std::numbers::pi / 180.0;
+  auto bend = [&](const skeleton::Pose& p) {
+    const auto x = skeleton::joint_positions(r.skel, p);
+    const LegChain& leg = r.legs[0];
+    const Vec3 thigh = x[static_cast<size_t>(leg.lower)] - x[static_cast<size_t>(leg.upper)];
+    const Vec3 shin = x[static_cast<size_t>(leg.foot)] - x[static_cast<size_t>(leg.lower)];
+    return std::acos(std::clamp(thigh.normalized().dot(shin.normalized()), -1.0, 1.0));
+  };
+  double fastest[2] = {0.0, 0.0};
+  for (int with_limit = 0; with_limit < 2; ++with_limit) {
+    FootLocker locker(r.skel, r.legs, 4, 0.0, with_limit ? limit : 0.0);
+    skeleton::Pose p0 = crouch(r, Vec3::Zero());
+    locker.apply({true, true}, p0);
+    const Vec3 away(0.0, 0.0, 0.45);  // the body 45 cm on: the held foot is out of the leg's reach
+    skeleton::Pose held = crouch(r, away);
+    locker.apply({true, true}, held);
+    ASSERT_LT(bend(held), 0.02) << "the held leg must be straight";
+    double previous = bend(held), solved = 0.0;
+    int frames = 0;
+    for (int f = 0; f < 40; ++f) {
+      skeleton::Pose p = crouch(r, away);
+      solved = bend(p);
+      locker.apply({false, false}, p);
+      const double now = bend(p);
+      fastest[with_limit] = std::max(fastest[with_limit], std::abs(now - previous));
+      if (std::abs(now - solved) > 1e-6) frames = f + 1;
+      previous = now;
+    }
+    EXPECT_NEAR(previous, solved, 1e-6);  // released in the end
+    if (with_limit) {
+      EXPECT_LE(fastest[1], limit + 1e-9);
+      EXPECT_GE(frames, static_cast<int>(solved / limit));
+    }
+  }
+  EXPECT_GT(fastest[0], 2.0 * fastest[1]);
 }
 
 // Contact begins a few centimetres above the floor (anywhere under the entry height): the held
