@@ -303,3 +303,20 @@ TEST(CliProgress, ShownOnATerminalOnly) {
   ASSERT_EQ(piped.exit_code, 0);
   EXPECT_EQ(piped.output.find("solving:"), std::string::npos) << piped.output;
 }
+
+// Help is not an error: `keyrig --help` and each sub-command's `--help` print their usage and exit
+// 0; no sub-command is a usage error (64) that points at --help.
+TEST(CliCommands, HelpExitsZeroForEverySubcommand) {
+  const test::CliResult top = test::run_cli({"--help"});
+  EXPECT_EQ(top.exit_code, 0) << top.output;
+  EXPECT_NE(top.output.find("Subcommands:"), std::string::npos) << top.output;
+  for (const char* sub : {"pose", "bench", "batch", "info", "explain", "demo", "map", "eval", "render"}) {
+    const test::CliResult r = test::run_cli({sub, "--help"});
+    EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.output;
+    EXPECT_NE(r.output.find("Usage:"), std::string::npos) << sub << ": " << r.output;
+    EXPECT_NE(top.output.find(sub), std::string::npos) << sub << " is not listed";
+  }
+  const test::CliResult none = test::run_cli({});
+  EXPECT_EQ(none.exit_code, 64) << none.output;
+  EXPECT_NE(none.output.find("--help"), std::string::npos) << none.output;
+}
