@@ -149,6 +149,10 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
     math::Vec3 target = foot;
     if (contact[k]) {
       if (!s.locked) {
+        // Held where the solved foot is, also when a release is still in progress: held where
+        // that release had put it, the body soon left the foot out of the straight leg's reach
+        // (video2bvh's dance on CesiumMan: soles 7 cm higher at the 90th percentile). The knee
+        // then takes the solved leg's bend at once.
         s.target = foot;
         s.settle.active = false;
       }
@@ -171,25 +175,26 @@ void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {
         s.locked = false;
         s.release_offset = s.applied - foot;  // what the foot last showed, not an out-of-reach target
         s.release.start(fade_frames(s.release_offset.norm()));
-        s.release_bend = s.applied_bend;
+        s.release_gap = solved_bend - s.applied_bend;
+        if (!std::isfinite(s.release_gap)) s.release_gap = 0.0;
         s.bend_catching = max_release_bend_step_rad_ > 0.0;
       }
       const bool fading = s.release.active;
       if (fading) target = foot + (1.0 - s.release.advance()) * s.release_offset;
       if (s.bend_catching || (fading && max_release_bend_step_rad_ > 0.0)) {
-        // The knee's bend catches up with the solved leg's at most max_release_bend_step_rad_ a
-        // frame faster than the solved knee moves itself; the foot's distance from the hip is the
-        // one that bend asks for (near straight, a centimetre towards the hip is 15° of knee: a
-        // straight leg folded in two frames when its foot's position faded).
-        // Caught up, it follows the solved bend until the position fade ends too.
-        const double limit = std::abs(solved_bend - s.solved_bend) + max_release_bend_step_rad_;
-        s.release_bend += std::clamp(solved_bend - s.release_bend, -limit, limit);
-        s.bend_catching = std::abs(solved_bend - s.release_bend) > 1e-9;
-        if (const math::Vec3 away = target - hip; away.norm() > 0.0)
-          target = hip + away.normalized() * distance_for_bend(thigh_m, shin_m, s.release_bend);
+        // The knee follows the solved leg's bend less a gap that closes by at most
+        // max_release_bend_step_rad_ a frame: as fast as the subject's knee and the same way, plus
+        // the step. The foot's distance from the hip is the one that bend asks for (near straight,
+        // a centimetre towards the hip is 15° of knee: a straight leg folded in two frames when
+        // its foot's position faded). Closed, it follows the solved bend until the fade ends too.
+        s.release_gap -= std::clamp(s.release_gap, -max_release_bend_step_rad_, max_release_bend_step_rad_);
+        s.bend_catching = std::abs(s.release_gap) > 1e-9;
+        const double bend = std::clamp(solved_bend - s.release_gap, 0.0, std::numbers::pi);
+        math::Vec3 away = target - hip;
+        if (!(away.norm() > 1e-9)) away = foot - hip;
+        if (away.norm() > 1e-9) target = hip + away.normalized() * distance_for_bend(thigh_m, shin_m, bend);
       }
     }
-    s.solved_bend = solved_bend;
     target = reachable_target(hip, thigh_m + shin_m, target);
     s.applied = target;
     s.applied_bend = bend_for_distance(thigh_m, shin_m, (target - hip).norm());

@@ -189,6 +189,26 @@ TEST(FootLock, TheKneeCatchesUpAtReleaseNoFasterThanItsLimit) {
     }
   }
   EXPECT_GT(fastest[0], 2.0 * fastest[1]);
+  // The knee follows the subject's way: a solved knee straightening (50° → 0° over 10 frames) while
+  // the lock's gap closes does not bend the rig's knee.
+  FootLocker locker(r.skel, r.legs, 4, 0.0, limit);
+  const Vec3 away(0.0, 0.0, 0.45);
+  skeleton::Pose p0 = crouch(r, Vec3::Zero());
+  locker.apply({true, true}, p0);
+  skeleton::Pose held = crouch(r, away);
+  locker.apply({true, true}, held);
+  double previous = bend(held);
+  for (int f = 0; f < 12; ++f) {
+    skeleton::Pose p = crouch(r, away);
+    const double u = std::min(1.0, f / 10.0);
+    for (const LegChain& leg : r.legs)  // unbend the solved knee by u
+      p.local[static_cast<size_t>(leg.lower)].rotation =
+          r.skel.rest_local(leg.lower).rotation.slerp(1.0 - u, p.local[static_cast<size_t>(leg.lower)].rotation);
+    locker.apply({false, false}, p);
+    const double now = bend(p);
+    EXPECT_LE(now, previous + limit + 1e-9) << f;  // never bends against the subject's way beyond the step
+    previous = now;
+  }
 }
 
 // Contact begins a few centimetres above the floor (anywhere under the entry height): the held

@@ -772,8 +772,8 @@ TEST(FeetAndDepth, TheLockedKneeDoesNotSwingAboutTheLeg) {
 // knee in a few frames: near straight, a centimetre of the foot's way towards the hip is 15° of
 // knee (0 -> 32 -> 53° in two frames at 30 fps streamed). The fade now blends the knee's bend
 // itself (FootLocker). Measured per release over frames [release - 1, release + 8] (or until the
-// next contact): the largest change of the knee's bend in a frame, locked against free (the
-// subject's own knee).
+// next contact's first frame): the largest change of the knee's bend in a frame, locked against
+// free (the subject's own knee).
 TEST(FeetAndDepth, TheKneeBendsNoFasterAtReleaseThanTheSubjects) {
   const io::GltfModel rig = cesium();
   auto bandai = bandai_walk(rig.skeleton);
@@ -816,10 +816,11 @@ TEST(FeetAndDepth, TheKneeBendsNoFasterAtReleaseThanTheSubjects) {
         for (int f = 1; f < frames; ++f) {
           if (!(contact[static_cast<size_t>(f - 1)] && !contact[static_cast<size_t>(f)])) continue;
           ++releases;
-          // Until the next contact, if it comes sooner (where the lock takes hold again).
+          // Until the next contact's first frame, if it comes sooner (from there the lock holds
+          // the foot where the body leaves it: the leg straightens as fast as the body moves on).
           int end = f;
-          while (end < std::min(frames, f + 9) && !contact[static_cast<size_t>(end)]) ++end;
-          for (int g = std::max(1, f - 1); g < end; ++g) {
+          while (end < std::min(frames - 1, f + 8) && !contact[static_cast<size_t>(end)]) ++end;
+          for (int g = std::max(1, f - 1); g <= end; ++g) {
             worst_locked = std::max(worst_locked, std::abs(bl[static_cast<size_t>(g)][k] - bl[static_cast<size_t>(g - 1)][k]));
             worst_free = std::max(worst_free, std::abs(bf[static_cast<size_t>(g)][k] - bf[static_cast<size_t>(g - 1)][k]));
           }

@@ -10,9 +10,10 @@
 // foot keeps its world orientation. After release, the remaining offset to the locked position
 // fades out over `release_frames` frames or more (smoothstep, longer for a larger offset: at most
 // `max_release_step_m` added per frame), so the foot does not pop; and its distance from the hip
-// is the one the knee's bend asks for, the bend catching up from the held leg's with the solved
-// leg's at most `max_release_bend_step_rad` a frame faster than the solved knee moves, so that a
-// leg held straight does not fold in a few frames. A target out of
+// is the one the knee's bend asks for: the solved leg's bend less the gap the lock left, closing by
+// at most `max_release_bend_step_rad` a frame, so that a leg held straight does not fold in a few
+// frames. A contact that begins during a release holds the solved foot (the knee takes the solved
+// bend at once). A target out of
 // the straight leg's reach is lifted straight up (+Y) onto it, keeping its horizontal place (the
 // heel rising at push-off; when even that is out of reach, the straight leg points at it); the
 // foot then rises with the body, which is how jumps leave the ground.
@@ -49,11 +50,14 @@ struct FootLockParams {
   // Defaults tuned for a human-sized leg; see for_rig.
   FootContactParams contact;
   int release_frames = 6;  // at least this many frames for a released foot to return to its solved position
-  // Default 0.5 m/s: the fade after release adds at most this speed to the foot (a longer fade for
-  // a larger offset, so the foot does not pop); 0 = always release_frames.
+  // Default 0.5 m/s: the fade after release adds at most this speed to the foot's way back to its
+  // solved place (a longer fade for a larger offset, so the foot does not pop); 0 = always
+  // release_frames. With max_release_bend_speed_dps the foot's distance from the hip is the knee
+  // bend's instead, so its speed towards the hip follows that limit.
   double max_release_speed_mps = 0.5;
-  // Default 150°/s: after release the knee's bend catches up with the solved leg's at most this
-  // much faster than the solved knee bends itself; 0 = at once (the foot's position fade alone).
+  // Default 150°/s: after release the knee follows the solved leg's bend less the gap the lock
+  // left, the gap closing at most this fast; 0 = the foot's position fade alone. For a foot that
+  // is not a child of the lower leg (an IK target) the bend is that of the hip-knee-foot triangle.
   double max_release_bend_speed_dps = 150.0;
   [[nodiscard]] Status validate() const;
   // The defaults for a rig: the contact thresholds scaled by leg_length / kReferenceLegLengthM when
@@ -106,9 +110,8 @@ class FootLocker {
     double applied_bend = 0.0;                // the knee's bend (radians) that target asks for
     Fade release;                             // the offset below fading out after release
     math::Vec3 release_offset = math::Vec3::Zero();
-    double release_bend = 0.0;                // after release: the bend catching up with the solved leg's
+    double release_gap = 0.0;                 // after release: the solved leg's bend − the knee's (radians)
     bool bend_catching = false;
-    double solved_bend = 0.0;                 // the solved leg's bend on the last frame
     // The solved leg's bend plane normal on the last frame it was bent by at least asin
     // kBendKnownSin, in the upper leg's frame (the IK's hint for a nearly straight leg).
     math::Vec3 bend_normal_in_upper = math::Vec3::Zero();
