@@ -84,6 +84,9 @@ PlaneFit fit_plane(const std::vector<Sample>& samples, double prior_m, double co
 // per metre) their median is weighed against.
 constexpr int kMinBalanceFrames = 10;
 constexpr double kTiltSpread = 0.1;
+// A balance tilt below this (slope per metre, about 1°) is not believed: a standing person's own
+// balance varies by about that much (the built-in motion reads 0.5°, waving an arm).
+constexpr double kBalanceDeadZone = 0.0175;
 
 double median(std::vector<double>& v) {
   std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
@@ -140,6 +143,7 @@ Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<in
       return m * kTiltSpread * kTiltSpread / (kTiltSpread * kTiltSpread + se * se);
     };
     prior_slope = Eigen::Vector2d(shrunk(balance_x), shrunk(balance_z));
+    if (prior_slope.norm() < kBalanceDeadZone) prior_slope.setZero();
     g.balance_frames = static_cast<int>(balance_x.size());
     g.balance_up = math::Vec3(-prior_slope(0), 1.0, -prior_slope(1)).normalized();
   }

@@ -155,11 +155,15 @@ TEST(Balance, LevelsTheFloorUnderASubjectWhoStands) {
   EXPECT_EQ(without.balance_frames, 0);
   EXPECT_GE(with.balance_frames, 55);
   EXPECT_TRUE(with.tilt_fitted);
-  EXPECT_LT(angle_deg(with.normal, pitch * level.normal), 0.5);
+  // The upright body's own balance reads 0.8°, inside the 1° not believed: level stays level,
+  // and the pitched floor is found to within that.
+  EXPECT_LT(angle_deg(level.normal, Vec3::UnitY()), 1e-6);
+  EXPECT_LT(angle_deg(with.normal, pitch * Vec3::UnitY()), 1.0);
   EXPECT_GT(angle_deg(with.normal, Vec3::UnitY()), 8.0);
-  // Level applied, the subject stands upright again.
+  // Level applied, the subject stands upright again (its balance as on the upright clip).
   const KeypointClip levelled = filter::level_ground(seen, with);
   EXPECT_LT(angle_deg(filter::balance_directions(levelled).front(), Vec3::UnitY()), 1.5);
+  EXPECT_EQ(level.balance_frames, with.balance_frames);
 }
 
 }  // namespace
