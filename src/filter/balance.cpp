@@ -8,12 +8,6 @@ namespace keyrig::filter {
 
 namespace {
 
-int index_of(const std::vector<std::string>& names, const char* name) {
-  for (size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return static_cast<int>(i);
-  return -1;
-}
-
 // de Leva (1996), male: mass fractions, and each segment's centre as a fraction from its first end.
 constexpr double kHeadMass = 0.0694, kTrunkMass = 0.4346, kUpperArmMass = 0.0271, kForearmMass = 0.0162,
                  kHandMass = 0.0061, kThighMass = 0.1416, kShankMass = 0.0433, kFootMass = 0.0137;
@@ -39,7 +33,7 @@ BalancePoints balance_points(const std::vector<std::string>& names) {
   BalancePoints b;
   const char* sides[2] = {"left_", "right_"};
   for (int s = 0; s < 2; ++s) {
-    auto find = [&](const char* part) { return index_of(names, (std::string(sides[s]) + part).c_str()); };
+    auto find = [&](const char* part) { return keypoints::find_point(names, std::string(sides[s]) + part); };
     b.hip[s] = find("hip");
     b.knee[s] = find("knee");
     b.ankle[s] = find("ankle");
@@ -51,9 +45,9 @@ BalancePoints balance_points(const std::vector<std::string>& names) {
     b.wrist[s] = find("wrist");
     b.ear[s] = find("ear");
   }
-  b.head_top = index_of(names, "head_top");
-  b.neck = index_of(names, "neck");
-  b.nose = index_of(names, "nose");
+  b.head_top = keypoints::find_point(names, "head_top");
+  b.neck = keypoints::find_point(names, "neck");
+  b.nose = keypoints::find_point(names, "nose");
   return b;
 }
 

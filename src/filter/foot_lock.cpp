@@ -128,10 +128,8 @@ double FootLocker::Fade::advance() {
 int FootLocker::fade_frames(double distance_m) const {
   // Smoothstep's steepest slope is 1.5 per unit of t: over n + 1 steps a fade moves at most
   // 1.5·distance/(n + 1) per frame, so a long distance gets a longer fade (no pop).
-  int n = release_frames_;
-  if (max_release_step_m_ > 0.0)
-    n = std::max(n, static_cast<int>(std::ceil(1.5 * distance_m / max_release_step_m_)) - 1);
-  return n;
+  if (max_release_step_m_ <= 0.0) return release_frames_;
+  return std::max(release_frames_, static_cast<int>(std::ceil(1.5 * distance_m / max_release_step_m_)) - 1);
 }
 
 void FootLocker::apply(const std::vector<bool>& contact, skeleton::Pose& pose) {

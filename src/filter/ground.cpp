@@ -26,6 +26,10 @@ struct PlaneFit {
   math::Vec3 centroid = math::Vec3::Zero();
 };
 
+// A plane y = h + a·x + b·z and its unit normal (up): slope (a, b) ↔ normal ∝ (−a, 1, −b).
+math::Vec3 up_of_slope(const Eigen::Vector2d& slope) { return math::Vec3(-slope(0), 1.0, -slope(1)).normalized(); }
+Eigen::Vector2d slope_of_up(const math::Vec3& up) { return Eigen::Vector2d(-up.x() / up.y(), -up.z() / up.y()); }
+
 struct Sample {
   math::Vec3 p;
   int point;  // which foot point: each gets its own height (markers and ankles sit differently)
@@ -76,7 +80,7 @@ PlaneFit fit_plane(const std::vector<Sample>& samples, double prior_m, double co
     const Eigen::Vector2d v = directions.eigenvectors().col(k);
     slope += v * v.dot(prior_slope - slope);
   }
-  fit.normal = math::Vec3(-slope(0), 1.0, -slope(1)).normalized();
+  fit.normal = up_of_slope(slope);
   return fit;
 }
 
@@ -100,7 +104,7 @@ Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<in
                        const math::Vec3& fallback_up) {
   Ground g;
   std::vector<Sample> samples;
-  std::vector<double> balance_x, balance_z;  // the balance's slopes (as fit_plane's a, b) on still frames
+  std::vector<double> balance_a, balance_b;  // the balance's slopes (fit_plane's a, b) on still frames
   const int n = clip.frame_count();
   assert(balance.empty() || balance.size() == static_cast<size_t>(n));
   const bool use_balance = balance.size() == static_cast<size_t>(n);
@@ -116,9 +120,9 @@ Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<in
         std::all_of(foot_points.begin(), foot_points.end(), [&](int p) {
           return clip.conf(f, p) < params.min_confidence || still(p);
         })) {
-      const math::Vec3& up = balance[static_cast<size_t>(f)];
-      balance_x.push_back(-up.x() / up.y());
-      balance_z.push_back(-up.z() / up.y());
+      const Eigen::Vector2d slope = slope_of_up(balance[static_cast<size_t>(f)]);
+      balance_a.push_back(slope(0));
+      balance_b.push_back(slope(1));
     }
     int lowest = -1;
     for (int p : foot_points) {
@@ -127,11 +131,8 @@ Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<in
     }
     if (lowest >= 0 && still(lowest)) samples.push_back({clip.position(f, lowest), lowest});
   }
-  Eigen::Vector2d prior_slope = fallback_up.y() > 0.1 ? Eigen::Vector2d(-fallback_up.x() / fallback_up.y(),
-                                                                         -fallback_up.z() / fallback_up.y())
-                                                       : Eigen::Vector2d::Zero();
-  g.balance_up = math::Vec3(-prior_slope(0), 1.0, -prior_slope(1)).normalized();
-  if (static_cast<int>(balance_x.size()) >= kMinBalanceFrames) {
+  Eigen::Vector2d prior_slope = fallback_up.y() > 0.1 ? slope_of_up(fallback_up) : Eigen::Vector2d::Zero();
+  if (static_cast<int>(balance_a.size()) >= kMinBalanceFrames) {
     // The medians, shrunk towards level by their uncertainty (standard error of a median from the
     // frames' spread, 1.25 × 1.4826 × MAD / √N) against kTiltSpread: a few frames that disagree
     // say little; hundreds of standing frames say it all.
@@ -142,11 +143,11 @@ Ground estimate_ground(const keypoints::KeypointClip& clip, const std::vector<in
       const double se = 1.25 * 1.4826 * median(deviation) / std::sqrt(static_cast<double>(v.size()));
       return m * kTiltSpread * kTiltSpread / (kTiltSpread * kTiltSpread + se * se);
     };
-    prior_slope = Eigen::Vector2d(shrunk(balance_x), shrunk(balance_z));
+    prior_slope = Eigen::Vector2d(shrunk(balance_a), shrunk(balance_b));
     if (prior_slope.norm() < kBalanceDeadZone) prior_slope.setZero();
-    g.balance_frames = static_cast<int>(balance_x.size());
-    g.balance_up = math::Vec3(-prior_slope(0), 1.0, -prior_slope(1)).normalized();
+    g.balance_frames = static_cast<int>(balance_a.size());
   }
+  g.balance_up = up_of_slope(prior_slope);
   g.samples = static_cast<int>(samples.size());
   if (samples.empty()) return g;
   std::vector<double> heights;

@@ -9,12 +9,12 @@
 #include <limits>
 
 #include "keyrig/core/parallel.hpp"
+#include "keyrig/filter/balance.hpp"
 #include "keyrig/filter/depth_gain.hpp"
 #include "keyrig/filter/depth_noise.hpp"
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_level.hpp"
 #include "keyrig/filter/foot_lock.hpp"
-#include "keyrig/filter/balance.hpp"
 #include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/ground_placement.hpp"
 #include "keyrig/filter/joint_limits.hpp"

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <numbers>
 #include <limits>
+#include <numbers>
 
 #include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_level.hpp"
@@ -174,15 +174,15 @@ void StreamPoser::prepare_depth(double t_s, std::span<math::Vec3> points, std::s
   }
   if (static_cast<long>(h.times_s.size()) >= next_ground_fit_) {
     const bool first_attempt = next_ground_fit_ == kFirstGroundFit;
-    ground_ = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence}, balance_history_,
-                                      levelled_ground_.balance_up);
+    const filter::Ground ground = filter::estimate_ground(h, foot_points_, {.min_confidence = params_.min_confidence},
+                                                         balance_history_, levelled_ground_.balance_up);
     // A refit that finds no tilt (too few standing foot samples in the window: running, feet out
     // of view) keeps the last fitted floor rather than sliding back to no levelling. Only the
     // first attempt is applied at once (start-up); a first floor found later is approached from
     // the provisional one like any refit.
-    if (ground_.tilt_fitted) {
-      levelled_ground_ = ground_;
-      levelled_from_tracker_target_ = filter::level_transform(ground_);
+    if (ground.tilt_fitted) {
+      levelled_ground_ = ground;
+      levelled_from_tracker_target_ = filter::level_transform(ground);
       if (!levelling_ && first_attempt) levelled_from_tracker_ = levelled_from_tracker_target_;
       levelling_ = true;
     }

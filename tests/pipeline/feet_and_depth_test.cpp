@@ -685,6 +685,13 @@ TEST(FeetAndDepth, FootLockKeepsPlantedFeetWithinOneCentimetre) {
 }
 
 // The Bandai Namco walk (30 fps, cm) as `keyrig pose` reads it for `rig`.
+// The knee's bend (radians, 0 = straight) of `leg` from world joint transforms.
+double knee_bend(const std::vector<math::Mat4>& world, const filter::LegChain& leg) {
+  auto at = [&](int j) { return math::translation_of(world[static_cast<size_t>(j)]); };
+  const Vec3 thigh = at(leg.lower) - at(leg.upper), shin = at(leg.foot) - at(leg.lower);
+  return std::acos(std::clamp(thigh.normalized().dot(shin.normalized()), -1.0, 1.0));
+}
+
 Result<KeypointClip> bandai_walk(const skeleton::Skeleton& rig) {
   pipeline::KeypointSourceOptions ko;
   ko.units = "cm";
@@ -749,9 +756,7 @@ TEST(FeetAndDepth, TheLockedKneeDoesNotSwingAboutTheLeg) {
       solve::pose_at(rig.skeleton, r->solved, static_cast<int>(f), pose);
       const auto world = skeleton::compute_world(rig.skeleton, pose);
       for (size_t k = 0; k < 2; ++k) {
-        auto at = [&](int j) { return math::translation_of(world[static_cast<size_t>(j)]); };
-        const Vec3 thigh = at(legs[k].lower) - at(legs[k].upper), shin = at(legs[k].foot) - at(legs[k].lower);
-        const double bend = std::acos(std::clamp(thigh.normalized().dot(shin.normalized()), -1.0, 1.0));
+        const double bend = knee_bend(world, legs[k]);
         if (f > 0) {
           const size_t knee = static_cast<size_t>(legs[k].lower);
           const double turned = pose.local[knee].rotation.angularDistance(previous.local[knee].rotation);
@@ -770,8 +775,8 @@ TEST(FeetAndDepth, TheLockedKneeDoesNotSwingAboutTheLeg) {
 // At each release the lock hands a straight leg (held at its reach while the heel rose) back to
 // the solve, whose knee is already bending for the swing. A fade of the foot's position bent the
 // knee in a few frames: near straight, a centimetre of the foot's way towards the hip is 15° of
-// knee (0 -> 32 -> 53° in two frames at 30 fps streamed). The fade now blends the knee's bend
-// itself (FootLocker). Measured per release over frames [release - 1, release + 8] (or until the
+// knee (0 -> 32 -> 53° in two frames at 30 fps streamed). The knee now follows the solved bend
+// less a gap that closes at a limited speed (FootLocker). Measured per release over frames [release - 1, release + 8] (or until the
 // next contact's first frame): the largest change of the knee's bend in a frame, locked against
 // free (the subject's own knee).
 TEST(FeetAndDepth, TheKneeBendsNoFasterAtReleaseThanTheSubjects) {
@@ -786,13 +791,8 @@ TEST(FeetAndDepth, TheKneeBendsNoFasterAtReleaseThanTheSubjects) {
     for (size_t f = 0; f < r.solved.times_s.size(); ++f) {
       solve::pose_at(rig.skeleton, r.solved, static_cast<int>(f), pose);
       const auto world = skeleton::compute_world(rig.skeleton, pose);
-      auto at = [&](int j) { return math::translation_of(world[static_cast<size_t>(j)]); };
-      std::array<double, 2> b{};
-      for (size_t k = 0; k < 2; ++k) {
-        const Vec3 thigh = at(legs[k].lower) - at(legs[k].upper), shin = at(legs[k].foot) - at(legs[k].lower);
-        b[k] = std::acos(std::clamp(thigh.normalized().dot(shin.normalized()), -1.0, 1.0)) * 180.0 / std::numbers::pi;
-      }
-      out.push_back(b);
+      out.push_back({knee_bend(world, legs[0]) * 180.0 / std::numbers::pi,
+                     knee_bend(world, legs[1]) * 180.0 / std::numbers::pi});
     }
     return out;
   };

@@ -9,11 +9,19 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "keyrig/math/types.hpp"
 
 namespace keyrig::keypoints {
+
+// Index of the point named `name` in `names`, or -1.
+inline int find_point(const std::vector<std::string>& names, std::string_view name) {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
 
 struct KeypointClip {
   std::string layout = "custom";   // "mediapipe33", "h36m17", "coco17", "body25" or "custom"
@@ -33,11 +41,7 @@ struct KeypointClip {
     return confidence[static_cast<size_t>(frame) * names.size() + static_cast<size_t>(point)];
   }
   // Index of the point named `name`, or -1.
-  int find(const std::string& name) const {
-    for (size_t i = 0; i < names.size(); ++i)
-      if (names[i] == name) return static_cast<int>(i);
-    return -1;
-  }
+  int find(const std::string& name) const { return find_point(names, name); }
 };
 
 }  // namespace keyrig::keypoints

@@ -10,10 +10,10 @@
 
 #include "keyrig/core/result.hpp"
 #include "keyrig/filter/camera_depth.hpp"
-#include "keyrig/filter/depth_repair.hpp"
-#include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/cleanup.hpp"
+#include "keyrig/filter/depth_repair.hpp"
 #include "keyrig/filter/foot_lock.hpp"
+#include "keyrig/filter/ground.hpp"
 #include "keyrig/filter/rotation_filter.hpp"
 #include "keyrig/io/gltf.hpp"
 #include "keyrig/keypoints/humanoid.hpp"

@@ -152,8 +152,7 @@ class StreamPoser {
   std::vector<int> foot_points_;   // the same, as indices into ground_history_
   filter::BalancePoints balance_points_;
   std::vector<math::Vec3> balance_history_;  // per frame of ground_history_: filter::balance_direction
-  filter::Ground ground_;
-  filter::Ground levelled_ground_;
+  filter::Ground levelled_ground_;  // the last floor fit that found a tilt
   // Depth Auto's levelling, levelled (floor y = 0) from the tracker's frame: the last fit that
   // found a tilt, and what is applied (approaching it at level_speed_mps).
   math::Transform levelled_from_tracker_target_;
